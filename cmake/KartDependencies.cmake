@@ -1,0 +1,44 @@
+# Finds every third-party dependency once, as imported targets. All come from Debian 12
+# packages (scripts/setup.sh installs them; docs/dependencies.md says how each is found).
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+
+if(KART_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+endif()
+
+if(KART_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  if(KART_BUILD_BENCHMARKS)
+    find_package(benchmark REQUIRED)
+  endif()
+endif()
+
+# Optional parts. The deployment build (preset `deploy`) switches them off with
+# CMAKE_DISABLE_FIND_PACKAGE_Bullet=ON and KART_WITH_RENDER=OFF, which proves that the
+# controller stack needs neither Bullet nor OpenGL.
+# Bullet: CMake's FindBullet module finds the package; we link the double-precision
+# libraries that pkg-config describes (bullet-float64), never mixing them with the
+# single-precision ones.
+find_package(Bullet QUIET)
+set(KART_HAVE_BULLET OFF)
+if(Bullet_FOUND OR BULLET_FOUND)
+  pkg_check_modules(BULLET64 QUIET IMPORTED_TARGET bullet-float64)
+  if(BULLET64_FOUND)
+    set(KART_HAVE_BULLET ON)
+  endif()
+endif()
+
+option(KART_WITH_RENDER "Build the OSMesa off-screen renderer (render/)" ON)
+set(KART_HAVE_OSMESA OFF)
+if(KART_WITH_RENDER)
+  pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+  if(OSMESA_FOUND)
+    set(KART_HAVE_OSMESA ON)
+  endif()
+endif()

@@ -1,0 +1,38 @@
+#pragma once
+// Errors for bad user input (a file, a config, a command-line value). The library throws
+// these; the command line turns one into a single clear line and exit status 2. Broken
+// invariants (bugs) are not input errors, and solver or plant outcomes are status values.
+
+#include <stdexcept>
+#include <string>
+
+namespace kart {
+
+/// Bad user input, located as precisely as known: "file:line: field: reason".
+class InputError : public std::runtime_error {
+ public:
+  /// `source` is the file path (or a name such as "<inline>"); `line` is 1-based, 0 if the
+  /// error is not tied to one line; `field` names the column, key or option ("" if none).
+  InputError(std::string source, int line, std::string field, const std::string& reason)
+      : std::runtime_error(format(source, line, field, reason)),
+        source_(std::move(source)),
+        line_(line),
+        field_(std::move(field)) {}
+
+  /// The file path or source name.
+  const std::string& source() const { return source_; }
+  /// The 1-based line, or 0.
+  int line() const { return line_; }
+  /// The column, key or option at fault, or "".
+  const std::string& field() const { return field_; }
+
+ private:
+  static std::string format(const std::string& source, int line, const std::string& field,
+                            const std::string& reason);
+
+  std::string source_;
+  int line_;
+  std::string field_;
+};
+
+}  // namespace kart

@@ -1,0 +1,13 @@
+#pragma once
+// The subcommands of the `kart` command line, one registration function per group. Each
+// adds its subcommands to the app; a subcommand's callback throws kart::InputError on bad
+// input, which main() turns into one line on stderr and exit status 2.
+
+#include <CLI/CLI.hpp>
+
+namespace kart::cli {
+
+/// `kart track info` and `kart track raceline`.
+void registerTrackCommands(CLI::App& app);
+
+}  // namespace kart::cli

@@ -1,0 +1,32 @@
+// kart: the command line of the framework. See README.md for the subcommands.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+
+#include "common/input_error.h"
+#include "experiments/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"kart: learning-based NMPC for a racing go-kart (simulation, training, racing)"};
+  app.require_subcommand(1);
+  kart::cli::registerTrackCommands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "kart: error: " << e.what() << " (see --help)\n";
+    return 2;
+  } catch (const kart::InputError& e) {
+    std::cerr << "kart: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "kart: failed: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,41 @@
+# The GoogleTest suite mirrors the source tree: tests/<folder>/<file>_test.cpp tests
+# <folder>/<file>.cpp. Each test file is one executable, registered with CTest.
+
+include(GoogleTest)
+
+# Where tests find the project's own data (tracks/) and ../shared (which may be absent).
+set(KART_TEST_DEFINES
+  KART_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  KART_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+# kart_add_test(<name> <source> DEPS ...): one test executable.
+function(kart_add_test name source)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} kart_test_util GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE ${KART_TEST_DEFINES})
+  kart_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_library(kart_test_util INTERFACE)
+target_include_directories(kart_test_util INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(kart_test_util INTERFACE Eigen3::Eigen GTest::gtest)
+
+kart_add_test(common_csv_test common/csv_test.cpp DEPS kart_common)
+kart_add_test(common_atomic_file_test common/atomic_file_test.cpp DEPS kart_common)
+kart_add_test(tracks_closed_curve_test tracks/closed_curve_test.cpp DEPS kart_tracks)
+kart_add_test(tracks_track_test tracks/track_test.cpp DEPS kart_tracks)
+kart_add_test(tracks_min_curvature_test tracks/min_curvature_test.cpp DEPS kart_tracks)
+kart_add_test(tracks_track_files_test tracks/track_files_test.cpp DEPS kart_tracks)
+
+if(KART_BUILD_CLI)
+  add_test(NAME cli_track_commands
+           COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
+                   KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/track_commands_test.sh)
+endif()
+
+if(KART_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,69 @@
+#include "common/csv.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "common/input_error.h"
+
+namespace kart {
+namespace {
+
+CsvTable parse(const std::string& text) {
+  std::istringstream in(text);
+  return readCsv(in, "inline.csv");
+}
+
+// Expects parse(text) to throw an InputError at `line` naming `field`, with `words` in it.
+void expectError(const std::string& text, int line, const std::string& field,
+                 const std::string& words) {
+  try {
+    parse(text);
+    FAIL() << "no error for:\n" << text;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "inline.csv");
+    EXPECT_EQ(e.line(), line) << e.what();
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+  }
+}
+
+TEST(Csv, ReadsCommentHeaderAndRows) {
+  const CsvTable table = parse("# a_m, b\n1, 2.5\n\n# note\n-3e2,+4\n");
+  ASSERT_EQ(table.columns, (std::vector<std::string>{"a_m", "b"}));
+  ASSERT_EQ(table.rows.size(), 2u);
+  EXPECT_EQ(table.rows[1][0], -300.0);
+  EXPECT_EQ(table.rows[1][1], 4.0);
+  EXPECT_EQ(table.lines, (std::vector<int>{2, 5}));
+  EXPECT_EQ(table.column("b"), (std::vector<double>{2.5, 4.0}));
+}
+
+TEST(Csv, ReadsPlainHeader) {
+  const CsvTable table = parse("t,x\n0,1\n");
+  EXPECT_EQ(table.columns, (std::vector<std::string>{"t", "x"}));
+}
+
+TEST(Csv, WrongColumnCountNamesLine) { expectError("# a,b\n1,2\n1,2,3\n", 3, "", "expected 2"); }
+
+TEST(Csv, NonNumericNamesLineAndColumn) {
+  expectError("# a,b\n1,2\n1,x2\n", 3, "b", "not a number");
+}
+
+TEST(Csv, TrailingGarbageIsNotANumber) { expectError("# a,b\n1,2m\n", 2, "b", "not a number"); }
+
+TEST(Csv, EmptyFieldIsNotANumber) { expectError("# a,b\n1,\n", 2, "b", "not a number"); }
+
+TEST(Csv, NonFiniteNamesLineAndColumn) {
+  expectError("# a,b\nnan,2\n", 2, "a", "not a finite number");
+  expectError("# a,b\n1,inf\n", 2, "b", "not a finite number");
+}
+
+TEST(Csv, EmptyFileIsAnError) { expectError("\n\n", 0, "", "empty file"); }
+
+TEST(Csv, MissingColumnIsNamed) {
+  const CsvTable table = parse("# a\n1\n");
+  EXPECT_THROW(table.columnIndex("b"), InputError);
+}
+
+}  // namespace
+}  // namespace kart

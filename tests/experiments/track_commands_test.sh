@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# End-to-end test of `kart track info` and `kart track raceline`: exit status 0 with the
+# expected output on good input, 2 with one clear line on bad input.
+set -u
+kart=${KART:?set KART to the kart executable}
+root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# expect STATUS PATTERN -- COMMAND...: runs the command, checks its exit status and that its
+# combined output matches the extended regular expression PATTERN.
+expect() {
+  local status=$1 pattern=$2
+  shift 3
+  local out
+  out=$("$@" 2>&1)
+  local got=$?
+  [ "$got" -eq "$status" ] || fail "'$*' exited $got, expected $status: $out"
+  echo "$out" | grep -Eq -- "$pattern" || fail "'$*' output lacks /$pattern/: $out"
+}
+
+expect 0 "length +1[78][0-9]\.[0-9]+ m" -- "$kart" track info --track "$root/tracks/indoor180.csv"
+expect 0 '"length_m"' -- "$kart" track info --track "$root/tracks/technical.csv" --json
+
+# Bad input: exit 2 and one line naming the file and line.
+printf '# x_m,y_m,w_tr_right_m,w_tr_left_m\n0,0,1,1\n10,0,1\n10,10,1,1\n0,10,1,1\n' >"$work/bad.csv"
+expect 2 "bad.csv:3: expected 4 columns" -- "$kart" track info --track "$work/bad.csv"
+lines=$("$kart" track info --track "$work/bad.csv" 2>&1 | wc -l)
+[ "$lines" -eq 1 ] || fail "bad input printed $lines lines, expected 1"
+expect 2 "cannot open" -- "$kart" track info --track "$work/missing.csv"
+expect 2 "track is required" -- "$kart" track info
+expect 2 "error" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/r.csv" --step -1
+expect 2 "error" -- "$kart" no-such-command
+
+# The race line is written, starts with its header and loads as a track-like path.
+expect 0 "ratio 0\.[0-9]+" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/r.csv"
+head -1 "$work/r.csv" | grep -qx "# x_m,y_m" || fail "race line header: $(head -1 "$work/r.csv")"
+[ "$(wc -l <"$work/r.csv")" -gt 100 ] || fail "race line too short"
+expect 0 "mean lateral distance 0\.0+ m" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" \
+  --out "$work/r2.csv" --compare "$work/r.csv"
+expect 2 "cannot write" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/no/dir/r.csv"
+
+if [ "$failures" -gt 0 ]; then
+  echo "$failures failed"
+  exit 1
+fi
+echo "all track command checks passed"
