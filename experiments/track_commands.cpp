@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "common/atomic_file.h"
+#include "common/config.h"
+#include "common/input_error.h"
 #include "experiments/commands.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
@@ -95,24 +97,36 @@ void registerTrackCommands(CLI::App& app) {
     TrackOptions track;
     std::string out;
     std::string compare;
-    MinCurvatureSettings settings;
+    std::string config;
+    MinCurvatureSettings flags;  // values given on the command line
   };
   auto options = std::make_shared<RacelineOptions>();
   CLI::App* raceline =
       group->add_subcommand("raceline", "minimum-curvature reference line, written as # x_m,y_m");
   addTrackOptions(*raceline, options->track);
   raceline->add_option("--out", options->out, "output CSV (# x_m,y_m)")->required();
-  raceline->add_option("--margin", options->settings.margin_m, "distance kept from each edge [m]")
+  raceline->add_option("--config", options->config,
+                       "YAML file of min-curvature settings (step_m, margin_m, max_iterations, "
+                       "tolerance_m); flags given here override it");
+  raceline->add_option("--margin", options->flags.margin_m, "distance kept from each edge [m]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  raceline->add_option("--step", options->settings.step_m, "spacing of the line's points [m]")
+  raceline->add_option("--step", options->flags.step_m, "spacing of the line's points [m]")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   raceline->add_option("--compare", options->compare,
                        "another race line (# x_m,y_m) to compare with (curvature, distance)");
-  raceline->callback([options] {
+  raceline->callback([options, raceline] {
+    MinCurvatureSettings settings;
+    if (!options->config.empty()) loadConfigFile(options->config, settings);
+    if (raceline->count("--margin") > 0) settings.margin_m = options->flags.margin_m;
+    if (raceline->count("--step") > 0) settings.step_m = options->flags.step_m;
+    if (!(settings.step_m > 0.0) || settings.margin_m < 0.0 || settings.max_iterations < 1) {
+      throw InputError(options->config, 0, "",
+                       "step_m must be positive, margin_m not negative, max_iterations >= 1");
+    }
     const Track track = load(options->track);
-    const MinCurvatureResult result = computeMinCurvatureLine(track, options->settings);
+    const MinCurvatureResult result = computeMinCurvatureLine(track, settings);
     writeFileAtomically(options->out, [&](std::ostream& out) {
       out << "# x_m,y_m\n" << std::setprecision(10);
       for (const Point2& p : result.line.path()) out << p.x << "," << p.y << "\n";

@@ -23,6 +23,7 @@ target_include_directories(kart_test_util INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(kart_test_util INTERFACE Eigen3::Eigen GTest::gtest)
 
 kart_add_test(common_csv_test common/csv_test.cpp DEPS kart_common)
+kart_add_test(common_config_test common/config_test.cpp DEPS kart_common)
 kart_add_test(common_atomic_file_test common/atomic_file_test.cpp DEPS kart_common)
 kart_add_test(tracks_closed_curve_test tracks/closed_curve_test.cpp DEPS kart_tracks)
 kart_add_test(tracks_track_test tracks/track_test.cpp DEPS kart_tracks)

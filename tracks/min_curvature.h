@@ -24,6 +24,15 @@ struct MinCurvatureSettings {
   double margin_m = 1.0;      ///< distance kept from either track edge [m]
   int max_iterations = 40;    ///< Gauss-Newton iterations at most
   double tolerance_m = 1e-4;  ///< stop once no offset moves more than this [m]
+
+  /// Lists the fields for reading and writing configs (common/config.h).
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("step_m", step_m, "spacing of the optimised offsets along the centre line [m]");
+    v("margin_m", margin_m, "distance kept from either track edge [m]");
+    v("max_iterations", max_iterations, "Gauss-Newton iterations at most");
+    v("tolerance_m", tolerance_m, "stop once no offset moves more than this [m]");
+  }
 };
 
 /// The outcome of the optimisation.

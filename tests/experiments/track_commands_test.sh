@@ -41,6 +41,14 @@ head -1 "$work/r.csv" | grep -qx "# x_m,y_m" || fail "race line header: $(head -
 [ "$(wc -l <"$work/r.csv")" -gt 100 ] || fail "race line too short"
 expect 0 "mean lateral distance 0\.0+ m" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" \
   --out "$work/r2.csv" --compare "$work/r.csv"
+# Settings from a YAML config; unknown keys are refused by name with the file and line.
+printf 'step_m: 2.0\nmargin_m: 1.2\n' >"$work/line.yaml"
+expect 0 "iterations" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/r3.csv" \
+  --config "$work/line.yaml"
+[ "$(grep -vc '^#' "$work/r3.csv")" -eq 90 ] || fail "step_m from the config was not used: $(wc -l <"$work/r3.csv")"
+printf 'step_m: 2.0\nmargn_m: 1.2\n' >"$work/typo.yaml"
+expect 2 "typo.yaml:2: margn_m: unknown key" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" \
+  --out "$work/r4.csv" --config "$work/typo.yaml"
 expect 2 "cannot write" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/no/dir/r.csv"
 
 if [ "$failures" -gt 0 ]; then
