@@ -29,6 +29,7 @@ include(KartTargets)
 
 add_subdirectory(common)
 add_subdirectory(tracks)
+add_subdirectory(models)
 add_subdirectory(controller)
 
 if(KART_BUILD_CLI)

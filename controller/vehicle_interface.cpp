@@ -5,6 +5,11 @@
 
 namespace kart {
 
+CommandLimits commandLimitsOf(const KartParams& params) {
+  return {-params.drive.max_braking_mps2, params.drive.max_acceleration_cmd_mps2,
+          params.steering.column_max_rad, params.drive.max_torque_vectoring_mps2};
+}
+
 bool isFinite(const Observation& o) {
   return std::isfinite(o.time) && std::isfinite(o.x) && std::isfinite(o.y) &&
          std::isfinite(o.yaw) && std::isfinite(o.vx) && std::isfinite(o.vy) &&

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "models/kart_params.h"
+
 namespace kart {
 
 /// What the kart's sensors and state estimator report at one instant. World frame: x east,
@@ -36,6 +38,10 @@ struct CommandLimits {
   double steer_max = 0.5;  ///< |beta| at most [rad]
   double tv_max = 1.7;     ///< |tv| at most [m/s^2]
 };
+
+/// The command limits of a kart: acc in [-max_braking, max_acceleration_cmd], |steer| up to
+/// the column's range, |tv| up to the torque-vectoring cap.
+CommandLimits commandLimitsOf(const KartParams& params);
 
 /// The world as the controller sees it. Time advances only through `waitUntil`: in the
 /// simulator it steps the physics, on the kart it sleeps.

@@ -29,6 +29,7 @@ kart_add_test(tracks_closed_curve_test tracks/closed_curve_test.cpp DEPS kart_tr
 kart_add_test(tracks_track_test tracks/track_test.cpp DEPS kart_tracks)
 kart_add_test(tracks_min_curvature_test tracks/min_curvature_test.cpp DEPS kart_tracks)
 kart_add_test(tracks_track_files_test tracks/track_files_test.cpp DEPS kart_tracks)
+kart_add_test(models_kart_params_test models/kart_params_test.cpp DEPS kart_models)
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 

@@ -11,6 +11,17 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+TEST(CommandLimits, ComeFromTheKartParameters) {
+  KartParams params;
+  params.drive.max_braking_mps2 = 3.0;
+  params.steering.column_max_rad = 0.4;
+  const CommandLimits limits = commandLimitsOf(params);
+  EXPECT_EQ(limits.acc_min, -3.0);
+  EXPECT_EQ(limits.acc_max, 2.0);
+  EXPECT_EQ(limits.steer_max, 0.4);
+  EXPECT_EQ(limits.tv_max, 1.7);
+}
+
 TEST(SafeCommand, AcceptsCommandsInRange) {
   CommandCheck check;
   const Command sent = safeCommand({1.0, -0.2, 0.5}, {}, CommandLimits{}, &check);
