@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/test_util/input_error_assertions.h"
+
 namespace kart {
 namespace {
 
@@ -36,15 +38,8 @@ struct Settings {
 void expectError(const std::string& yaml, int line, const std::string& key,
                  const std::string& words) {
   Settings settings;
-  try {
-    readConfigText(yaml, "inline.yaml", settings);
-    FAIL() << "accepted:\n" << yaml;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), "inline.yaml");
-    EXPECT_EQ(e.line(), line) << e.what();
-    EXPECT_EQ(e.field(), key) << e.what();
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
+  test::expectInputError([&] { readConfigText(yaml, "inline.yaml", settings); },
+                         {"inline.yaml", line, key, words});
 }
 
 TEST(Config, ReadsGivenKeysAndKeepsDefaults) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "tests/test_util/input_error_assertions.h"
 
 namespace kart {
 namespace {
@@ -17,15 +18,7 @@ CsvTable parse(const std::string& text) {
 // Expects parse(text) to throw an InputError at `line` naming `field`, with `words` in it.
 void expectError(const std::string& text, int line, const std::string& field,
                  const std::string& words) {
-  try {
-    parse(text);
-    FAIL() << "no error for:\n" << text;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), "inline.csv");
-    EXPECT_EQ(e.line(), line) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
+  test::expectInputError([&] { parse(text); }, {"inline.csv", line, field, words});
 }
 
 TEST(Csv, ReadsCommentHeaderAndRows) {

@@ -7,6 +7,7 @@
 
 #include "common/config.h"
 #include "common/input_error.h"
+#include "tests/test_util/input_error_assertions.h"
 
 namespace kart {
 namespace {
@@ -26,25 +27,21 @@ std::string writeTemporary(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-void expectRefused(const std::string& text, const std::string& field, const std::string& words) {
+// Expects the file to be refused naming `field` (at `line`: 0 for checks of the values,
+// which are not tied to one line).
+void expectRefused(const std::string& text, int line, const std::string& field,
+                   const std::string& words) {
   const std::string path = writeTemporary("kart_params_test.yaml", text);
-  try {
-    loadKartParams(path);
-    FAIL() << "accepted:\n" << text;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), path);
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
+  test::expectInputError([&] { loadKartParams(path); }, {path, line, field, words});
   std::filesystem::remove(path);
 }
 
 TEST(KartParams, RefusesUnknownKeysAndImpossibleValues) {
-  expectRefused("chassis:\n  mass: 190\n", "chassis.mass", "unknown key");
-  expectRefused("chassis:\n  mass_kg: -1\n", "chassis.mass_kg", "must be positive");
-  expectRefused("tyre_rear: {b: 0}\n", "tyre_rear.b", "must be positive");
-  expectRefused("steering: {map_cubic: -2.0}\n", "steering.map_cubic", "must rise");
-  expectRefused("drive: {max_acceleration_coefficients: [1, 2]}\n",
+  expectRefused("chassis:\n  mass: 190\n", 2, "chassis.mass", "unknown key");
+  expectRefused("chassis:\n  mass_kg: -1\n", 0, "chassis.mass_kg", "must be positive");
+  expectRefused("tyre_rear: {b: 0}\n", 0, "tyre_rear.b", "must be positive");
+  expectRefused("steering: {map_cubic: -2.0}\n", 0, "steering.map_cubic", "must rise");
+  expectRefused("drive: {max_acceleration_coefficients: [1, 2]}\n", 0,
                 "drive.max_acceleration_coefficients", "expected 4");
 }
 

@@ -13,15 +13,23 @@
 namespace kart {
 namespace {
 
-TEST(OffsetCurvature, JacobianMatchesFiniteDifferences) {
-  const Track track("stadium", test::stadiumPoints(20.0, 5.0));
-  const int n = 60;
-  std::vector<Point2> centre(n), normals(n);
+// `n` centre-line points of `track` at uniform arc length, with their left unit normals.
+void sampleCentreLine(const Track& track, int n, std::vector<Point2>& centre,
+                      std::vector<Point2>& normals) {
+  centre.resize(n);
+  normals.resize(n);
   for (int i = 0; i < n; ++i) {
     const CurveSample c = track.evaluate(track.length() * i / n);
     centre[i] = {c.x, c.y};
     normals[i] = {-std::sin(c.heading), std::cos(c.heading)};
   }
+}
+
+TEST(OffsetCurvature, JacobianMatchesFiniteDifferences) {
+  const Track track("stadium", test::stadiumPoints(20.0, 5.0));
+  const int n = 60;
+  std::vector<Point2> centre, normals;
+  sampleCentreLine(track, n, centre, normals);
   std::mt19937 random(3);
   std::uniform_real_distribution<double> offset(-2.0, 2.0);
   Eigen::VectorXd offsets(n);
@@ -37,12 +45,8 @@ TEST(OffsetCurvature, JacobianMatchesFiniteDifferences) {
 TEST(OffsetCurvature, CircleCurvatureIsInverseRadius) {
   const Track track("circle", test::circlePoints(10.0, 200));
   const int n = 100;
-  std::vector<Point2> centre(n), normals(n);
-  for (int i = 0; i < n; ++i) {
-    const CurveSample c = track.evaluate(track.length() * i / n);
-    centre[i] = {c.x, c.y};
-    normals[i] = {-std::sin(c.heading), std::cos(c.heading)};
-  }
+  std::vector<Point2> centre, normals;
+  sampleCentreLine(track, n, centre, normals);
   // Offset -1 (to the right, outwards on a counter-clockwise circle): radius 11.
   const OffsetCurvature k = offsetPathCurvature(centre, normals, Eigen::VectorXd::Constant(n, -1));
   for (int i = 0; i < n; ++i) EXPECT_NEAR(k.kappa[i], 1.0 / 11.0, 1e-3);

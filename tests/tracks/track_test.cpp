@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/input_error.h"
+#include "tests/test_util/input_error_assertions.h"
 #include "tests/test_util/numeric_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
@@ -25,15 +26,7 @@ std::vector<TrackPoint> parse(const std::string& text, TrackLoadOptions options 
 // Expects the track text to be refused at `line`, with `words` in the message.
 void expectRefused(const std::string& text, int line, const std::string& words,
                    const std::string& field = "") {
-  try {
-    parse(text);
-    FAIL() << "accepted:\n" << text;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.source(), "tiny.csv");
-    EXPECT_EQ(e.line(), line) << e.what();
-    EXPECT_EQ(e.field(), field) << e.what();
-    EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
-  }
+  test::expectInputError([&] { parse(text); }, {"tiny.csv", line, field, words});
 }
 
 TEST(TrackFile, AcceptsAWellFormedSquare) {
