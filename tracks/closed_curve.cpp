@@ -95,9 +95,8 @@ ClosedCurve::ClosedCurve(const std::vector<Point2>& points, double spacing) {
   }
   const double chord_period =
       params[n - 1] + std::hypot(points[0].x - points[n - 1].x, points[0].y - points[n - 1].y);
-  const double approx_length = chord_period;
   const int count = spacing > 0.0
-                        ? std::max(4, static_cast<int>(std::lround(approx_length / spacing)))
+                        ? std::max(4, static_cast<int>(std::lround(chord_period / spacing)))
                         : static_cast<int>(n);
   Resampled pass = resampleByArcLength(points, params, chord_period, count);
   input_arc_lengths_ = pass.input_arc_lengths;
@@ -193,6 +192,7 @@ bool ClosedCurve::localSearch(Point2 p, double s_start, CurveProjection& result)
       // Left normal is (-y', x') / |r'|.
       result.s = wrap(s);
       result.lateral = (-(p.x - xe.value) * ye.first + (p.y - ye.value) * xe.first) / norm;
+      result.heading = std::atan2(ye.first, xe.first);
       result.converged = true;
       return true;
     }
@@ -217,6 +217,7 @@ CurveProjection ClosedCurve::project(Point2 p) const {
     const CurveSample at = evaluate(s_best);
     result.s = wrap(s_best);
     result.lateral = -(p.x - at.x) * std::sin(at.heading) + (p.y - at.y) * std::cos(at.heading);
+    result.heading = at.heading;
     result.converged = false;
   }
   return result;

@@ -27,6 +27,7 @@ struct CurveSample {
 struct CurveProjection {
   double s = 0.0;         ///< arc length of the nearest curve point, in [0, L) [m]
   double lateral = 0.0;   ///< signed distance, positive to the left of the curve [m]
+  double heading = 0.0;   ///< the curve's tangent direction at s [rad]
   bool converged = true;  ///< false if no Newton search converged (nearest knot returned)
 };
 

@@ -178,7 +178,7 @@ FrenetPose Track::frenetFrom(const CurveProjection& projection, double yaw) cons
   FrenetPose frenet;
   frenet.s = projection.s;
   frenet.e_y = projection.lateral;
-  frenet.e_psi = wrapAngle(yaw - centre_.evaluate(projection.s).heading);
+  frenet.e_psi = wrapAngle(yaw - projection.heading);
   return frenet;
 }
 
