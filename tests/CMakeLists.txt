@@ -33,6 +33,11 @@ kart_add_test(models_kart_params_test models/kart_params_test.cpp DEPS kart_mode
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 
+if(KART_HAVE_BULLET)
+  kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)
+  kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
+endif()
+
 if(KART_BUILD_CLI)
   add_test(NAME cli_track_commands
            COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>

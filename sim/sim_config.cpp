@@ -1,0 +1,129 @@
+#include "sim/sim_config.h"
+
+#include <cmath>
+
+#include "common/config.h"
+#include "common/input_error.h"
+
+namespace kart::sim {
+namespace {
+
+void requirePositive(double value, const std::string& source, const std::string& field) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw InputError(source, 0, field, "must be a positive number, found " + std::to_string(value));
+  }
+}
+
+void requireNonNegative(double value, const std::string& source, const std::string& field) {
+  if (!(value >= 0.0) || !std::isfinite(value)) {
+    throw InputError(source, 0, field, "must be >= 0, found " + std::to_string(value));
+  }
+}
+
+/// A rate that must divide the physics rate (so that samples fall on physics steps).
+void requireDivisor(double rate, double physics_rate, const std::string& source,
+                    const std::string& field) {
+  requirePositive(rate, source, field);
+  const double ratio = physics_rate / rate;
+  if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
+    throw InputError(source, 0, field,
+                     "must divide the physics rate " + std::to_string(physics_rate) + " Hz");
+  }
+}
+
+void validateChannel(const SensorChannelConfig& c, double physics_rate, const std::string& source,
+                     const std::string& name) {
+  requireDivisor(c.rate_hz, physics_rate, source, "sensors." + name + ".rate_hz");
+  requireNonNegative(c.latency_s, source, "sensors." + name + ".latency_s");
+  requireNonNegative(c.noise_std, source, "sensors." + name + ".noise_std");
+  requireNonNegative(c.angle_noise_std, source, "sensors." + name + ".angle_noise_std");
+  if (!std::isfinite(c.bias))
+    throw InputError(source, 0, "sensors." + name + ".bias", "not finite");
+  if (!std::isfinite(c.angle_bias)) {
+    throw InputError(source, 0, "sensors." + name + ".angle_bias", "not finite");
+  }
+}
+
+}  // namespace
+
+void validateSimConfig(const SimConfig& c, const std::string& source) {
+  requirePositive(c.physics_rate_hz, source, "physics_rate_hz");
+  if (c.log_rate_hz != 0.0) requireDivisor(c.log_rate_hz, c.physics_rate_hz, source, "log_rate_hz");
+  requirePositive(c.body.roll_inertia_kgm2, source, "body.roll_inertia_kgm2");
+  requirePositive(c.body.pitch_inertia_kgm2, source, "body.pitch_inertia_kgm2");
+  requirePositive(c.body.half_length_m, source, "body.half_length_m");
+  requirePositive(c.body.half_width_m, source, "body.half_width_m");
+  requirePositive(c.body.half_height_m, source, "body.half_height_m");
+  requirePositive(c.suspension.stiffness_front_n_per_m, source,
+                  "suspension.stiffness_front_n_per_m");
+  requirePositive(c.suspension.stiffness_rear_n_per_m, source, "suspension.stiffness_rear_n_per_m");
+  requireNonNegative(c.suspension.damping_front_ns_per_m, source,
+                     "suspension.damping_front_ns_per_m");
+  requireNonNegative(c.suspension.damping_rear_ns_per_m, source,
+                     "suspension.damping_rear_ns_per_m");
+  requirePositive(c.suspension.travel_m, source, "suspension.travel_m");
+  requireNonNegative(c.suspension.bump_stop_factor, source, "suspension.bump_stop_factor");
+  requirePositive(c.tyre.longitudinal_b, source, "tyre.longitudinal_b");
+  requirePositive(c.tyre.longitudinal_c, source, "tyre.longitudinal_c");
+  if (!(c.tyre.longitudinal_e <= 1.0))
+    throw InputError(source, 0, "tyre.longitudinal_e", "must be <= 1");
+  requireNonNegative(c.tyre.combined_rbx1, source, "tyre.combined_rbx1");
+  requireNonNegative(c.tyre.combined_rbx2, source, "tyre.combined_rbx2");
+  requireNonNegative(c.tyre.combined_rby1, source, "tyre.combined_rby1");
+  requireNonNegative(c.tyre.combined_rby2, source, "tyre.combined_rby2");
+  requirePositive(c.tyre.relaxation_lateral_m, source, "tyre.relaxation_lateral_m");
+  requirePositive(c.tyre.relaxation_longitudinal_m, source, "tyre.relaxation_longitudinal_m");
+  requireNonNegative(c.tyre.low_speed_damping_ns_per_m, source, "tyre.low_speed_damping_ns_per_m");
+  requirePositive(c.tyre.low_speed_m_per_s, source, "tyre.low_speed_m_per_s");
+  requireNonNegative(c.tyre.rolling_resistance, source, "tyre.rolling_resistance");
+  requirePositive(c.tyre.wheel_inertia_front_kgm2, source, "tyre.wheel_inertia_front_kgm2");
+  requirePositive(c.tyre.wheel_inertia_rear_kgm2, source, "tyre.wheel_inertia_rear_kgm2");
+  requireNonNegative(c.aero.drag_area_m2, source, "aero.drag_area_m2");
+  requireNonNegative(c.aero.air_density_kg_per_m3, source, "aero.air_density_kg_per_m3");
+  requireNonNegative(c.actuators.motor_lag_s, source, "actuators.motor_lag_s");
+  requireNonNegative(c.actuators.tracking_kp, source, "actuators.tracking_kp");
+  requirePositive(c.actuators.tracking_ki_per_s, source, "actuators.tracking_ki_per_s");
+  requireNonNegative(c.actuators.tracking_filter_s, source, "actuators.tracking_filter_s");
+  requirePositive(c.actuators.regen_fade_m_per_s, source, "actuators.regen_fade_m_per_s");
+  if (!(c.actuators.brake_front_share >= 0.0 && c.actuators.brake_front_share <= 1.0)) {
+    throw InputError(source, 0, "actuators.brake_front_share", "must lie in [0, 1]");
+  }
+  requireNonNegative(c.actuators.steering_lag_s, source, "actuators.steering_lag_s");
+  requirePositive(c.actuators.steering_rate_max_rad_per_s, source,
+                  "actuators.steering_rate_max_rad_per_s");
+  validateChannel(c.sensors.pose, c.physics_rate_hz, source, "pose");
+  validateChannel(c.sensors.velocity, c.physics_rate_hz, source, "velocity");
+  validateChannel(c.sensors.imu, c.physics_rate_hz, source, "imu");
+  requirePositive(c.mismatch.mass_scale, source, "mismatch.mass_scale");
+  requirePositive(c.mismatch.yaw_inertia_scale, source, "mismatch.yaw_inertia_scale");
+  requirePositive(c.mismatch.tyre_front_peak_scale, source, "mismatch.tyre_front_peak_scale");
+  requirePositive(c.mismatch.tyre_rear_peak_scale, source, "mismatch.tyre_rear_peak_scale");
+  requirePositive(c.mismatch.tyre_stiffness_scale, source, "mismatch.tyre_stiffness_scale");
+  if (!(c.mismatch.tyre_curvature_e <= 1.0)) {
+    throw InputError(source, 0, "mismatch.tyre_curvature_e", "must be <= 1");
+  }
+  requirePositive(c.termination.max_tilt_rad, source, "termination.max_tilt_rad");
+  requireNonNegative(c.termination.off_track_margin_m, source, "termination.off_track_margin_m");
+}
+
+SimConfig loadSimConfig(const std::string& path) {
+  SimConfig config;
+  loadConfigFile(path, config);
+  validateSimConfig(config, path);
+  return config;
+}
+
+KartParams plantParams(const KartParams& nominal, const MismatchConfig& m) {
+  KartParams plant = nominal;
+  plant.chassis.mass_kg *= m.mass_scale;
+  plant.chassis.yaw_inertia_kgm2 *= m.yaw_inertia_scale;
+  plant.tyre_front.d *= m.tyre_front_peak_scale;
+  plant.tyre_rear.d *= m.tyre_rear_peak_scale;
+  plant.tyre_front.b *= m.tyre_stiffness_scale;
+  plant.tyre_rear.b *= m.tyre_stiffness_scale;
+  plant.tyre_front.e = m.tyre_curvature_e;
+  plant.tyre_rear.e = m.tyre_curvature_e;
+  return plant;
+}
+
+}  // namespace kart::sim

@@ -1,0 +1,46 @@
+#include "sim/tyre.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kart::sim {
+
+double MagicFormula::operator()(double x) const {
+  const double bx = b * x;
+  return d * std::sin(c * std::atan(bx - e * (bx - std::atan(bx))));
+}
+
+TyreForce tyreForce(const TyreModel& tyre, double alpha, double kappa, double normal_load) {
+  if (!(normal_load > 0.0)) return {};
+  const double b_xa = tyre.rbx1 * std::cos(std::atan(tyre.rbx2 * kappa));
+  const double b_yk = tyre.rby1 * std::cos(std::atan(tyre.rby2 * alpha));
+  const double g_xa = std::cos(std::atan(b_xa * alpha));
+  const double g_yk = std::cos(std::atan(b_yk * kappa));
+  return {normal_load * g_xa * tyre.longitudinal(kappa), normal_load * g_yk * tyre.lateral(alpha)};
+}
+
+void relaxSlip(TyreDeflection& deflection, const Relaxation& relaxation, double forward_speed,
+               double slip_forward, double slip_lateral, double dt) {
+  const double speed = std::abs(forward_speed);
+  // d q / dt = source - |v_x| / sigma q, backward Euler in the decay term.
+  deflection.longitudinal = (deflection.longitudinal + dt * slip_forward) /
+                            (1.0 + dt * speed / relaxation.longitudinal_m);
+  deflection.lateral =
+      (deflection.lateral - dt * slip_lateral) / (1.0 + dt * speed / relaxation.lateral_m);
+  // A patch that slides no longer deflects further: cap the slip it stands for.
+  const double max_longitudinal = relaxation.max_slip_ratio * relaxation.longitudinal_m;
+  const double max_lateral = std::tan(relaxation.max_slip_angle_rad) * relaxation.lateral_m;
+  deflection.longitudinal =
+      std::clamp(deflection.longitudinal, -max_longitudinal, max_longitudinal);
+  deflection.lateral = std::clamp(deflection.lateral, -max_lateral, max_lateral);
+}
+
+double slipAngle(const TyreDeflection& deflection, const Relaxation& relaxation) {
+  return std::atan(deflection.lateral / relaxation.lateral_m);
+}
+
+double slipRatio(const TyreDeflection& deflection, const Relaxation& relaxation) {
+  return deflection.longitudinal / relaxation.longitudinal_m;
+}
+
+}  // namespace kart::sim
