@@ -10,4 +10,7 @@ namespace kart::cli {
 /// `kart track info` and `kart track raceline`.
 void registerTrackCommands(CLI::App& app);
 
+/// `kart sim` (built only with the simulator, i.e. when Bullet is found).
+void registerSimCommands(CLI::App& app);
+
 }  // namespace kart::cli

@@ -33,11 +33,14 @@ struct WheelDynamics {
   TyreDeflection deflection;
 };
 
-/// Moves `value` toward `target` with a first-order lag of time constant `tau` over `dt`.
-double firstOrderLag(double value, double target, double tau, double dt) {
-  if (!(tau > 0.0)) return target;
-  return target + (value - target) * std::exp(-dt / tau);
-}
+/// A first-order lag of time constant `tau` sampled every `dt` (exact for a held target).
+struct FirstOrderLag {
+  double keep = 0.0;  // exp(-dt / tau); 0 for no lag
+  FirstOrderLag() = default;
+  FirstOrderLag(double tau, double dt) : keep(tau > 0.0 ? std::exp(-dt / tau) : 0.0) {}
+  /// `value` one step later, moving toward `target`.
+  double step(double value, double target) const { return target + (value - target) * keep; }
+};
 
 /// Reduces |spin| by a friction torque `torque` >= 0 acting over `dt`, never past zero.
 double applyFrictionTorque(double spin, double torque, double inertia, double dt) {
@@ -68,6 +71,7 @@ struct KartPlant::Impl {
   double mass = 0.0;
   double effective_mass = 0.0;  // chassis plus the wheels' spin inertia
   Relaxation relaxation;
+  FirstOrderLag steering_lag, motor_lag, acceleration_filter;
 
   // Bullet: the world, a ground plane and the chassis.
   btDefaultCollisionConfiguration collision_config;
@@ -117,6 +121,9 @@ KartPlant::Impl::Impl(const KartParams& nominal, const SimConfig& sim_config,
   mass = params.chassis.mass_kg;
   relaxation.lateral_m = config.tyre.relaxation_lateral_m;
   relaxation.longitudinal_m = config.tyre.relaxation_longitudinal_m;
+  steering_lag = {config.actuators.steering_lag_s, dt};
+  motor_lag = {config.actuators.motor_lag_s, dt};
+  acceleration_filter = {config.actuators.tracking_filter_s, dt};
   buildWheels();
 
   world.setGravity(toBt(0, 0, -kGravity));
@@ -144,6 +151,7 @@ KartPlant::Impl::Impl(const KartParams& nominal, const SimConfig& sim_config,
 
   for (int i = 0; i < kWheelCount; ++i) {
     wheels[i].spin = start.speed_m_per_s / geometry[i].radius;
+    state.wheels[i].spin_rad_per_s = wheels[i].spin;
   }
   effective_mass = mass;
   for (const WheelGeometry& g : geometry) effective_mass += g.inertia / (g.radius * g.radius);
@@ -186,12 +194,15 @@ void KartPlant::Impl::buildWheels() {
     g.rest_length = static_length + static_compression;
     g.bump_length = static_length - s.travel_m;
     g.tyre = plantTyre(*l.axle, config.tyre);
+    state.wheels[i].in_contact = true;
+    state.wheels[i].normal_load_n = l.static_load;
+    state.wheels[i].compression_m = static_compression;
   }
 }
 
 void KartPlant::Impl::updateSteering() {
   const ActuatorConfig& a = config.actuators;
-  const double lagged = firstOrderLag(column_angle, command.steer, a.steering_lag_s, dt);
+  const double lagged = steering_lag.step(column_angle, command.steer);
   const double max_change = a.steering_rate_max_rad_per_s * dt;
   column_angle += std::clamp(lagged - column_angle, -max_change, max_change);
 }
@@ -209,8 +220,7 @@ void KartPlant::Impl::updateDrive() {
     const double drag =
         0.5 * config.aero.air_density_kg_per_m3 * config.aero.drag_area_m2 * speed * speed;
     const double rolling = speed > 0.1 ? config.tyre.rolling_resistance * mass * kGravity : 0.0;
-    measured_acceleration =
-        firstOrderLag(measured_acceleration, state.dvx_dt, a.tracking_filter_s, dt);
+    measured_acceleration = acceleration_filter.step(measured_acceleration, state.dvx_dt);
     const double error = requested - measured_acceleration;
     // At a standstill with no drive asked the brakes hold the kart: no windup.
     if (speed < 0.1 && requested <= 0.0) tracking_integral = 0.0;
@@ -223,7 +233,7 @@ void KartPlant::Impl::updateDrive() {
   const double differential = 0.25 * mass * command.tv;
   const double motor_share = std::max(total_force, 0.0);
   const double brake_target = std::max(-total_force, 0.0);
-  brake_force = firstOrderLag(brake_force, brake_target, a.motor_lag_s, dt);
+  brake_force = motor_lag.step(brake_force, brake_target);
 
   const double radius = params.wheels.radius_rear_m;
   const double targets[2] = {(0.5 * motor_share - differential) * radius,
@@ -235,7 +245,7 @@ void KartPlant::Impl::updateDrive() {
     if (spin > 1e-6) limit = std::min(limit, params.drive.motor_power_w / spin);
     double target = std::clamp(targets[side], -limit, limit);
     if (target < 0.0) target *= regen;
-    motor_torque[side] = firstOrderLag(motor_torque[side], target, a.motor_lag_s, dt);
+    motor_torque[side] = motor_lag.step(motor_torque[side], target);
   }
 }
 

@@ -103,6 +103,8 @@ void validateSimConfig(const SimConfig& c, const std::string& source) {
     throw InputError(source, 0, "mismatch.tyre_curvature_e", "must be <= 1");
   }
   requirePositive(c.termination.max_tilt_rad, source, "termination.max_tilt_rad");
+  requirePositive(c.termination.max_speed_m_per_s, source, "termination.max_speed_m_per_s");
+  requirePositive(c.termination.max_height_m, source, "termination.max_height_m");
   requireNonNegative(c.termination.off_track_margin_m, source, "termination.off_track_margin_m");
 }
 

@@ -193,12 +193,16 @@ struct MismatchConfig {
 
 /// When a run ends on its own.
 struct TerminationConfig {
-  double max_tilt_rad = 1.0;        ///< roll or pitch beyond this is a roll-over (57 deg)
+  double max_tilt_rad = 1.0;        ///< tilt of the body's up axis that is a roll-over (57 deg)
   double off_track_margin_m = 0.5;  ///< CoG this far outside a track edge ends the run
+  double max_speed_m_per_s = 50.0;  ///< faster than this the physics has diverged
+  double max_height_m = 2.0;        ///< CoG higher than this: the physics has diverged
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("max_tilt_rad", max_tilt_rad, "tilt of the chassis that counts as a roll-over [rad]");
+    v("max_speed_m_per_s", max_speed_m_per_s, "speed that counts as a diverged physics [m/s]");
+    v("max_height_m", max_height_m, "CoG height that counts as a diverged physics [m]");
     v("off_track_margin_m", off_track_margin_m, "CoG this far past an edge ends the run [m]");
   }
 };

@@ -12,8 +12,8 @@ std::string_view toString(SimStatus status) {
   switch (status) {
     case SimStatus::kRunning:
       return "running";
-    case SimStatus::kNonFinite:
-      return "non_finite";
+    case SimStatus::kDiverged:
+      return "diverged";
     case SimStatus::kRolledOver:
       return "rolled_over";
     case SimStatus::kOffTrack:
@@ -78,12 +78,14 @@ void SimVehicle::stepOnce() {
 void SimVehicle::checkStatus() {
   const PlantState& s = plant_.state();
   SimStatus status = SimStatus::kRunning;
-  if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.z) || !std::isfinite(s.vx) ||
-      !std::isfinite(s.vy) || !std::isfinite(s.yaw_rate) || !std::isfinite(s.roll) ||
-      !std::isfinite(s.pitch)) {
-    status = SimStatus::kNonFinite;
-  } else if (std::abs(s.roll) > config_.termination.max_tilt_rad ||
-             std::abs(s.pitch) > config_.termination.max_tilt_rad) {
+  const double speed = std::hypot(s.vx, s.vy);
+  // z of the body's up axis: cos(tilt) = cos(roll) cos(pitch), whatever the Euler branch.
+  const double up_z = std::cos(s.roll) * std::cos(s.pitch);
+  if (!std::isfinite(s.x) || !std::isfinite(s.y) || !std::isfinite(s.z) || !std::isfinite(speed) ||
+      !std::isfinite(s.yaw_rate) || !std::isfinite(up_z) ||
+      speed > config_.termination.max_speed_m_per_s || s.z > config_.termination.max_height_m) {
+    status = SimStatus::kDiverged;
+  } else if (up_z < std::cos(config_.termination.max_tilt_rad)) {
     status = SimStatus::kRolledOver;
   } else if (track_ != nullptr && step_ % check_period_steps_ == 0) {
     const Pose2 pose{s.x, s.y, s.yaw};

@@ -19,12 +19,12 @@ namespace kart::sim {
 /// How a simulated run stands. Anything but kRunning ends it: time no longer advances.
 enum class SimStatus : std::uint8_t {
   kRunning,
-  kNonFinite,   ///< the physics produced NaN or infinity
-  kRolledOver,  ///< roll or pitch beyond the termination limit
+  kDiverged,    ///< the physics blew up: NaN or infinity, or a speed or height no kart has
+  kRolledOver,  ///< the chassis tilted beyond the termination limit
   kOffTrack,    ///< the CoG left the track's edge by more than the margin
 };
 
-/// The status as a word for logs and summaries ("running", "non_finite", ...).
+/// The status as a word for logs and summaries ("running", "diverged", ...).
 std::string_view toString(SimStatus status);
 
 /// How the commands sent were treated (see safeCommand).

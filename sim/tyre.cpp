@@ -5,17 +5,25 @@
 
 namespace kart::sim {
 
+namespace {
+
+/// cos(atan(x)), without the trigonometry.
+double cosOfAtan(double x) { return 1.0 / std::sqrt(1.0 + x * x); }
+
+}  // namespace
+
 double MagicFormula::operator()(double x) const {
   const double bx = b * x;
-  return d * std::sin(c * std::atan(bx - e * (bx - std::atan(bx))));
+  const double argument = e == 0.0 ? bx : bx - e * (bx - std::atan(bx));
+  return d * std::sin(c * std::atan(argument));
 }
 
 TyreForce tyreForce(const TyreModel& tyre, double alpha, double kappa, double normal_load) {
   if (!(normal_load > 0.0)) return {};
-  const double b_xa = tyre.rbx1 * std::cos(std::atan(tyre.rbx2 * kappa));
-  const double b_yk = tyre.rby1 * std::cos(std::atan(tyre.rby2 * alpha));
-  const double g_xa = std::cos(std::atan(b_xa * alpha));
-  const double g_yk = std::cos(std::atan(b_yk * kappa));
+  const double b_xa = tyre.rbx1 * cosOfAtan(tyre.rbx2 * kappa);
+  const double b_yk = tyre.rby1 * cosOfAtan(tyre.rby2 * alpha);
+  const double g_xa = cosOfAtan(b_xa * alpha);
+  const double g_yk = cosOfAtan(b_yk * kappa);
   return {normal_load * g_xa * tyre.longitudinal(kappa), normal_load * g_yk * tyre.lateral(alpha)};
 }
 

@@ -35,7 +35,9 @@ kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_tes
 
 if(KART_HAVE_BULLET)
   kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)
+  kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
   kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
+  kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
 endif()
 
 if(KART_BUILD_CLI)
@@ -43,6 +45,12 @@ if(KART_BUILD_CLI)
            COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
                    KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/track_commands_test.sh)
+  if(KART_HAVE_BULLET)
+    add_test(NAME cli_sim_command
+             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
+                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/sim_command_test.sh)
+  endif()
 endif()
 
 if(KART_BUILD_BENCHMARKS)

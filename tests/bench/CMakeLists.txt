@@ -11,3 +11,6 @@ function(kart_add_benchmark name source)
 endfunction()
 
 kart_add_benchmark(frenet_bench frenet_bench.cpp DEPS kart_tracks)
+if(KART_HAVE_BULLET)
+  kart_add_benchmark(sim_bench sim_bench.cpp DEPS kart_sim PkgConfig::BULLET64)
+endif()
