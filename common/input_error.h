@@ -35,4 +35,10 @@ class InputError : public std::runtime_error {
   std::string field_;
 };
 
+/// Throws InputError(source, 0, field, ...) unless `value` is finite and > 0.
+void requirePositive(double value, const std::string& source, const std::string& field);
+
+/// Throws InputError(source, 0, field, ...) unless `value` is finite and >= 0.
+void requireNonNegative(double value, const std::string& source, const std::string& field);
+
 }  // namespace kart

@@ -6,15 +6,6 @@
 #include "common/input_error.h"
 
 namespace kart {
-namespace {
-
-void requirePositive(double value, const std::string& source, const std::string& field) {
-  if (!(value > 0.0)) {
-    throw InputError(source, 0, field, "must be positive, found " + std::to_string(value));
-  }
-}
-
-}  // namespace
 
 void validateKartParams(const KartParams& p, const std::string& source) {
   requirePositive(p.chassis.mass_kg, source, "chassis.mass_kg");

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, and runs the main job (the README's first
-# command). Today the main job describes the default track and computes its
-# minimum-curvature reference line into results/; the full simulation study of the paper
+# command). Today the main job describes the default track, computes its minimum-curvature
+# reference line and runs the simulator's open-loop manoeuvres (straight-line acceleration,
+# step steer, ramp steer) into results/; the full simulation study of the paper
 # (collect, train, race both controllers, report, render) joins it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,4 +12,7 @@ kart=build/release/experiments/kart
 mkdir -p results
 "$kart" track info --track tracks/indoor180.csv
 "$kart" track raceline --track tracks/indoor180.csv --out results/indoor180_raceline.csv
+for manoeuvre in straight_acceleration step_steer ramp_steer; do
+  "$kart" sim --commands "experiments/manoeuvres/$manoeuvre.csv" --out "results/sim_$manoeuvre"
+done
 echo "results are in $(pwd)/results"

@@ -8,18 +8,6 @@
 namespace kart::sim {
 namespace {
 
-void requirePositive(double value, const std::string& source, const std::string& field) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    throw InputError(source, 0, field, "must be a positive number, found " + std::to_string(value));
-  }
-}
-
-void requireNonNegative(double value, const std::string& source, const std::string& field) {
-  if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw InputError(source, 0, field, "must be >= 0, found " + std::to_string(value));
-  }
-}
-
 /// A rate that must divide the physics rate (so that samples fall on physics steps).
 void requireDivisor(double rate, double physics_rate, const std::string& source,
                     const std::string& field) {
@@ -37,8 +25,9 @@ void validateChannel(const SensorChannelConfig& c, double physics_rate, const st
   requireNonNegative(c.latency_s, source, "sensors." + name + ".latency_s");
   requireNonNegative(c.noise_std, source, "sensors." + name + ".noise_std");
   requireNonNegative(c.angle_noise_std, source, "sensors." + name + ".angle_noise_std");
-  if (!std::isfinite(c.bias))
+  if (!std::isfinite(c.bias)) {
     throw InputError(source, 0, "sensors." + name + ".bias", "not finite");
+  }
   if (!std::isfinite(c.angle_bias)) {
     throw InputError(source, 0, "sensors." + name + ".angle_bias", "not finite");
   }
@@ -65,8 +54,9 @@ void validateSimConfig(const SimConfig& c, const std::string& source) {
   requireNonNegative(c.suspension.bump_stop_factor, source, "suspension.bump_stop_factor");
   requirePositive(c.tyre.longitudinal_b, source, "tyre.longitudinal_b");
   requirePositive(c.tyre.longitudinal_c, source, "tyre.longitudinal_c");
-  if (!(c.tyre.longitudinal_e <= 1.0))
+  if (!(c.tyre.longitudinal_e <= 1.0)) {
     throw InputError(source, 0, "tyre.longitudinal_e", "must be <= 1");
+  }
   requireNonNegative(c.tyre.combined_rbx1, source, "tyre.combined_rbx1");
   requireNonNegative(c.tyre.combined_rbx2, source, "tyre.combined_rbx2");
   requireNonNegative(c.tyre.combined_rby1, source, "tyre.combined_rby1");

@@ -2,23 +2,7 @@
 # End-to-end test of `kart sim`: the shipped manoeuvres run and write their files; the same
 # seed gives the same log; bad input exits 2 with one line naming the file, line and field.
 set -u
-kart=${KART:?set KART to the kart executable}
-root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-expect() {
-  local status=$1 pattern=$2
-  shift 3
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  [ "$got" -eq "$status" ] || fail "'$*' exited $got, expected $status: $out"
-  echo "$out" | grep -Eq -- "$pattern" || fail "'$*' output lacks /$pattern/: $out"
-}
+source "$(dirname "$0")/cli_test_lib.sh"
 
 manoeuvres=$root/experiments/manoeuvres
 expect 0 "sim: running after 18 s" -- "$kart" sim --commands "$manoeuvres/straight_acceleration.csv" --out "$work/a"
@@ -56,8 +40,4 @@ lines=$("$kart" sim --commands "$work/back.csv" --out "$work/x" 2>&1 | wc -l)
 [ "$lines" -eq 1 ] || fail "bad input printed $lines lines, expected 1"
 expect 2 "commands is required" -- "$kart" sim --out "$work/x"
 
-if [ "$failures" -gt 0 ]; then
-  echo "$failures failure(s)"
-  exit 1
-fi
-echo "kart sim: all checks passed"
+finish "kart sim"

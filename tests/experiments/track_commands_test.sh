@@ -2,25 +2,7 @@
 # End-to-end test of `kart track info` and `kart track raceline`: exit status 0 with the
 # expected output on good input, 2 with one clear line on bad input.
 set -u
-kart=${KART:?set KART to the kart executable}
-root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
-
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect STATUS PATTERN -- COMMAND...: runs the command, checks its exit status and that its
-# combined output matches the extended regular expression PATTERN.
-expect() {
-  local status=$1 pattern=$2
-  shift 3
-  local out
-  out=$("$@" 2>&1)
-  local got=$?
-  [ "$got" -eq "$status" ] || fail "'$*' exited $got, expected $status: $out"
-  echo "$out" | grep -Eq -- "$pattern" || fail "'$*' output lacks /$pattern/: $out"
-}
+source "$(dirname "$0")/cli_test_lib.sh"
 
 expect 0 "length +1[78][0-9]\.[0-9]+ m" -- "$kart" track info --track "$root/tracks/indoor180.csv"
 expect 0 '"length_m"' -- "$kart" track info --track "$root/tracks/technical.csv" --json
@@ -51,8 +33,4 @@ expect 2 "typo.yaml:2: margn_m: unknown key" -- "$kart" track raceline --track "
   --out "$work/r4.csv" --config "$work/typo.yaml"
 expect 2 "cannot write" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/no/dir/r.csv"
 
-if [ "$failures" -gt 0 ]; then
-  echo "$failures failed"
-  exit 1
-fi
-echo "all track command checks passed"
+finish "kart track"
