@@ -10,6 +10,9 @@ chassis:
   half_track_front_m: 0.48  # (RimoAxleConstants.java)
   half_track_rear_m: 0.54   # w_r (RimoAxleConstants.java)
   cog_height_m: 0.25        # h
+  footprint_front_m: 0.95   # CoG to the front of the kart (our estimate, not published)
+  footprint_rear_m: 0.70    # CoG to the rear of the kart (our estimate)
+  half_width_m: 0.65        # half width over the rear tyres (our estimate)
 wheels:
   radius_front_m: 0.115
   radius_rear_m: 0.12
@@ -29,3 +32,4 @@ drive:
   max_braking_mps2: 4.2     # the paper's bound on acc_cmd
   max_acceleration_cmd_mps2: 2.0  # the paper's bound on acc_cmd
   max_torque_vectoring_mps2: 1.7  # |tv| (torqueveccap.m)
+  brake_front_share: 0.35   # front share of the friction-brake force (our estimate)

@@ -15,6 +15,9 @@ void validateKartParams(const KartParams& p, const std::string& source) {
   requirePositive(p.chassis.half_track_front_m, source, "chassis.half_track_front_m");
   requirePositive(p.chassis.half_track_rear_m, source, "chassis.half_track_rear_m");
   requirePositive(p.chassis.cog_height_m, source, "chassis.cog_height_m");
+  requirePositive(p.chassis.footprint_front_m, source, "chassis.footprint_front_m");
+  requirePositive(p.chassis.footprint_rear_m, source, "chassis.footprint_rear_m");
+  requirePositive(p.chassis.half_width_m, source, "chassis.half_width_m");
   requirePositive(p.wheels.radius_front_m, source, "wheels.radius_front_m");
   requirePositive(p.wheels.radius_rear_m, source, "wheels.radius_rear_m");
   for (const auto& [name, tyre] :
@@ -43,6 +46,9 @@ void validateKartParams(const KartParams& p, const std::string& source) {
   requirePositive(p.drive.max_braking_mps2, source, "drive.max_braking_mps2");
   requirePositive(p.drive.max_acceleration_cmd_mps2, source, "drive.max_acceleration_cmd_mps2");
   requirePositive(p.drive.max_torque_vectoring_mps2, source, "drive.max_torque_vectoring_mps2");
+  if (!(p.drive.brake_front_share >= 0.0 && p.drive.brake_front_share <= 1.0)) {
+    throw InputError(source, 0, "drive.brake_front_share", "must lie in [0, 1]");
+  }
 }
 
 KartParams loadKartParams(const std::string& path) {

@@ -18,6 +18,9 @@ struct ChassisParams {
   double half_track_front_m = 0.48;  ///< (RimoAxleConstants.java)
   double half_track_rear_m = 0.54;   ///< w_r (RimoAxleConstants.java)
   double cog_height_m = 0.25;        ///< h
+  double footprint_front_m = 0.95;   ///< CoG to the front of the kart (estimate)
+  double footprint_rear_m = 0.70;    ///< CoG to the rear of the kart (estimate)
+  double half_width_m = 0.65;        ///< half the width over the rear tyres (estimate)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -28,6 +31,9 @@ struct ChassisParams {
     v("half_track_front_m", half_track_front_m, "[m] (RimoAxleConstants.java)");
     v("half_track_rear_m", half_track_rear_m, "w_r [m] (RimoAxleConstants.java)");
     v("cog_height_m", cog_height_m, "h [m]");
+    v("footprint_front_m", footprint_front_m, "CoG to the front of the footprint [m] (estimate)");
+    v("footprint_rear_m", footprint_rear_m, "CoG to the rear of the footprint [m] (estimate)");
+    v("half_width_m", half_width_m, "half the kart's width [m] (estimate)");
   }
 };
 
@@ -73,6 +79,7 @@ struct DriveParams {
   double max_braking_mps2 = 4.2;           ///< strongest deceleration commanded (paper's bound)
   double max_acceleration_cmd_mps2 = 2.0;  ///< largest acc_cmd (paper's bound)
   double max_torque_vectoring_mps2 = 1.7;  ///< |tv| at most (torqueveccap.m)
+  double brake_front_share = 0.35;  ///< share of the friction-brake force at the front (estimate)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -83,6 +90,7 @@ struct DriveParams {
     v("max_braking_mps2", max_braking_mps2, "strongest commanded deceleration [m/s^2]");
     v("max_acceleration_cmd_mps2", max_acceleration_cmd_mps2, "largest acc_cmd [m/s^2]");
     v("max_torque_vectoring_mps2", max_torque_vectoring_mps2, "|tv| at most [m/s^2]");
+    v("brake_front_share", brake_front_share, "front share of the friction-brake force [-]");
   }
 };
 

@@ -75,9 +75,6 @@ void validateSimConfig(const SimConfig& c, const std::string& source) {
   requirePositive(c.actuators.tracking_ki_per_s, source, "actuators.tracking_ki_per_s");
   requireNonNegative(c.actuators.tracking_filter_s, source, "actuators.tracking_filter_s");
   requirePositive(c.actuators.regen_fade_m_per_s, source, "actuators.regen_fade_m_per_s");
-  if (!(c.actuators.brake_front_share >= 0.0 && c.actuators.brake_front_share <= 1.0)) {
-    throw InputError(source, 0, "actuators.brake_front_share", "must lie in [0, 1]");
-  }
   requireNonNegative(c.actuators.steering_lag_s, source, "actuators.steering_lag_s");
   requirePositive(c.actuators.steering_rate_max_rad_per_s, source,
                   "actuators.steering_rate_max_rad_per_s");

@@ -113,7 +113,6 @@ struct ActuatorConfig {
   double tracking_ki_per_s = 6.0;            ///< [1/s]
   double tracking_filter_s = 0.02;           ///< low-pass of the measured acceleration
   double regen_fade_m_per_s = 0.5;           ///< negative motor torque fades out below this speed
-  double brake_front_share = 0.35;           ///< share of the friction brake force at the front
   double steering_lag_s = 0.05;              ///< first-order lag of the column angle
   double steering_rate_max_rad_per_s = 4.0;  ///< column slew-rate limit
 
@@ -127,7 +126,6 @@ struct ActuatorConfig {
     v("tracking_ki_per_s", tracking_ki_per_s, "PI integral gain [1/s]");
     v("tracking_filter_s", tracking_filter_s, "low-pass of the measured acceleration [s]");
     v("regen_fade_m_per_s", regen_fade_m_per_s, "negative motor torque fades below [m/s]");
-    v("brake_front_share", brake_front_share, "front share of the friction brake force [-]");
     v("steering_lag_s", steering_lag_s, "first-order lag of the column angle [s]");
     v("steering_rate_max_rad_per_s", steering_rate_max_rad_per_s, "column slew limit [rad/s]");
   }

@@ -55,9 +55,9 @@ TEST(SimConfig, RejectsImpossibleValuesByName) {
   test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
                          {"sim.yaml", 0, "suspension.stiffness_rear_n_per_m", "positive"});
   config = SimConfig{};
-  config.actuators.brake_front_share = 1.5;
+  config.tyre.relaxation_lateral_m = 0.0;
   test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
-                         {"sim.yaml", 0, "actuators.brake_front_share", "[0, 1]"});
+                         {"sim.yaml", 0, "tyre.relaxation_lateral_m", "positive"});
 }
 
 TEST(SimConfig, UnknownKeysAreRefusedWithTheirLine) {
