@@ -30,6 +30,8 @@ kart_add_test(tracks_track_test tracks/track_test.cpp DEPS kart_tracks)
 kart_add_test(tracks_min_curvature_test tracks/min_curvature_test.cpp DEPS kart_tracks)
 kart_add_test(tracks_track_files_test tracks/track_files_test.cpp DEPS kart_tracks)
 kart_add_test(models_kart_params_test models/kart_params_test.cpp DEPS kart_models)
+kart_add_test(models_nominal_model_test models/nominal_model_test.cpp DEPS kart_models)
+kart_add_test(models_spatial_dynamics_test models/spatial_dynamics_test.cpp DEPS kart_models)
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 
