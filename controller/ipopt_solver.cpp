@@ -1,0 +1,437 @@
+#include "controller/ipopt_solver.h"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/input_error.h"
+#include "common/ipopt_application.h"
+
+namespace kart {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+constexpr int kNodeSize = kStateSize + kInputSize;  // x_j then u_j
+constexpr int kRowsPerInterval = kStateSize + 1;    // continuity, then the track row
+
+/// The OCP as an Ipopt NLP (layout in ocp.h). Shooting results are cached per iterate.
+class OcpNlp final : public Ipopt::TNLP {
+ public:
+  OcpNlp(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm,
+         bool exact_hessian)
+      : ocp_(ocp),
+        s0_(s0),
+        x0_(x0),
+        warm_(warm),
+        exact_hessian_(exact_hessian),
+        n_intervals_(ocp.intervals()),
+        weights_(ocp.inputWeights()),
+        shots_(n_intervals_),
+        a_(n_intervals_),
+        b_(n_intervals_) {
+    const auto [heading, offset] = ocp.terminalReference(s0);
+    terminal_heading_ = heading;
+    terminal_offset_ = offset;
+  }
+
+  int variables() const { return kNodeSize * n_intervals_ + kStateSize; }
+  int constraints() const { return kRowsPerInterval * n_intervals_ + 1; }
+  static int stateIndex(int j) { return kNodeSize * j; }
+  static int inputIndex(int j) { return kNodeSize * j + kStateSize; }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = variables();
+    m = constraints();
+    nnz_jac_g = n_intervals_ * (kStateSize * kNodeSize + kStateSize + 2) + 2;
+    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3
+                               : n_intervals_ * kInputSize + 3;
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    const Box<kStateSize>& states = ocp_.stateBounds();
+    const Box<kInputSize>& inputs = ocp_.inputBounds();
+    for (int j = 0; j <= n_intervals_; ++j) {
+      for (int i = 0; i < kStateSize; ++i) {
+        // Node 0 is the measurement: fixed (Ipopt makes it a parameter).
+        x_l[stateIndex(j) + i] = j == 0 ? x0_(i) : states.lower(i);
+        x_u[stateIndex(j) + i] = j == 0 ? x0_(i) : states.upper(i);
+      }
+      if (j == n_intervals_) break;
+      for (int i = 0; i < kInputSize; ++i) {
+        x_l[inputIndex(j) + i] = inputs.lower(i);
+        x_u[inputIndex(j) + i] = inputs.upper(i);
+      }
+    }
+    for (int j = 0; j <= n_intervals_; ++j) {
+      const auto [lower, upper] = ocp_.trackBounds(s0_ + ocp_.nodeOffset(j));
+      const int track_row =
+          j < n_intervals_ ? kRowsPerInterval * j + kStateSize : kRowsPerInterval * n_intervals_;
+      g_l[track_row] = lower;
+      g_u[track_row] = upper;
+      if (j == n_intervals_) break;
+      for (int i = 0; i < kStateSize; ++i) {
+        g_l[kRowsPerInterval * j + i] = 0.0;
+        g_u[kRowsPerInterval * j + i] = 0.0;
+      }
+    }
+    return true;
+  }
+
+  bool get_starting_point(Index, bool init_x, Number* x, bool init_z, Number* z_l, Number* z_u,
+                          Index, bool init_lambda, Number* lambda) override {
+    if (init_x) {
+      const OcpTrajectory start = warm_ != nullptr ? warm_->primal : ocp_.coldStart(x0_);
+      for (int j = 0; j <= n_intervals_; ++j) {
+        Eigen::Map<StateVector>(x + stateIndex(j)) = j == 0 ? x0_ : start.x[j];
+        if (j < n_intervals_) Eigen::Map<InputVector>(x + inputIndex(j)) = start.u[j];
+      }
+    }
+    if (init_z || init_lambda) {
+      if (warm_ == nullptr || !warm_->has_duals) return false;
+      const OcpDuals& d = warm_->duals;
+      for (int j = 0; j <= n_intervals_; ++j) {
+        if (init_z) {
+          Eigen::Map<StateVector>(z_l + stateIndex(j)) = d.state_lower[j];
+          Eigen::Map<StateVector>(z_u + stateIndex(j)) = d.state_upper[j];
+          if (j < n_intervals_) {
+            Eigen::Map<InputVector>(z_l + inputIndex(j)) = d.input_lower[j];
+            Eigen::Map<InputVector>(z_u + inputIndex(j)) = d.input_upper[j];
+          }
+        }
+        if (init_lambda) {
+          if (j < n_intervals_) {
+            Eigen::Map<StateVector>(lambda + kRowsPerInterval * j) = d.continuity[j];
+            lambda[kRowsPerInterval * j + kStateSize] = d.track[j];
+          } else {
+            lambda[kRowsPerInterval * n_intervals_] = d.track[j];
+          }
+        }
+      }
+    }
+    return true;
+  }
+
+  bool eval_f(Index, const Number* z, bool, Number& value) override {
+    double total = 0.0;
+    for (int j = 0; j < n_intervals_; ++j) {
+      const Eigen::Map<const InputVector> u(z + inputIndex(j));
+      total += 0.5 * u.dot(weights_.cwiseProduct(u));
+    }
+    const Eigen::Map<const StateVector> x(z + stateIndex(n_intervals_));
+    const OcpWeights& w = ocp_.settings().weights;
+    total += 0.5 * (w.terminal_time * x(kTime) * x(kTime) +
+                    w.terminal_heading * std::pow(x(kEpsi) - terminal_heading_, 2) +
+                    w.terminal_offset * std::pow(x(kEy) - terminal_offset_, 2));
+    value = total;
+    return std::isfinite(value);
+  }
+
+  bool eval_grad_f(Index n, const Number* z, bool, Number* grad) override {
+    std::fill(grad, grad + n, 0.0);
+    for (int j = 0; j < n_intervals_; ++j) {
+      Eigen::Map<InputVector>(grad + inputIndex(j)) =
+          weights_.cwiseProduct(Eigen::Map<const InputVector>(z + inputIndex(j)));
+    }
+    const int last = stateIndex(n_intervals_);
+    const OcpWeights& w = ocp_.settings().weights;
+    grad[last + kTime] = w.terminal_time * z[last + kTime];
+    grad[last + kEpsi] = w.terminal_heading * (z[last + kEpsi] - terminal_heading_);
+    grad[last + kEy] = w.terminal_offset * (z[last + kEy] - terminal_offset_);
+    return true;
+  }
+
+  bool eval_g(Index, const Number* z, bool new_x, Index, Number* g) override {
+    if (!shoot(z, new_x)) return false;
+    for (int j = 0; j < n_intervals_; ++j) {
+      Eigen::Map<StateVector>(g + kRowsPerInterval * j) =
+          shots_[j] - Eigen::Map<const StateVector>(z + stateIndex(j + 1));
+      g[kRowsPerInterval * j + kStateSize] = z[stateIndex(j) + kEy] + z[inputIndex(j) + kSlack];
+    }
+    g[kRowsPerInterval * n_intervals_] =
+        z[stateIndex(n_intervals_) + kEy] + z[inputIndex(n_intervals_ - 1) + kSlack];
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* z, bool new_x, Index, Index, Index* rows, Index* cols,
+                  Number* values) override {
+    int k = 0;
+    if (values == nullptr) {
+      for (int j = 0; j < n_intervals_; ++j) {
+        for (int i = 0; i < kStateSize; ++i) {
+          for (int c = 0; c < kNodeSize; ++c) {
+            rows[k] = kRowsPerInterval * j + i;
+            cols[k++] = stateIndex(j) + c;
+          }
+          rows[k] = kRowsPerInterval * j + i;
+          cols[k++] = stateIndex(j + 1) + i;
+        }
+        rows[k] = kRowsPerInterval * j + kStateSize;
+        cols[k++] = stateIndex(j) + kEy;
+        rows[k] = kRowsPerInterval * j + kStateSize;
+        cols[k++] = inputIndex(j) + kSlack;
+      }
+      rows[k] = kRowsPerInterval * n_intervals_;
+      cols[k++] = stateIndex(n_intervals_) + kEy;
+      rows[k] = kRowsPerInterval * n_intervals_;
+      cols[k++] = inputIndex(n_intervals_ - 1) + kSlack;
+      return true;
+    }
+    if (!shoot(z, new_x)) return false;
+    for (int j = 0; j < n_intervals_; ++j) {
+      for (int i = 0; i < kStateSize; ++i) {
+        for (int c = 0; c < kStateSize; ++c) values[k++] = a_[j](i, c);
+        for (int c = 0; c < kInputSize; ++c) values[k++] = b_[j](i, c);
+        values[k++] = -1.0;
+      }
+      values[k++] = 1.0;
+      values[k++] = 1.0;
+    }
+    values[k++] = 1.0;
+    values[k++] = 1.0;
+    return true;
+  }
+
+  bool eval_h(Index, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
+              Index, Index* rows, Index* cols, Number* values) override {
+    const int last = stateIndex(n_intervals_);
+    const OcpWeights& w = ocp_.settings().weights;
+    int k = 0;
+    if (values == nullptr) {
+      for (int j = 0; j < n_intervals_; ++j) {
+        if (exact_hessian_) {
+          for (int r = 0; r < kNodeSize; ++r) {
+            for (int c = 0; c <= r; ++c) {
+              rows[k] = stateIndex(j) + r;
+              cols[k++] = stateIndex(j) + c;
+            }
+          }
+        } else {
+          for (int i = 0; i < kInputSize; ++i) {
+            rows[k] = cols[k] = inputIndex(j) + i;
+            ++k;
+          }
+        }
+      }
+      for (const int i : {kTime, kEpsi, kEy}) {
+        rows[k] = cols[k] = last + i;
+        ++k;
+      }
+      return true;
+    }
+    for (int j = 0; j < n_intervals_; ++j) {
+      if (exact_hessian_) {
+        const Eigen::Matrix<double, kNodeSize, kNodeSize> h =
+            constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j));
+        for (int r = 0; r < kNodeSize; ++r) {
+          for (int c = 0; c <= r; ++c) {
+            double value = h(r, c);
+            if (r == c && r >= kStateSize) value += obj_factor * weights_(r - kStateSize);
+            values[k++] = value;
+          }
+        }
+      } else {
+        for (int i = 0; i < kInputSize; ++i) values[k++] = obj_factor * weights_(i);
+      }
+    }
+    values[k++] = obj_factor * w.terminal_time;
+    values[k++] = obj_factor * w.terminal_heading;
+    values[k++] = obj_factor * w.terminal_offset;
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn status, Index, const Number* z, const Number* z_l,
+                         const Number* z_u, Index, const Number*, const Number* lambda,
+                         Number obj_value, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    status_ = status;
+    cost_ = obj_value;
+    OcpSolution& out = solution_;
+    out.primal.x.resize(n_intervals_ + 1);
+    out.primal.u.resize(n_intervals_);
+    OcpDuals& d = out.duals;
+    d.continuity.resize(n_intervals_);
+    d.track.resize(n_intervals_ + 1);
+    d.state_lower.resize(n_intervals_ + 1);
+    d.state_upper.resize(n_intervals_ + 1);
+    d.input_lower.resize(n_intervals_);
+    d.input_upper.resize(n_intervals_);
+    bool finite = std::isfinite(obj_value);
+    for (int j = 0; j <= n_intervals_; ++j) {
+      out.primal.x[j] = Eigen::Map<const StateVector>(z + stateIndex(j));
+      d.state_lower[j] = Eigen::Map<const StateVector>(z_l + stateIndex(j));
+      d.state_upper[j] = Eigen::Map<const StateVector>(z_u + stateIndex(j));
+      finite = finite && out.primal.x[j].allFinite();
+      if (j < n_intervals_) {
+        out.primal.u[j] = Eigen::Map<const InputVector>(z + inputIndex(j));
+        d.input_lower[j] = Eigen::Map<const InputVector>(z_l + inputIndex(j));
+        d.input_upper[j] = Eigen::Map<const InputVector>(z_u + inputIndex(j));
+        d.continuity[j] = Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j);
+        d.track[j] = lambda[kRowsPerInterval * j + kStateSize];
+        finite = finite && out.primal.u[j].allFinite();
+      } else {
+        d.track[j] = lambda[kRowsPerInterval * n_intervals_];
+      }
+    }
+    out.has_duals = true;
+    finite_ = finite;
+  }
+
+  Ipopt::SolverReturn status() const { return status_; }
+  bool finite() const { return finite_; }
+  double cost() const { return cost_; }
+  const OcpSolution& solution() const { return solution_; }
+
+ private:
+  /// Fills the shooting cache for the iterate z (if it is new).
+  bool shoot(const Number* z, bool new_x) {
+    if (new_x || !cached_) {
+      for (int j = 0; j < n_intervals_; ++j) {
+        shots_[j] = ocp_.shoot(s0_, j, Eigen::Map<const StateVector>(z + stateIndex(j)),
+                               Eigen::Map<const InputVector>(z + inputIndex(j)), &a_[j], &b_[j]);
+        if (!shots_[j].allFinite() || !a_[j].allFinite() || !b_[j].allFinite()) return false;
+      }
+      cached_ = true;
+    }
+    return true;
+  }
+
+  /// d^2 (lambda^T F_j) / d(x_j, u_j)^2 by central differences of the analytic Jacobians.
+  Eigen::Matrix<double, kNodeSize, kNodeSize> constraintHessian(
+      int j, const Number* z, const Eigen::Ref<const StateVector>& lambda) const {
+    Eigen::Matrix<double, kNodeSize, 1> point =
+        Eigen::Map<const Eigen::Matrix<double, kNodeSize, 1>>(z + stateIndex(j));
+    auto gradient = [&](const Eigen::Matrix<double, kNodeSize, 1>& p) {
+      StateJacobian a;
+      InputJacobian b;
+      ocp_.shoot(s0_, j, p.head<kStateSize>(), p.tail<kInputSize>(), &a, &b);
+      Eigen::Matrix<double, kNodeSize, 1> g;
+      g << a.transpose() * lambda, b.transpose() * lambda;
+      return g;
+    };
+    Eigen::Matrix<double, kNodeSize, kNodeSize> h;
+    for (int c = 0; c < kNodeSize; ++c) {
+      const double step = 1e-5 * std::max(1.0, std::abs(point(c)));
+      Eigen::Matrix<double, kNodeSize, 1> plus = point, minus = point;
+      plus(c) += step;
+      minus(c) -= step;
+      h.col(c) = (gradient(plus) - gradient(minus)) / (2.0 * step);
+    }
+    return 0.5 * (h + h.transpose());
+  }
+
+  const Ocp& ocp_;
+  double s0_;
+  StateVector x0_;
+  const OcpSolution* warm_;
+  bool exact_hessian_;
+  int n_intervals_;
+  InputVector weights_;
+  double terminal_heading_ = 0.0, terminal_offset_ = 0.0;
+  std::vector<StateVector> shots_;
+  std::vector<StateJacobian> a_;
+  std::vector<InputJacobian> b_;
+  bool cached_ = false;
+
+  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+  bool finite_ = false;
+  double cost_ = 0.0;
+  OcpSolution solution_;
+};
+
+SolveStatus statusOf(Ipopt::SolverReturn status) {
+  switch (status) {
+    case Ipopt::SUCCESS:
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
+      return SolveStatus::kSolved;
+    case Ipopt::MAXITER_EXCEEDED:
+      return SolveStatus::kIterationLimit;
+    case Ipopt::CPUTIME_EXCEEDED:
+      return SolveStatus::kTimeLimit;
+    case Ipopt::LOCAL_INFEASIBILITY:
+      return SolveStatus::kInfeasible;
+    default:
+      return SolveStatus::kFailed;
+  }
+}
+
+}  // namespace
+
+void validateIpoptSolverSettings(const IpoptSolverSettings& s, const std::string& source) {
+  requirePositive(s.tolerance, source, "tolerance");
+  requirePositive(s.constraint_tolerance, source, "constraint_tolerance");
+  if (s.max_iterations < 1) throw InputError(source, 0, "max_iterations", "must be at least 1");
+  requirePositive(s.max_seconds, source, "max_seconds");
+  if (s.hessian != "gauss_newton" && s.hessian != "exact") {
+    throw InputError(source, 0, "hessian", "must be gauss_newton or exact");
+  }
+  if (s.mu_strategy != "adaptive" && s.mu_strategy != "monotone") {
+    throw InputError(source, 0, "mu_strategy", "must be adaptive or monotone");
+  }
+  requirePositive(s.warm_mu_init, source, "warm_mu_init");
+  if (s.mumps_mem_percent < 1) throw InputError(source, 0, "mumps_mem_percent", "must be >= 1");
+}
+
+struct IpoptOcpSolver::Impl {
+  IpoptSolverSettings settings;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+};
+
+IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+  validateIpoptSolverSettings(settings, "Ipopt settings");
+  impl_->settings = settings;
+  impl_->app = makeIpoptApplication();
+  if (Ipopt::IsNull(impl_->app)) throw std::runtime_error("Ipopt failed to initialise");
+  Ipopt::OptionsList& options = *impl_->app->Options();
+  options.SetNumericValue("tol", settings.tolerance);
+  options.SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
+  options.SetIntegerValue("max_iter", settings.max_iterations);
+  options.SetNumericValue("max_cpu_time", settings.max_seconds);
+  options.SetStringValue("mu_strategy", settings.mu_strategy);
+  options.SetStringValue("mehrotra_algorithm", settings.mehrotra ? "yes" : "no");
+  options.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+  options.SetStringValue("hessian_approximation", "exact");
+}
+
+IpoptOcpSolver::~IpoptOcpSolver() = default;
+
+SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
+                                  const OcpSolution* warm_start) {
+  const IpoptSolverSettings& settings = impl_->settings;
+  Ipopt::OptionsList& options = *impl_->app->Options();
+  const bool warm = warm_start != nullptr && warm_start->has_duals;
+  options.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  if (warm) {
+    options.SetNumericValue("mu_init", settings.warm_mu_init);
+    options.SetNumericValue("warm_start_bound_push", 1e-6);
+    options.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    options.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+  } else {
+    options.SetNumericValue("mu_init", 0.1);
+  }
+  Ipopt::SmartPtr<OcpNlp> nlp = new OcpNlp(ocp, s0, x0, warm_start, settings.hessian == "exact");
+  const auto begin = std::chrono::steady_clock::now();
+  const Ipopt::ApplicationReturnStatus code = impl_->app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+  SolveResult result;
+  result.solve_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  if (Ipopt::IsValid(impl_->app->Statistics())) {
+    result.iterations = impl_->app->Statistics()->IterationCount();
+  }
+  result.status = statusOf(nlp->status());
+  if (code == Ipopt::Invalid_Number_Detected || !nlp->finite())
+    result.status = SolveStatus::kFailed;
+  result.solution = nlp->solution();
+  result.cost = nlp->cost();
+  return result;
+}
+
+}  // namespace kart

@@ -1,0 +1,61 @@
+#pragma once
+// The Ipopt back-end of the OCP solver interface: the full multiple-shooting NLP with its
+// exact sparsity, a Gauss-Newton Hessian (the cost is least squares) or the exact one, and
+// primal-dual warm starts.
+
+#include <memory>
+#include <string>
+
+#include "controller/ocp_solver.h"
+
+namespace kart {
+
+/// Ipopt's settings for the OCP.
+struct IpoptSolverSettings {
+  double tolerance = 1e-6;             ///< Ipopt `tol`
+  double constraint_tolerance = 1e-7;  ///< `constr_viol_tol` (absolute, unscaled)
+  int max_iterations = 100;            ///< `max_iter`: the iteration cap
+  double max_seconds = 0.5;            ///< `max_cpu_time`: the time cap (CPU time in Ipopt 3.11)
+  /// "gauss_newton" (the cost's Hessian only: the cost is least squares) or "exact" (plus
+  /// the multipliers times the shooting maps' second derivatives, by central differences of
+  /// their analytic Jacobians). Ipopt's limited-memory BFGS was tried and dropped: it needs
+  /// over 500 iterations on this OCP.
+  std::string hessian = "gauss_newton";
+  std::string mu_strategy = "adaptive";  ///< `mu_strategy`
+  double warm_mu_init = 1e-4;            ///< `mu_init` when warm-started (cold: Ipopt's 0.1)
+  bool mehrotra = false;                 ///< `mehrotra_algorithm`
+  int mumps_mem_percent = 1000;          ///< `mumps_mem_percent`
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("tolerance", tolerance, "Ipopt tol");
+    v("constraint_tolerance", constraint_tolerance, "Ipopt constr_viol_tol");
+    v("max_iterations", max_iterations, "iteration cap (max_iter)");
+    v("max_seconds", max_seconds, "time cap per solve [s] (max_cpu_time)");
+    v("hessian", hessian, "gauss_newton | exact");
+    v("mu_strategy", mu_strategy, "adaptive | monotone");
+    v("warm_mu_init", warm_mu_init, "initial barrier parameter of a warm start");
+    v("mehrotra", mehrotra, "Mehrotra's predictor-corrector (mehrotra_algorithm)");
+    v("mumps_mem_percent", mumps_mem_percent, "MUMPS workspace growth [%]");
+  }
+};
+
+/// Throws InputError naming `source` and the field for settings Ipopt cannot take.
+void validateIpoptSolverSettings(const IpoptSolverSettings& settings, const std::string& source);
+
+/// The OCP solved by Ipopt (MUMPS). One instance per controller; not thread-safe.
+class IpoptOcpSolver final : public OcpSolver {
+ public:
+  explicit IpoptOcpSolver(const IpoptSolverSettings& settings = {});
+  ~IpoptOcpSolver() override;
+
+  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+                    const OcpSolution* warm_start) override;
+  std::string name() const override { return "ipopt"; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kart

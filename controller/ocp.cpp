@@ -1,0 +1,167 @@
+#include "controller/ocp.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/input_error.h"
+#include "controller/rk4.h"
+
+namespace kart {
+
+void validateOcpSettings(const OcpSettings& s, const std::string& source) {
+  requirePositive(s.base_step_m, source, "base_step_m");
+  if (s.rk4_steps_per_interval < 0) {
+    throw InputError(source, 0, "rk4_steps_per_interval", "must be >= 0");
+  }
+  requirePositive(s.rk4_step_m, source, "rk4_step_m");
+  if (s.uniform_intervals > 0) {
+    if (s.horizon_base_steps < 1) {
+      throw InputError(source, 0, "horizon_base_steps", "must be at least 1");
+    }
+  } else {
+    if (s.grid.empty()) throw InputError(source, 0, "grid", "needs at least one node");
+    double previous = 0.0;
+    for (const double g : s.grid) {
+      if (g != std::round(g) || !(g > previous)) {
+        throw InputError(source, 0, "grid", "must be increasing whole base-step indices > 0");
+      }
+      previous = g;
+    }
+  }
+  const OcpBounds& b = s.bounds;
+  if (!(b.vx_min > 0.0 && b.vx_max > b.vx_min)) {
+    throw InputError(source, 0, "bounds.vx_min", "need 0 < vx_min < vx_max");
+  }
+  if (!(b.acc_min < 0.0 && b.acc_max > 0.0)) {
+    throw InputError(source, 0, "bounds.acc_min", "need acc_min < 0 < acc_max");
+  }
+  requirePositive(b.heading_max, source, "bounds.heading_max");
+  requirePositive(b.steer_max, source, "bounds.steer_max");
+  requirePositive(b.tv_max, source, "bounds.tv_max");
+  requirePositive(b.d_acc_max, source, "bounds.d_acc_max");
+  requirePositive(b.d_tv_max, source, "bounds.d_tv_max");
+  requirePositive(b.d_steer_max, source, "bounds.d_steer_max");
+  requireNonNegative(b.slack_max, source, "bounds.slack_max");
+  requireNonNegative(b.track_margin_m, source, "bounds.track_margin_m");
+  const OcpWeights& w = s.weights;
+  for (const auto& [name, value] :
+       {std::pair{"weights.d_acc", w.d_acc}, std::pair{"weights.d_tv", w.d_tv},
+        std::pair{"weights.d_steer", w.d_steer}, std::pair{"weights.slack", w.slack},
+        std::pair{"weights.terminal_time", w.terminal_time},
+        std::pair{"weights.terminal_heading", w.terminal_heading},
+        std::pair{"weights.terminal_offset", w.terminal_offset}}) {
+    requireNonNegative(value, source, name);
+  }
+}
+
+Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
+         const ReferenceLine& reference, const KartParams& params)
+    : settings_(settings),
+      dynamics_(dynamics),
+      reference_(reference),
+      half_width_m_(params.chassis.half_width_m) {
+  validateOcpSettings(settings_, "OCP settings");
+  offsets_.push_back(0.0);
+  if (settings_.uniform_intervals > 0) {
+    const double length = settings_.horizon_base_steps * settings_.base_step_m;
+    for (int j = 1; j <= settings_.uniform_intervals; ++j) {
+      offsets_.push_back(length * j / settings_.uniform_intervals);
+    }
+  } else {
+    for (const double g : settings_.grid) offsets_.push_back(g * settings_.base_step_m);
+  }
+  for (std::size_t j = 0; j + 1 < offsets_.size(); ++j) {
+    lengths_.push_back(offsets_[j + 1] - offsets_[j]);
+    steps_.push_back(
+        settings_.rk4_steps_per_interval > 0
+            ? settings_.rk4_steps_per_interval
+            : static_cast<int>(std::ceil(lengths_.back() / settings_.rk4_step_m - 1e-9)));
+  }
+  const OcpBounds& b = settings_.bounds;
+  constexpr double kFree = 1e20;  // Ipopt reads >= 1e19 as no bound
+  state_bounds_.lower << b.vx_min, -kFree, -kFree, -b.heading_max, -kFree, b.acc_min, -b.steer_max,
+      -b.tv_max, -kFree;
+  state_bounds_.upper << b.vx_max, kFree, kFree, b.heading_max, kFree, b.acc_max, b.steer_max,
+      b.tv_max, kFree;
+  input_bounds_.lower << -b.d_acc_max, -b.d_steer_max, -b.d_tv_max, -b.slack_max;
+  input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
+}
+
+std::pair<double, double> Ocp::trackBounds(double s) const {
+  const double shrink = half_width_m_ + settings_.bounds.track_margin_m;
+  double lower = -(track().widthRight(s) - shrink);
+  double upper = track().widthLeft(s) - shrink;
+  if (lower > upper) lower = upper = 0.5 * (lower + upper);  // narrower than the kart
+  return {lower, upper};
+}
+
+StateVector Ocp::shoot(double s0, int j, const StateVector& x, const InputVector& u,
+                       StateJacobian* a, InputJacobian* b) const {
+  return integrateRk4(dynamics_, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+}
+
+InputVector Ocp::inputWeights() const {
+  const OcpWeights& w = settings_.weights;
+  InputVector weights;
+  weights << w.d_acc, w.d_steer, w.d_tv, w.slack;
+  return weights;
+}
+
+std::pair<double, double> Ocp::terminalReference(double s0) const {
+  const double s = track().centreLine().wrap(s0 + horizon());
+  return {reference_.headingOffset(s), reference_.lateralOffset(s)};
+}
+
+double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
+  const InputVector weights = inputWeights();
+  double total = 0.0;
+  for (const InputVector& u : trajectory.u) total += 0.5 * u.dot(weights.cwiseProduct(u));
+  const StateVector& x = trajectory.x.back();
+  const auto [heading_ref, offset_ref] = terminalReference(s0);
+  const OcpWeights& w = settings_.weights;
+  total += 0.5 * (w.terminal_time * x(kTime) * x(kTime) +
+                  w.terminal_heading * std::pow(x(kEpsi) - heading_ref, 2) +
+                  w.terminal_offset * std::pow(x(kEy) - offset_ref, 2));
+  return total;
+}
+
+OcpTrajectory Ocp::coldStart(const StateVector& x0) const {
+  OcpTrajectory trajectory;
+  const double speed = std::max(x0(kVx), settings_.bounds.vx_min);
+  for (int j = 0; j <= intervals(); ++j) {
+    StateVector x = x0;
+    x(kTime) = x0(kTime) + offsets_[j] / speed;
+    trajectory.x.push_back(x);
+  }
+  trajectory.u.assign(intervals(), InputVector::Zero());
+  return trajectory;
+}
+
+OcpTrajectory Ocp::shifted(const OcpTrajectory& previous, double distance) const {
+  OcpTrajectory out{shiftedPerNode(previous.x, distance), shiftedPerNode(previous.u, distance)};
+  // Past the old horizon the held state still travels: extend its time at its speed.
+  const double end = horizon();
+  for (int j = 0; j <= intervals(); ++j) {
+    const double beyond = offsets_[j] + distance - end;
+    if (beyond > 0.0) {
+      out.x[j](kTime) += beyond / std::max(out.x[j](kVx), settings_.bounds.vx_min);
+    }
+  }
+  const double t0 = out.x[0](kTime);
+  for (StateVector& x : out.x) x(kTime) -= t0;
+  return out;
+}
+
+StateVector Ocp::stateAtTime(const OcpTrajectory& trajectory, double t) const {
+  const std::vector<StateVector>& x = trajectory.x;
+  for (std::size_t j = 0; j + 1 < x.size(); ++j) {
+    if (t <= x[j + 1](kTime)) {
+      const double span = x[j + 1](kTime) - x[j](kTime);
+      const double w = span > 0.0 ? std::clamp((t - x[j](kTime)) / span, 0.0, 1.0) : 1.0;
+      return (1.0 - w) * x[j] + w * x[j + 1];
+    }
+  }
+  return x.back();
+}
+
+}  // namespace kart

@@ -1,0 +1,207 @@
+#pragma once
+// The optimal control problem of the paper (MISSION.md step 6), in space: multiple shooting
+// over a horizon of N = 80 base steps of 0.3 m reduced to the 33 intervals of the
+// non-uniform grid G, RK4 shooting, least-squares cost on the command rates and the slack
+// plus a terminal cost on time and on the reference line, bounds on states and inputs, and
+// the soft track constraint e_y + eta in [e_y_lb, e_y_ub].
+//
+// The NLP's variables are stacked node by node, z = [x_0, u_0, x_1, u_1, ..., u_{N-1}, x_N],
+// and its constraints interval by interval, [F(x_j, u_j) - x_{j+1}; e_y_j + eta_j] for
+// j < N, then e_y_N + eta_{N-1}: so every solver's duals are per node too.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "models/kart_params.h"
+#include "models/spatial_dynamics.h"
+#include "tracks/reference_line.h"
+
+namespace kart {
+
+/// The paper's weights. Stage h_j = [d acc, d tv, d steer, eta], terminal
+/// h_N = [t, e_psi - e_psi_ref, e_y - e_y_ref].
+struct OcpWeights {
+  double d_acc = 2e-3;
+  double d_tv = 5e-2;
+  double d_steer = 1e-2;
+  double slack = 5e1;
+  double terminal_time = 1e-1;
+  double terminal_heading = 1e3;
+  double terminal_offset = 1e2;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("d_acc", d_acc, "W on d acc_cmd / dt");
+    v("d_tv", d_tv, "W on d tv / dt");
+    v("d_steer", d_steer, "W on d steer / dt");
+    v("slack", slack, "W on eta");
+    v("terminal_time", terminal_time, "W_N on t");
+    v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref");
+    v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref");
+  }
+};
+
+/// The paper's bounds, with the kart's steering column where it is tighter (|beta| <= 0.5
+/// rad is the column's range; the paper's +-pi/2 is a generic bound).
+struct OcpBounds {
+  double vx_min = 2.5, vx_max = 15.0;       ///< [m/s]; vx_min keeps s_dot away from 0
+  double heading_max = 1.5707963267948966;  ///< |e_psi| [rad]
+  double acc_min = -4.2, acc_max = 2.0;     ///< [m/s^2]
+  double steer_max = 0.5;                   ///< |beta| [rad], the kart's column
+  double tv_max = 1.7;                      ///< |tv| [m/s^2]
+  double d_acc_max = 1e3, d_tv_max = 1e2, d_steer_max = 1e1;  ///< rates [1/s]
+  double slack_max = 5.0;                                     ///< |eta| [m]
+  double track_margin_m = 0.5;  ///< the track bounds are shrunk by this beyond the half width
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("vx_min", vx_min, "[m/s]");
+    v("vx_max", vx_max, "[m/s]");
+    v("heading_max", heading_max, "|e_psi| [rad]");
+    v("acc_min", acc_min, "[m/s^2]");
+    v("acc_max", acc_max, "[m/s^2]");
+    v("steer_max", steer_max, "|beta| [rad]: the kart's column range (paper: pi/2)");
+    v("tv_max", tv_max, "|tv| [m/s^2]");
+    v("d_acc_max", d_acc_max, "|d acc_cmd / dt| [m/s^3]");
+    v("d_tv_max", d_tv_max, "|d tv / dt| [m/s^3]");
+    v("d_steer_max", d_steer_max, "|d steer / dt| [rad/s]");
+    v("slack_max", slack_max, "|eta| [m]");
+    v("track_margin_m", track_margin_m, "track bounds shrunk by this beyond the half width [m]");
+  }
+};
+
+/// The horizon, its grid, the integrator and the cost and bounds.
+struct OcpSettings {
+  double base_step_m = 0.3;  ///< length of one base step [m]
+  /// Shooting nodes as base-step indices (the paper's G); node 0 is the start. Ignored when
+  /// `uniform_intervals` > 0.
+  std::vector<double> grid = {1,  2,  3,  4,  5,  6,  8,  10, 12, 14, 16, 18, 20, 23, 26, 29, 32,
+                              35, 38, 41, 44, 47, 50, 53, 56, 59, 62, 65, 68, 71, 74, 77, 80};
+  int uniform_intervals = 0;    ///< > 0: that many equal intervals over the same horizon
+  int horizon_base_steps = 80;  ///< N: the horizon in base steps (for uniform grids)
+  /// RK4 steps per shooting interval; 0: as many as make steps of at most rk4_step_m.
+  int rk4_steps_per_interval = 0;
+  /// The longest RK4 step [m] when rk4_steps_per_interval is 0. The nominal model's lateral
+  /// modes are stiff in s at low speed (eigenvalue about -185 / vx^2 per metre): one step
+  /// over a 0.9 m interval leaves RK4's stability region below ~8 m/s, 0.1 m keeps it
+  /// above vx_min.
+  double rk4_step_m = 0.1;
+  OcpWeights weights;
+  OcpBounds bounds;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("base_step_m", base_step_m, "one base step [m]");
+    v("grid", grid, "shooting nodes as increasing base-step indices (the paper's G)");
+    v("uniform_intervals", uniform_intervals, "> 0: equal intervals instead of the grid");
+    v("horizon_base_steps", horizon_base_steps, "horizon in base steps for uniform grids");
+    v("rk4_steps_per_interval", rk4_steps_per_interval,
+      "RK4 steps per shooting interval (the paper: 1); 0: steps of at most rk4_step_m");
+    v("rk4_step_m", rk4_step_m, "longest RK4 step when rk4_steps_per_interval is 0 [m]");
+    v("weights", weights, "");
+    v("bounds", bounds, "");
+  }
+};
+
+/// Throws InputError (naming `source` and the field) if the settings make no OCP.
+void validateOcpSettings(const OcpSettings& settings, const std::string& source);
+
+/// A trajectory on the OCP's nodes: N + 1 states and N inputs.
+struct OcpTrajectory {
+  std::vector<StateVector> x;
+  std::vector<InputVector> u;
+};
+
+/// Lower and upper bounds of one vector.
+template <int Size>
+struct Box {
+  Eigen::Matrix<double, Size, 1> lower, upper;
+};
+
+/// The OCP of one track, one model and one set of settings. Immutable; cheap to query.
+class Ocp {
+ public:
+  /// Holds references to `dynamics` and `reference` (which must outlive it).
+  Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
+      const KartParams& params);
+
+  const OcpSettings& settings() const { return settings_; }
+  const SpatialDynamics& dynamics() const { return dynamics_; }
+  const ReferenceLine& reference() const { return reference_; }
+  const Track& track() const { return dynamics_.track(); }
+
+  /// Number of shooting intervals N.
+  int intervals() const { return static_cast<int>(lengths_.size()); }
+  /// Node j's distance from the start of the horizon [m] (j = 0..N).
+  double nodeOffset(int j) const { return offsets_[j]; }
+  /// Interval j's length [m].
+  double intervalLength(int j) const { return lengths_[j]; }
+  /// RK4 steps in interval j.
+  int integrationSteps(int j) const { return steps_[j]; }
+  /// The horizon's length [m].
+  double horizon() const { return offsets_.back(); }
+
+  /// Bounds on the state at node j >= 1 (node 0 is fixed to the measurement).
+  const Box<kStateSize>& stateBounds() const { return state_bounds_; }
+  /// Bounds on every interval's input.
+  const Box<kInputSize>& inputBounds() const { return input_bounds_; }
+  /// Bounds on e_y + eta at arc length s: the track less the half width and the margin.
+  std::pair<double, double> trackBounds(double s) const;
+
+  /// The shooting map of interval j for a horizon starting at s0, with sensitivities if
+  /// `a`, `b` are non-null.
+  StateVector shoot(double s0, int j, const StateVector& x, const InputVector& u,
+                    StateJacobian* a = nullptr, InputJacobian* b = nullptr) const;
+
+  /// The cost of a trajectory whose horizon starts at s0.
+  double cost(double s0, const OcpTrajectory& trajectory) const;
+  /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
+  InputVector inputWeights() const;
+  /// The terminal references (e_psi_ref, e_y_ref) at the end of a horizon from s0.
+  std::pair<double, double> terminalReference(double s0) const;
+
+  /// A trajectory for a cold start: the state held along the horizon (time at the state's
+  /// speed), no input.
+  OcpTrajectory coldStart(const StateVector& x0) const;
+  /// The previous trajectory moved on by `distance` [m]: every node interpolated (linearly
+  /// in s) at its new place, held past the old horizon's end, the time re-based to 0.
+  OcpTrajectory shifted(const OcpTrajectory& previous, double distance) const;
+  /// A per-node vector (e.g. duals) shifted the same way; `values` has one entry per node.
+  template <class T>
+  std::vector<T> shiftedPerNode(const std::vector<T>& values, double distance) const;
+
+  /// The state of a trajectory at time t [s] along it (linear between nodes, the last node
+  /// past the end).
+  StateVector stateAtTime(const OcpTrajectory& trajectory, double t) const;
+
+ private:
+  OcpSettings settings_;
+  const SpatialDynamics& dynamics_;
+  const ReferenceLine& reference_;
+  double half_width_m_;
+  std::vector<double> offsets_;
+  std::vector<double> lengths_;
+  std::vector<int> steps_;
+  Box<kStateSize> state_bounds_;
+  Box<kInputSize> input_bounds_;
+};
+
+template <class T>
+std::vector<T> Ocp::shiftedPerNode(const std::vector<T>& values, double distance) const {
+  std::vector<T> out(values.size());
+  const int last = static_cast<int>(values.size()) - 1;
+  int k = 0;
+  for (int j = 0; j <= last; ++j) {
+    const double target = offsets_[std::min(j, intervals())] + distance;
+    while (k < last && offsets_[k + 1] <= target) ++k;
+    if (k >= last) {
+      out[j] = values[last];
+      continue;
+    }
+    const double w = std::clamp((target - offsets_[k]) / (offsets_[k + 1] - offsets_[k]), 0.0, 1.0);
+    out[j] = (1.0 - w) * values[k] + w * values[k + 1];
+  }
+  return out;
+}
+
+}  // namespace kart

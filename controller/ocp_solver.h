@@ -1,0 +1,64 @@
+#pragma once
+// The solver interface of the NMPC: solve(problem, x0, warm start) -> result. Ipopt (the
+// reference) and the RTI SQP of a later issue implement it; the NMPC loop knows only this.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "controller/ocp.h"
+
+namespace kart {
+
+/// How a solve ended. Anything but kSolved means the NMPC must not trust the result.
+enum class SolveStatus : std::uint8_t {
+  kSolved,          ///< converged to the tolerance
+  kIterationLimit,  ///< stopped at the iteration cap
+  kTimeLimit,       ///< stopped at the time cap
+  kInfeasible,      ///< the solver found the problem (locally) infeasible
+  kFailed,          ///< anything else: a numerical failure, NaN, a solver error
+};
+
+/// The status as a word for logs ("solved", "iteration_limit", ...).
+std::string_view toString(SolveStatus status);
+
+/// The multipliers of a solution, node by node (see the layout in ocp.h).
+struct OcpDuals {
+  std::vector<StateVector> continuity;                ///< N: of F(x_j, u_j) - x_{j+1} = 0
+  std::vector<double> track;                          ///< N + 1: of e_y_j + eta = bounded
+  std::vector<StateVector> state_lower, state_upper;  ///< N + 1: of the state bounds (>= 0)
+  std::vector<InputVector> input_lower, input_upper;  ///< N: of the input bounds (>= 0)
+};
+
+/// A primal (and, if the solver gives them, dual) solution.
+struct OcpSolution {
+  OcpTrajectory primal;
+  OcpDuals duals;
+  bool has_duals = false;
+};
+
+/// What a solve returns.
+struct SolveResult {
+  SolveStatus status = SolveStatus::kFailed;
+  OcpSolution solution;
+  int iterations = 0;
+  double solve_seconds = 0.0;  ///< wall time of the solve
+  double cost = 0.0;
+};
+
+/// A solver of the OCP for a horizon starting at arc length `s0` from the fixed state `x0`.
+class OcpSolver {
+ public:
+  virtual ~OcpSolver() = default;
+  /// Solves from `warm_start` if given (same node count as `ocp`), else from a cold start.
+  virtual SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+                            const OcpSolution* warm_start) = 0;
+  /// "ipopt", "rti", ...
+  virtual std::string name() const = 0;
+};
+
+/// A solution moved on by `distance` [m] (primal and duals), for the next warm start.
+OcpSolution shiftedSolution(const Ocp& ocp, const OcpSolution& previous, double distance);
+
+}  // namespace kart

@@ -1,0 +1,216 @@
+// The OCP and its Ipopt back-end: shooting sensitivities, the grid, and solutions that
+// accelerate where they may, satisfy every constraint, and warm-start faster.
+
+#include "controller/ocp.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+
+#include "common/finite_difference.h"
+#include "controller/ipopt_solver.h"
+#include "controller/rk4.h"
+#include "models/nominal_model.h"
+#include "tests/test_util/numeric_assertions.h"
+#include "tests/tracks/track_fixtures.h"
+
+namespace kart {
+namespace {
+
+/// A track, its reference line, the nominal model and the paper's OCP.
+struct Fixture {
+  explicit Fixture(Track t, OcpSettings settings = {})
+      : track(std::move(t)),
+        reference(ReferenceLine::centreLine(track)),
+        model(KartParams{}),
+        dynamics(model, track),
+        ocp(settings, dynamics, reference, KartParams{}) {}
+  Track track;
+  ReferenceLine reference;
+  NominalModel model;
+  SpatialDynamics dynamics;
+  Ocp ocp;
+};
+
+Track stadium() { return Track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)); }
+
+StateVector stateAt(double vx) {
+  StateVector x = StateVector::Zero();
+  x(kVx) = vx;
+  return x;
+}
+
+TEST(Rk4, SensitivitiesMatchFiniteDifferences) {
+  const Fixture f(Track("circle", test::circlePoints(15.0, 300, 3.0, 3.0)));
+  StateVector x;
+  x << 7.0, 0.3, 0.6, 0.1, 0.5, 1.0, 0.12, 0.4, 0.2;
+  InputVector u;
+  u << 0.5, -0.2, 0.3, 0.05;
+  for (const int steps : {1, 3}) {
+    StateJacobian a;
+    InputJacobian b;
+    integrateRk4(f.dynamics, 2.0, 0.9, steps, x, u, &a, &b);
+    const Eigen::MatrixXd numeric_a = centralDifferenceJacobian(
+        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+          return integrateRk4(f.dynamics, 2.0, 0.9, steps, StateVector(z), u);
+        },
+        Eigen::VectorXd(x));
+    const Eigen::MatrixXd numeric_b = centralDifferenceJacobian(
+        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+          return integrateRk4(f.dynamics, 2.0, 0.9, steps, x, InputVector(z));
+        },
+        Eigen::VectorXd(u));
+    EXPECT_TRUE(test::compareMatrices(a, numeric_a, test::kFiniteDifferenceTolerance));
+    EXPECT_TRUE(test::compareMatrices(b, numeric_b, test::kFiniteDifferenceTolerance));
+  }
+}
+
+TEST(Rk4, DefaultStepsAreCloseToAFineIntegrationWhereOneStepIsNot) {
+  const Fixture f(Track("circle", test::circlePoints(15.0, 300, 3.0, 3.0)));
+  StateVector x;
+  x << 6.0, 0.3, 0.6, 0.1, 0.5, 1.0, 0.12, 0.4, 0.0;
+  const InputVector u = InputVector::Zero();
+  const StateVector fine = integrateRk4(f.dynamics, 0.0, 0.9, 400, x, u);
+  const StateVector paper = integrateRk4(f.dynamics, 0.0, 0.9, 1, x, u);
+  const StateVector ours = integrateRk4(f.dynamics, 0.0, 0.9, 9, x, u);  // 0.1 m steps
+  EXPECT_LT((ours - fine).lpNorm<Eigen::Infinity>(), 1e-4);
+  EXPECT_GT((paper - fine).lpNorm<Eigen::Infinity>(), 1e-2);  // stiff lateral modes at 6 m/s
+  EXPECT_NEAR(fine(kTime), 0.9 / 6.0, 0.01);
+  EXPECT_EQ(f.ocp.integrationSteps(0), 3);
+  EXPECT_EQ(f.ocp.integrationSteps(32), 9);
+}
+
+TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {
+  const Fixture f(stadium());
+  ASSERT_EQ(f.ocp.intervals(), 33);
+  EXPECT_NEAR(f.ocp.horizon(), 24.0, 1e-12);
+  EXPECT_NEAR(f.ocp.intervalLength(0), 0.3, 1e-12);
+  EXPECT_NEAR(f.ocp.intervalLength(6), 0.6, 1e-12);
+  EXPECT_NEAR(f.ocp.intervalLength(32), 0.9, 1e-12);
+  OcpSettings uniform;
+  uniform.uniform_intervals = 80;
+  const Fixture g(stadium(), uniform);
+  EXPECT_EQ(g.ocp.intervals(), 80);
+  EXPECT_NEAR(g.ocp.intervalLength(40), 0.3, 1e-12);
+}
+
+TEST(Ocp, ShiftingByNothingKeepsTheTrajectoryAndRebasesTime) {
+  const Fixture f(stadium());
+  OcpTrajectory trajectory = f.ocp.coldStart(stateAt(8.0));
+  const OcpTrajectory same = f.ocp.shifted(trajectory, 0.0);
+  for (int j = 0; j <= f.ocp.intervals(); ++j) {
+    EXPECT_TRUE(test::compareMatrices(same.x[j], trajectory.x[j], 1e-12));
+  }
+  const OcpTrajectory moved = f.ocp.shifted(trajectory, 1.2);
+  EXPECT_EQ(moved.x[0](kTime), 0.0);
+  EXPECT_NEAR(moved.x[5](kTime), f.ocp.nodeOffset(5) / 8.0, 1e-12);
+}
+
+/// The largest violation of any constraint of the OCP at a solution.
+double worstViolation(const Fixture& f, double s0, const StateVector& x0, const OcpTrajectory& t) {
+  double worst = (t.x[0] - x0).lpNorm<Eigen::Infinity>();
+  const Box<kStateSize>& sb = f.ocp.stateBounds();
+  const Box<kInputSize>& ib = f.ocp.inputBounds();
+  for (int j = 0; j <= f.ocp.intervals(); ++j) {
+    if (j > 0) {
+      worst = std::max(worst, (sb.lower - t.x[j]).maxCoeff());
+      worst = std::max(worst, (t.x[j] - sb.upper).maxCoeff());
+    }
+    const double slack = t.u[std::min(j, f.ocp.intervals() - 1)](kSlack);
+    const auto [lower, upper] = f.ocp.trackBounds(s0 + f.ocp.nodeOffset(j));
+    worst = std::max({worst, lower - (t.x[j](kEy) + slack), t.x[j](kEy) + slack - upper});
+    if (j == f.ocp.intervals()) break;
+    worst = std::max(worst, (ib.lower - t.u[j]).maxCoeff());
+    worst = std::max(worst, (t.u[j] - ib.upper).maxCoeff());
+    const StateVector next = f.ocp.shoot(s0, j, t.x[j], t.u[j]);
+    worst = std::max(worst, (next - t.x[j + 1]).lpNorm<Eigen::Infinity>());
+  }
+  return worst;
+}
+
+TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
+  // Receding horizon on a 300 m straight, each new state taken from the last plan 50 ms on:
+  // the commanded acceleration ramps up and the kart reaches vx_max, and never passes it.
+  const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
+  IpoptOcpSolver solver;
+  double s = 5.0;
+  StateVector x = stateAt(10.0);
+  std::optional<OcpSolution> warm;
+  double fastest = 0.0, strongest = 0.0;
+  for (int k = 0; k < 120 && s < 250.0; ++k) {
+    const SolveResult result = solver.solve(f.ocp, s, x, warm ? &*warm : nullptr);
+    ASSERT_EQ(result.status, SolveStatus::kSolved) << "at s = " << s;
+    ASSERT_LT(worstViolation(f, s, x, result.solution.primal), 1e-6);
+    const StateVector next = f.ocp.stateAtTime(result.solution.primal, 0.05);
+    const double travelled = next(kVx) * 0.05;  // on the centre line, straight ahead
+    warm = shiftedSolution(f.ocp, result.solution, travelled);
+    s += travelled;
+    x = next;
+    x(kTime) = 0.0;
+    fastest = std::max(fastest, x(kVx));
+    strongest = std::max(strongest, x(kAcc));
+  }
+  const double vx_max = f.ocp.settings().bounds.vx_max;
+  EXPECT_NEAR(fastest, vx_max, 1e-3);
+  EXPECT_LE(fastest, vx_max + 1e-6);
+  EXPECT_GT(strongest, 1.0);
+  EXPECT_NEAR(x(kEy), 0.0, 1e-3);
+}
+
+TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
+  const Fixture f(stadium());
+  IpoptOcpSolver solver;
+  const double s0 = 110.0;  // the end of the straight, a 12 m half circle ahead
+  StateVector x0 = stateAt(9.0);
+  x0(kEy) = -0.5;
+  const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(result.status, SolveStatus::kSolved) << toString(result.status);
+  EXPECT_LT(worstViolation(f, s0, x0, result.solution.primal), 1e-6);
+  EXPECT_NEAR(result.cost, f.ocp.cost(s0, result.solution.primal), 1e-9);
+  // It steers left into the turn.
+  double most_left = 0.0;
+  for (const StateVector& x : result.solution.primal.x) most_left = std::max(most_left, x(kSteer));
+  EXPECT_GT(most_left, 0.05);
+}
+
+TEST(IpoptOcpSolver, WarmStartNeedsFewerIterationsThanCold) {
+  const Fixture f(stadium());
+  IpoptOcpSolver solver;
+  const double s0 = 105.0;
+  const StateVector x0 = stateAt(10.0);
+  const SolveResult first = solver.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  // One control period later (~0.5 m on), from the predicted state there.
+  const double distance = 0.5;
+  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, distance);
+  StateVector x1 = warm.primal.x[0];
+  const SolveResult warm_result = solver.solve(f.ocp, s0 + distance, x1, &warm);
+  const SolveResult cold_result = solver.solve(f.ocp, s0 + distance, x1, nullptr);
+  ASSERT_EQ(warm_result.status, SolveStatus::kSolved);
+  ASSERT_EQ(cold_result.status, SolveStatus::kSolved);
+  EXPECT_LT(warm_result.iterations, cold_result.iterations);
+  EXPECT_NEAR(warm_result.cost, cold_result.cost, 1e-4 * std::abs(cold_result.cost));
+}
+
+TEST(IpoptOcpSolver, ExactHessianReachesTheGaussNewtonSolution) {
+  const Fixture f(stadium());
+  const double s0 = 110.0;
+  const StateVector x0 = stateAt(11.0);
+  IpoptOcpSolver gauss_newton;
+  const SolveResult reference = gauss_newton.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(reference.status, SolveStatus::kSolved);
+  IpoptSolverSettings settings;
+  settings.hessian = "exact";
+  settings.max_seconds = 20.0;
+  IpoptOcpSolver solver(settings);
+  const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(result.status, SolveStatus::kSolved);
+  EXPECT_NEAR(result.cost, reference.cost, 1e-4 * std::abs(reference.cost));
+  for (int j = 0; j <= f.ocp.intervals(); ++j) {
+    EXPECT_NEAR(result.solution.primal.x[j](kVx), reference.solution.primal.x[j](kVx), 1e-3);
+  }
+}
+
+}  // namespace
+}  // namespace kart
