@@ -2,6 +2,6 @@
 # (grid, cost, bounds), the RK4 shooting map, the solver interface and its Ipopt back-end,
 # and the NMPC loop. Never Bullet, GL or ROS.
 kart_add_library(kart_controller
-  SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp
+  SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp nmpc.cpp
   DEPS kart_models kart_tracks kart_common
   PRIVATE_DEPS PkgConfig::IPOPT)

@@ -23,14 +23,16 @@ constexpr int kRowsPerInterval = kStateSize + 1;    // continuity, then the trac
 class OcpNlp final : public Ipopt::TNLP {
  public:
   OcpNlp(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm,
-         bool exact_hessian)
+         bool exact_hessian, double regularisation)
       : ocp_(ocp),
         s0_(s0),
         x0_(x0),
         warm_(warm),
         exact_hessian_(exact_hessian),
+        regularisation_(regularisation),
         n_intervals_(ocp.intervals()),
         weights_(ocp.inputWeights()),
+        state_weights_(ocp.stateWeights()),
         shots_(n_intervals_),
         a_(n_intervals_),
         b_(n_intervals_) {
@@ -49,8 +51,7 @@ class OcpNlp final : public Ipopt::TNLP {
     n = variables();
     m = constraints();
     nnz_jac_g = n_intervals_ * (kStateSize * kNodeSize + kStateSize + 2) + 2;
-    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3
-                               : n_intervals_ * kInputSize + 3;
+    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3 : n;
     index_style = C_STYLE;
     return true;
   }
@@ -124,6 +125,8 @@ class OcpNlp final : public Ipopt::TNLP {
     for (int j = 0; j < n_intervals_; ++j) {
       const Eigen::Map<const InputVector> u(z + inputIndex(j));
       total += 0.5 * u.dot(weights_.cwiseProduct(u));
+      const Eigen::Map<const StateVector> x(z + stateIndex(j));
+      total += 0.5 * x.dot(state_weights_.cwiseProduct(x));
     }
     const Eigen::Map<const StateVector> x(z + stateIndex(n_intervals_));
     const OcpWeights& w = ocp_.settings().weights;
@@ -139,6 +142,8 @@ class OcpNlp final : public Ipopt::TNLP {
     for (int j = 0; j < n_intervals_; ++j) {
       Eigen::Map<InputVector>(grad + inputIndex(j)) =
           weights_.cwiseProduct(Eigen::Map<const InputVector>(z + inputIndex(j)));
+      Eigen::Map<StateVector>(grad + stateIndex(j)) =
+          state_weights_.cwiseProduct(Eigen::Map<const StateVector>(z + stateIndex(j)));
     }
     const int last = stateIndex(n_intervals_);
     const OcpWeights& w = ocp_.settings().weights;
@@ -199,24 +204,36 @@ class OcpNlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
+  bool eval_h(Index n, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index, Index* rows, Index* cols, Number* values) override {
     const int last = stateIndex(n_intervals_);
     const OcpWeights& w = ocp_.settings().weights;
+    if (!exact_hessian_) {
+      // Gauss-Newton: the cost's (diagonal) Hessian, plus a small proximal term on every
+      // variable so that Ipopt's steps stay bounded along directions the cost does not see.
+      if (values == nullptr) {
+        for (Index i = 0; i < n; ++i) rows[i] = cols[i] = i;
+        return true;
+      }
+      std::fill(values, values + n, regularisation_);
+      for (int j = 0; j < n_intervals_; ++j) {
+        for (int i = 0; i < kInputSize; ++i) values[inputIndex(j) + i] += obj_factor * weights_(i);
+        for (int i = 0; i < kStateSize; ++i) {
+          values[stateIndex(j) + i] += obj_factor * state_weights_(i);
+        }
+      }
+      values[last + kTime] += obj_factor * w.terminal_time;
+      values[last + kEpsi] += obj_factor * w.terminal_heading;
+      values[last + kEy] += obj_factor * w.terminal_offset;
+      return true;
+    }
     int k = 0;
     if (values == nullptr) {
       for (int j = 0; j < n_intervals_; ++j) {
-        if (exact_hessian_) {
-          for (int r = 0; r < kNodeSize; ++r) {
-            for (int c = 0; c <= r; ++c) {
-              rows[k] = stateIndex(j) + r;
-              cols[k++] = stateIndex(j) + c;
-            }
-          }
-        } else {
-          for (int i = 0; i < kInputSize; ++i) {
-            rows[k] = cols[k] = inputIndex(j) + i;
-            ++k;
+        for (int r = 0; r < kNodeSize; ++r) {
+          for (int c = 0; c <= r; ++c) {
+            rows[k] = stateIndex(j) + r;
+            cols[k++] = stateIndex(j) + c;
           }
         }
       }
@@ -227,18 +244,16 @@ class OcpNlp final : public Ipopt::TNLP {
       return true;
     }
     for (int j = 0; j < n_intervals_; ++j) {
-      if (exact_hessian_) {
-        const Eigen::Matrix<double, kNodeSize, kNodeSize> h =
-            constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j));
-        for (int r = 0; r < kNodeSize; ++r) {
-          for (int c = 0; c <= r; ++c) {
-            double value = h(r, c);
-            if (r == c && r >= kStateSize) value += obj_factor * weights_(r - kStateSize);
-            values[k++] = value;
+      const Eigen::Matrix<double, kNodeSize, kNodeSize> h =
+          constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j));
+      for (int r = 0; r < kNodeSize; ++r) {
+        for (int c = 0; c <= r; ++c) {
+          double value = h(r, c);
+          if (r == c) {
+            value += obj_factor * (r >= kStateSize ? weights_(r - kStateSize) : state_weights_(r));
           }
+          values[k++] = value;
         }
-      } else {
-        for (int i = 0; i < kInputSize; ++i) values[k++] = obj_factor * weights_(i);
       }
     }
     values[k++] = obj_factor * w.terminal_time;
@@ -316,8 +331,11 @@ class OcpNlp final : public Ipopt::TNLP {
       g << a.transpose() * lambda, b.transpose() * lambda;
       return g;
     };
-    Eigen::Matrix<double, kNodeSize, kNodeSize> h;
+    Eigen::Matrix<double, kNodeSize, kNodeSize> h =
+        Eigen::Matrix<double, kNodeSize, kNodeSize>::Zero();
     for (int c = 0; c < kNodeSize; ++c) {
+      // The shooting map is affine in the time state and does not see the slack.
+      if (c == kTime || c == kStateSize + kSlack) continue;
       const double step = 1e-5 * std::max(1.0, std::abs(point(c)));
       Eigen::Matrix<double, kNodeSize, 1> plus = point, minus = point;
       plus(c) += step;
@@ -332,8 +350,10 @@ class OcpNlp final : public Ipopt::TNLP {
   StateVector x0_;
   const OcpSolution* warm_;
   bool exact_hessian_;
+  double regularisation_;
   int n_intervals_;
   InputVector weights_;
+  StateVector state_weights_;
   double terminal_heading_ = 0.0, terminal_offset_ = 0.0;
   std::vector<StateVector> shots_;
   std::vector<StateJacobian> a_;
@@ -377,11 +397,18 @@ void validateIpoptSolverSettings(const IpoptSolverSettings& s, const std::string
   }
   requirePositive(s.warm_mu_init, source, "warm_mu_init");
   if (s.mumps_mem_percent < 1) throw InputError(source, 0, "mumps_mem_percent", "must be >= 1");
+  if (s.rescue_max_iterations < 1) {
+    throw InputError(source, 0, "rescue_max_iterations", "must be at least 1");
+  }
+  requireNonNegative(s.gauss_newton_regularisation, source, "gauss_newton_regularisation");
 }
 
 struct IpoptOcpSolver::Impl {
   IpoptSolverSettings settings;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  /// One Ipopt run with the given Hessian and caps.
+  SolveResult run(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm_start,
+                  bool exact, int max_iterations, double max_seconds);
 };
 
 IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
@@ -406,9 +433,32 @@ IpoptOcpSolver::~IpoptOcpSolver() = default;
 SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
                                   const OcpSolution* warm_start) {
   const IpoptSolverSettings& settings = impl_->settings;
-  Ipopt::OptionsList& options = *impl_->app->Options();
+  const bool exact = settings.hessian == "exact";
+  SolveResult result =
+      impl_->run(ocp, s0, x0, warm_start, exact, settings.max_iterations, settings.max_seconds);
+  if (result.status != SolveStatus::kSolved && !exact && settings.exact_rescue) {
+    // Gauss-Newton stalls where the multipliers times the dynamics' curvature matter: start
+    // again from where it stopped with the exact Hessian.
+    const bool resume = result.solution.has_duals && result.status != SolveStatus::kFailed;
+    const OcpSolution from = resume ? result.solution : OcpSolution{};
+    SolveResult rescue = impl_->run(ocp, s0, x0, resume ? &from : warm_start, true,
+                                    settings.rescue_max_iterations, settings.max_seconds);
+    rescue.iterations += result.iterations;
+    rescue.solve_seconds += result.solve_seconds;
+    rescue.rescued = true;
+    return rescue;
+  }
+  return result;
+}
+
+SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVector& x0,
+                                      const OcpSolution* warm_start, bool exact, int max_iterations,
+                                      double max_seconds) {
+  Ipopt::OptionsList& options = *app->Options();
   const bool warm = warm_start != nullptr && warm_start->has_duals;
   options.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  options.SetIntegerValue("max_iter", max_iterations);
+  options.SetNumericValue("max_cpu_time", max_seconds);
   if (warm) {
     options.SetNumericValue("mu_init", settings.warm_mu_init);
     options.SetNumericValue("warm_start_bound_push", 1e-6);
@@ -417,18 +467,18 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
   } else {
     options.SetNumericValue("mu_init", 0.1);
   }
-  Ipopt::SmartPtr<OcpNlp> nlp = new OcpNlp(ocp, s0, x0, warm_start, settings.hessian == "exact");
+  Ipopt::SmartPtr<OcpNlp> nlp =
+      new OcpNlp(ocp, s0, x0, warm_start, exact, settings.gauss_newton_regularisation);
   const auto begin = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus code = impl_->app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+  const Ipopt::ApplicationReturnStatus code = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
   SolveResult result;
   result.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  if (Ipopt::IsValid(impl_->app->Statistics())) {
-    result.iterations = impl_->app->Statistics()->IterationCount();
-  }
+  if (Ipopt::IsValid(app->Statistics())) result.iterations = app->Statistics()->IterationCount();
   result.status = statusOf(nlp->status());
-  if (code == Ipopt::Invalid_Number_Detected || !nlp->finite())
+  if (code == Ipopt::Invalid_Number_Detected || !nlp->finite()) {
     result.status = SolveStatus::kFailed;
+  }
   result.solution = nlp->solution();
   result.cost = nlp->cost();
   return result;

@@ -21,6 +21,12 @@ struct IpoptSolverSettings {
   /// their analytic Jacobians). Ipopt's limited-memory BFGS was tried and dropped: it needs
   /// over 500 iterations on this OCP.
   std::string hessian = "gauss_newton";
+  /// A proximal term added to the Gauss-Newton Hessian's diagonal on every variable.
+  double gauss_newton_regularisation = 1e-3;
+  /// When a Gauss-Newton solve fails, solve again from its last iterate with the exact
+  /// Hessian (at most rescue_max_iterations more iterations).
+  bool exact_rescue = true;
+  int rescue_max_iterations = 60;
   std::string mu_strategy = "adaptive";  ///< `mu_strategy`
   double warm_mu_init = 1e-4;            ///< `mu_init` when warm-started (cold: Ipopt's 0.1)
   bool mehrotra = false;                 ///< `mehrotra_algorithm`
@@ -33,6 +39,10 @@ struct IpoptSolverSettings {
     v("max_iterations", max_iterations, "iteration cap (max_iter)");
     v("max_seconds", max_seconds, "time cap per solve [s] (max_cpu_time)");
     v("hessian", hessian, "gauss_newton | exact");
+    v("gauss_newton_regularisation", gauss_newton_regularisation,
+      "added to the Gauss-Newton Hessian's diagonal on every variable");
+    v("exact_rescue", exact_rescue, "retry a failed Gauss-Newton solve with the exact Hessian");
+    v("rescue_max_iterations", rescue_max_iterations, "iteration cap of that retry");
     v("mu_strategy", mu_strategy, "adaptive | monotone");
     v("warm_mu_init", warm_mu_init, "initial barrier parameter of a warm start");
     v("mehrotra", mehrotra, "Mehrotra's predictor-corrector (mehrotra_algorithm)");

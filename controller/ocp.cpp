@@ -35,6 +35,7 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
   if (!(b.acc_min < 0.0 && b.acc_max > 0.0)) {
     throw InputError(source, 0, "bounds.acc_min", "need acc_min < 0 < acc_max");
   }
+  requirePositive(b.vy_max, source, "bounds.vy_max");
   requirePositive(b.heading_max, source, "bounds.heading_max");
   requirePositive(b.steer_max, source, "bounds.steer_max");
   requirePositive(b.tv_max, source, "bounds.tv_max");
@@ -47,6 +48,7 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
   for (const auto& [name, value] :
        {std::pair{"weights.d_acc", w.d_acc}, std::pair{"weights.d_tv", w.d_tv},
         std::pair{"weights.d_steer", w.d_steer}, std::pair{"weights.slack", w.slack},
+        std::pair{"weights.lateral_velocity", w.lateral_velocity},
         std::pair{"weights.terminal_time", w.terminal_time},
         std::pair{"weights.terminal_heading", w.terminal_heading},
         std::pair{"weights.terminal_offset", w.terminal_offset}}) {
@@ -79,9 +81,9 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
   }
   const OcpBounds& b = settings_.bounds;
   constexpr double kFree = 1e20;  // Ipopt reads >= 1e19 as no bound
-  state_bounds_.lower << b.vx_min, -kFree, -kFree, -b.heading_max, -kFree, b.acc_min, -b.steer_max,
-      -b.tv_max, -kFree;
-  state_bounds_.upper << b.vx_max, kFree, kFree, b.heading_max, kFree, b.acc_max, b.steer_max,
+  state_bounds_.lower << b.vx_min, -b.vy_max, -kFree, -b.heading_max, -kFree, b.acc_min,
+      -b.steer_max, -b.tv_max, -kFree;
+  state_bounds_.upper << b.vx_max, b.vy_max, kFree, b.heading_max, kFree, b.acc_max, b.steer_max,
       b.tv_max, kFree;
   input_bounds_.lower << -b.d_acc_max, -b.d_steer_max, -b.d_tv_max, -b.slack_max;
   input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
@@ -107,6 +109,12 @@ InputVector Ocp::inputWeights() const {
   return weights;
 }
 
+StateVector Ocp::stateWeights() const {
+  StateVector weights = StateVector::Zero();
+  weights(kVy) = settings_.weights.lateral_velocity;
+  return weights;
+}
+
 std::pair<double, double> Ocp::terminalReference(double s0) const {
   const double s = track().centreLine().wrap(s0 + horizon());
   return {reference_.headingOffset(s), reference_.lateralOffset(s)};
@@ -114,8 +122,12 @@ std::pair<double, double> Ocp::terminalReference(double s0) const {
 
 double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
   const InputVector weights = inputWeights();
+  const StateVector state_weights = stateWeights();
   double total = 0.0;
   for (const InputVector& u : trajectory.u) total += 0.5 * u.dot(weights.cwiseProduct(u));
+  for (int j = 0; j < intervals(); ++j) {
+    total += 0.5 * trajectory.x[j].dot(state_weights.cwiseProduct(trajectory.x[j]));
+  }
   const StateVector& x = trajectory.x.back();
   const auto [heading_ref, offset_ref] = terminalReference(s0);
   const OcpWeights& w = settings_.weights;

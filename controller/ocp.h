@@ -25,6 +25,10 @@ struct OcpWeights {
   double d_tv = 5e-2;
   double d_steer = 1e-2;
   double slack = 5e1;
+  /// On vy^2 at every stage node: not in the paper (0 there). With the published tyres the
+  /// nominal model lets the OCP plan power slides (countersteer, vy ~ -1 to -5 m/s) that
+  /// the plant, whose unloaded inner rear wheel spins up, does not survive.
+  double lateral_velocity = 0.5;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;
   double terminal_offset = 1e2;
@@ -35,6 +39,7 @@ struct OcpWeights {
     v("d_tv", d_tv, "W on d tv / dt");
     v("d_steer", d_steer, "W on d steer / dt");
     v("slack", slack, "W on eta");
+    v("lateral_velocity", lateral_velocity, "W on vy (ours; 0 is the paper's cost)");
     v("terminal_time", terminal_time, "W_N on t");
     v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref");
     v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref");
@@ -44,11 +49,16 @@ struct OcpWeights {
 /// The paper's bounds, with the kart's steering column where it is tighter (|beta| <= 0.5
 /// rad is the column's range; the paper's +-pi/2 is a generic bound).
 struct OcpBounds {
-  double vx_min = 2.5, vx_max = 15.0;       ///< [m/s]; vx_min keeps s_dot away from 0
-  double heading_max = 1.5707963267948966;  ///< |e_psi| [rad]
-  double acc_min = -4.2, acc_max = 2.0;     ///< [m/s^2]
-  double steer_max = 0.5;                   ///< |beta| [rad], the kart's column
-  double tv_max = 1.7;                      ///< |tv| [m/s^2]
+  double vx_min = 2.5, vx_max = 15.0;  ///< [m/s]; vx_min keeps s_dot away from 0
+  /// |vy| [m/s]: not in the paper. Without it the OCP plans power slides through the
+  /// hairpins (vy -5 m/s at 12 m/s) that the nominal model's rear tyre (C = 1.1, still
+  /// rising at 60 deg of slip) believes in and the plant, whose inner rear wheel spins up,
+  /// does not survive.
+  double vy_max = 3.0;
+  double heading_max = 1.5707963267948966;                    ///< |e_psi| [rad]
+  double acc_min = -4.2, acc_max = 2.0;                       ///< [m/s^2]
+  double steer_max = 0.5;                                     ///< |beta| [rad], the kart's column
+  double tv_max = 1.7;                                        ///< |tv| [m/s^2]
   double d_acc_max = 1e3, d_tv_max = 1e2, d_steer_max = 1e1;  ///< rates [1/s]
   double slack_max = 5.0;                                     ///< |eta| [m]
   double track_margin_m = 0.5;  ///< the track bounds are shrunk by this beyond the half width
@@ -57,6 +67,7 @@ struct OcpBounds {
   void visit(Visitor& v) {
     v("vx_min", vx_min, "[m/s]");
     v("vx_max", vx_max, "[m/s]");
+    v("vy_max", vy_max, "|vy| [m/s] (ours: keeps plans out of slides the model cannot judge)");
     v("heading_max", heading_max, "|e_psi| [rad]");
     v("acc_min", acc_min, "[m/s^2]");
     v("acc_max", acc_max, "[m/s^2]");
@@ -83,9 +94,9 @@ struct OcpSettings {
   int rk4_steps_per_interval = 0;
   /// The longest RK4 step [m] when rk4_steps_per_interval is 0. The nominal model's lateral
   /// modes are stiff in s at low speed (eigenvalue about -185 / vx^2 per metre): one step
-  /// over a 0.9 m interval leaves RK4's stability region below ~8 m/s, 0.1 m keeps it
+  /// over a 0.9 m interval leaves RK4's stability region below ~8 m/s, 0.075 m keeps it
   /// above vx_min.
-  double rk4_step_m = 0.1;
+  double rk4_step_m = 0.075;
   OcpWeights weights;
   OcpBounds bounds;
 
@@ -157,6 +168,8 @@ class Ocp {
   double cost(double s0, const OcpTrajectory& trajectory) const;
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
+  /// The stage cost's diagonal Hessian on the state (nodes 0..N-1), in StateVector order.
+  StateVector stateWeights() const;
   /// The terminal references (e_psi_ref, e_y_ref) at the end of a horizon from s0.
   std::pair<double, double> terminalReference(double s0) const;
 

@@ -45,6 +45,7 @@ struct SolveResult {
   int iterations = 0;
   double solve_seconds = 0.0;  ///< wall time of the solve
   double cost = 0.0;
+  bool rescued = false;  ///< a first attempt failed and a more robust second one made this
 };
 
 /// A solver of the OCP for a horizon starting at arc length `s0` from the fixed state `x0`.

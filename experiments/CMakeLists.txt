@@ -1,10 +1,15 @@
 # kart: the command line (collect, train, race, render, report, campaign, track, sim).
+# kart_experiments: what the commands run (races), shared with the tests.
 add_executable(kart main.cpp track_commands.cpp)
 target_link_libraries(kart PRIVATE kart_tracks CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(kart PRIVATE ${PROJECT_SOURCE_DIR})
 kart_set_warnings(kart)
 if(KART_HAVE_BULLET)
-  target_sources(kart PRIVATE sim_commands.cpp)
-  target_link_libraries(kart PRIVATE kart_sim)
+  kart_add_library(kart_experiments
+    SOURCES race.cpp
+    DEPS kart_sim kart_controller kart_models kart_tracks kart_common
+    PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  target_sources(kart PRIVATE sim_commands.cpp race_commands.cpp)
+  target_link_libraries(kart PRIVATE kart_experiments kart_sim)
   target_compile_definitions(kart PRIVATE KART_HAVE_SIM)
 endif()

@@ -13,4 +13,7 @@ void registerTrackCommands(CLI::App& app);
 /// `kart sim` (built only with the simulator, i.e. when Bullet is found).
 void registerSimCommands(CLI::App& app);
 
+/// `kart race` (built only with the simulator).
+void registerRaceCommands(CLI::App& app);
+
 }  // namespace kart::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   kart::cli::registerTrackCommands(app);
 #ifdef KART_HAVE_SIM
   kart::cli::registerSimCommands(app);
+  kart::cli::registerRaceCommands(app);
 #endif
   try {
     app.parse(argc, argv);

@@ -73,12 +73,12 @@ TEST(Rk4, DefaultStepsAreCloseToAFineIntegrationWhereOneStepIsNot) {
   const InputVector u = InputVector::Zero();
   const StateVector fine = integrateRk4(f.dynamics, 0.0, 0.9, 400, x, u);
   const StateVector paper = integrateRk4(f.dynamics, 0.0, 0.9, 1, x, u);
-  const StateVector ours = integrateRk4(f.dynamics, 0.0, 0.9, 9, x, u);  // 0.1 m steps
+  const StateVector ours = integrateRk4(f.dynamics, 0.0, 0.9, 12, x, u);  // 0.075 m steps
   EXPECT_LT((ours - fine).lpNorm<Eigen::Infinity>(), 1e-4);
   EXPECT_GT((paper - fine).lpNorm<Eigen::Infinity>(), 1e-2);  // stiff lateral modes at 6 m/s
   EXPECT_NEAR(fine(kTime), 0.9 / 6.0, 0.01);
-  EXPECT_EQ(f.ocp.integrationSteps(0), 3);
-  EXPECT_EQ(f.ocp.integrationSteps(32), 9);
+  EXPECT_EQ(f.ocp.integrationSteps(0), 4);
+  EXPECT_EQ(f.ocp.integrationSteps(32), 12);
 }
 
 TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {

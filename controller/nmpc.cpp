@@ -1,0 +1,137 @@
+#include "controller/nmpc.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/input_error.h"
+
+namespace kart {
+
+void validateNmpcSettings(const NmpcSettings& s, const std::string& source) {
+  requirePositive(s.control_period_s, source, "control_period_s");
+  if (s.max_consecutive_failures < 0) {
+    throw InputError(source, 0, "max_consecutive_failures", "must be >= 0");
+  }
+  requireNonNegative(s.launch_speed_m_per_s, source, "launch_speed_m_per_s");
+  requirePositive(s.launch_acceleration_mps2, source, "launch_acceleration_mps2");
+  requireNonNegative(s.launch_offset_gain, source, "launch_offset_gain");
+  requireNonNegative(s.launch_heading_gain, source, "launch_heading_gain");
+  requirePositive(s.safe_stop_deceleration_mps2, source, "safe_stop_deceleration_mps2");
+}
+
+std::string_view toString(CommandSource source) {
+  switch (source) {
+    case CommandSource::kSolver:
+      return "solver";
+    case CommandSource::kLaunch:
+      return "launch";
+    case CommandSource::kFallback:
+      return "fallback";
+    case CommandSource::kSafeStop:
+      return "safe_stop";
+  }
+  return "unknown";
+}
+
+NmpcController::NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
+                               const KartParams& params)
+    : settings_(settings),
+      ocp_(ocp),
+      solver_(solver),
+      limits_(commandLimitsOf(params)),
+      wheelbase_(params.wheelbase()),
+      map_linear_(params.steering.map_linear) {
+  validateNmpcSettings(settings_, "NMPC settings");
+}
+
+Command NmpcController::launchCommand(const FrenetPose& frenet) const {
+  // Steer back to the centre line, with the kinematic feed-forward delta = L kappa.
+  const double feed_forward = ocp_.track().curvature(frenet.s) * wheelbase_ / map_linear_;
+  const double steer = feed_forward - settings_.launch_offset_gain * frenet.e_y -
+                       settings_.launch_heading_gain * frenet.e_psi;
+  return {settings_.launch_acceleration_mps2, steer, 0.0};
+}
+
+Command NmpcController::safeStopCommand() const {
+  return {-settings_.safe_stop_deceleration_mps2, last_command_.steer, 0.0};
+}
+
+Command NmpcController::planCommand(const OcpTrajectory& plan, double t) const {
+  const StateVector x = ocp_.stateAtTime(plan, t);
+  return {x(kAcc), x(kSteer), x(kTv)};
+}
+
+NmpcStep NmpcController::step(const Observation& observation) {
+  NmpcStep out;
+  const Track& track = ocp_.track();
+  const bool finite = isFinite(observation);
+  if (finite) {
+    const Pose2 pose{observation.x, observation.y, observation.yaw};
+    out.frenet =
+        last_s_ ? track.toFrenet(pose, track.centreLine().wrap(*last_s_)) : track.toFrenet(pose);
+  }
+  // Progress unwrapped over laps, so that warm starts shift by the true distance.
+  double s = out.frenet.s;
+  if (finite && last_s_) {
+    s = *last_s_ + track.centreLine().arcDistance(track.centreLine().wrap(*last_s_), out.frenet.s);
+  }
+
+  auto finish = [&](Command command, CommandSource source) {
+    out.command = safeCommand(command, last_command_, limits_);
+    out.source = source;
+    last_command_ = out.command;
+    if (finite) last_s_ = s;
+    return out;
+  };
+  auto fail = [&]() {
+    ++failures_;
+    ++consecutive_failures_;
+    if (consecutive_failures_ > settings_.max_consecutive_failures) safe_stop_ = true;
+    if (!safe_stop_ && last_good_) {
+      const double age = observation.time - last_good_time_;
+      const OcpTrajectory& plan = last_good_->primal;
+      if (std::isfinite(age) && age + settings_.control_period_s <= plan.x.back()(kTime)) {
+        out.plan = &last_good_->primal;
+        return finish(planCommand(plan, age + settings_.control_period_s),
+                      CommandSource::kFallback);
+      }
+    }
+    return finish(safeStopCommand(), CommandSource::kSafeStop);
+  };
+
+  if (safe_stop_) return finish(safeStopCommand(), CommandSource::kSafeStop);
+  if (!finite) return fail();
+  if (!previous_ && observation.vx < settings_.launch_speed_m_per_s) {
+    return finish(launchCommand(out.frenet), CommandSource::kLaunch);
+  }
+
+  StateVector x0;
+  x0 << std::max(observation.vx, ocp_.settings().bounds.vx_min), observation.vy,
+      observation.yaw_rate, out.frenet.e_psi, out.frenet.e_y, last_command_.acc,
+      last_command_.steer, last_command_.tv, 0.0;
+  std::optional<OcpSolution> warm;
+  if (previous_) warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+  const SolveResult result = solver_.solve(ocp_, out.frenet.s, x0, warm ? &*warm : nullptr);
+  out.solve_status = result.status;
+  out.iterations = result.iterations;
+  out.solve_seconds = result.solve_seconds;
+
+  const OcpTrajectory& plan = result.solution.primal;
+  const bool usable = result.status == SolveStatus::kSolved &&
+                      static_cast<int>(plan.x.size()) == ocp_.intervals() + 1 &&
+                      static_cast<int>(plan.u.size()) == ocp_.intervals();
+  if (!usable) return fail();
+  consecutive_failures_ = 0;
+  last_good_ = result.solution;
+  last_good_time_ = observation.time;
+  previous_ = result.solution;
+  previous_solve_s_ = s;
+  for (const InputVector& u : last_good_->primal.u) {
+    out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
+  }
+  out.plan = &last_good_->primal;
+  return finish(planCommand(last_good_->primal, settings_.control_period_s),
+                CommandSource::kSolver);
+}
+
+}  // namespace kart

@@ -1,0 +1,109 @@
+#pragma once
+// The NMPC loop: from an observation to a command, once per control period. It projects
+// the observation to Frenet coordinates, builds the OCP's initial state (the commands in
+// force are states), warm-starts the solver from the last plan moved on by the distance
+// travelled, and sends the plan's commands one control period ahead. Below the OCP's speed
+// bound a launch rule drives; a failed solve falls back on the last good plan, and too
+// many failures in a row latch a safe stop.
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "controller/ocp_solver.h"
+#include "controller/vehicle_interface.h"
+#include "models/kart_params.h"
+#include "tracks/track.h"
+
+namespace kart {
+
+/// Settings of the NMPC loop (the OCP's own settings are OcpSettings).
+struct NmpcSettings {
+  double control_period_s = 0.05;     ///< 20 Hz, the paper's rate
+  int max_consecutive_failures = 5;   ///< then a safe stop
+  double launch_speed_m_per_s = 3.0;  ///< the launch rule drives below this speed
+  double launch_acceleration_mps2 = 1.5;
+  double launch_offset_gain = 0.3;           ///< steer per metre of e_y [rad/m]
+  double launch_heading_gain = 1.0;          ///< steer per radian of e_psi [-]
+  double safe_stop_deceleration_mps2 = 3.0;  ///< braking of the safe stop
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("control_period_s", control_period_s, "control period [s] (paper: 0.05)");
+    v("max_consecutive_failures", max_consecutive_failures,
+      "failed solves in a row before a safe stop");
+    v("launch_speed_m_per_s", launch_speed_m_per_s,
+      "below this the launch rule drives (the OCP needs vx >= vx_min) [m/s]");
+    v("launch_acceleration_mps2", launch_acceleration_mps2, "launch acceleration [m/s^2]");
+    v("launch_offset_gain", launch_offset_gain, "launch steering per metre of e_y [rad/m]");
+    v("launch_heading_gain", launch_heading_gain, "launch steering per radian of e_psi [-]");
+    v("safe_stop_deceleration_mps2", safe_stop_deceleration_mps2, "safe-stop braking [m/s^2]");
+  }
+};
+
+/// Throws InputError naming `source` and the field for settings that make no controller.
+void validateNmpcSettings(const NmpcSettings& settings, const std::string& source);
+
+/// Who produced a command.
+enum class CommandSource : std::uint8_t {
+  kSolver,    ///< a fresh OCP solution
+  kLaunch,    ///< the launch rule (below the launch speed)
+  kFallback,  ///< the last good plan, moved on (the solve failed)
+  kSafeStop,  ///< brake, hold the steering (too many failures, or no plan to fall back on)
+};
+
+/// The source as a word for logs ("solver", "launch", "fallback", "safe_stop").
+std::string_view toString(CommandSource source);
+
+/// What one control step did.
+struct NmpcStep {
+  Command command;
+  CommandSource source = CommandSource::kLaunch;
+  std::optional<SolveStatus> solve_status;  ///< set when the solver ran
+  int iterations = 0;
+  double solve_seconds = 0.0;
+  FrenetPose frenet;                    ///< of the observation
+  double max_slack = 0.0;               ///< largest |eta| of the plan [m]
+  const OcpTrajectory* plan = nullptr;  ///< the plan in force (valid until the next step)
+};
+
+/// The NMPC controller of one run. Not thread-safe.
+class NmpcController {
+ public:
+  /// Holds references to `ocp` and `solver`, which must outlive it.
+  NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
+                 const KartParams& params);
+
+  /// The command for the observation `observation` (made at its time stamp).
+  NmpcStep step(const Observation& observation);
+
+  /// Failures so far, in a row, and whether the safe stop is latched.
+  int failures() const { return failures_; }
+  int consecutiveFailures() const { return consecutive_failures_; }
+  bool safeStopLatched() const { return safe_stop_; }
+  const NmpcSettings& settings() const { return settings_; }
+
+ private:
+  Command launchCommand(const FrenetPose& frenet) const;
+  Command safeStopCommand() const;
+  /// The plan's commands `t` seconds after its start.
+  Command planCommand(const OcpTrajectory& plan, double t) const;
+
+  NmpcSettings settings_;
+  const Ocp& ocp_;
+  OcpSolver& solver_;
+  CommandLimits limits_;
+  double wheelbase_;
+  double map_linear_;
+  Command last_command_;
+  std::optional<double> last_s_;            ///< unwrapped progress of the last step [m]
+  std::optional<OcpSolution> last_good_;    ///< the last good solution
+  double last_good_time_ = 0.0;             ///< the observation time it was made for
+  std::optional<double> previous_solve_s_;  ///< s0 of the solution warm starts come from
+  std::optional<OcpSolution> previous_;     ///< the solution warm starts come from
+  int failures_ = 0;
+  int consecutive_failures_ = 0;
+  bool safe_stop_ = false;
+};
+
+}  // namespace kart

@@ -1,0 +1,226 @@
+#include "experiments/race.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <ostream>
+
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+#include "models/nominal_model.h"
+#include "models/spatial_dynamics.h"
+#include "sim/sim_vehicle.h"
+
+namespace kart::experiments {
+namespace {
+
+/// Percentile p in [0, 1] of `values` (nearest rank); 0 for none.
+double percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size())));
+  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
+}
+
+nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceConfig& config) {
+  std::vector<double> solve_ms;
+  int deadline_misses = 0;
+  for (const RaceLogRow& row : o.log) {
+    if (row.solve_status.empty()) continue;
+    solve_ms.push_back(row.solve_ms);
+    if (row.solve_ms > 1e3 * config.nmpc.control_period_s) ++deadline_misses;
+  }
+  double mean = 0.0;
+  for (const double ms : solve_ms) mean += ms / static_cast<double>(solve_ms.size());
+  const bool crashed = o.sim_status != "running" || o.safe_stop;
+  return {{"track", track.name()},
+          {"controller", "nominal"},
+          {"solver", "ipopt"},
+          {"laps_requested", o.laps_requested},
+          {"laps_completed", o.lap_times_s.size()},
+          {"lap_times_s", o.lap_times_s},
+          {"crashed", crashed},
+          {"sim_status", o.sim_status},
+          {"safe_stop", o.safe_stop},
+          {"max_track_violation_m", o.max_track_violation_m},
+          {"solve_ms",
+           {{"mean", mean},
+            {"p50", percentile(solve_ms, 0.5)},
+            {"p99", percentile(solve_ms, 0.99)},
+            {"max", percentile(solve_ms, 1.0)}}},
+          {"deadline_misses", deadline_misses},
+          {"solver_failures", o.solver_failures},
+          {"fallbacks", o.fallbacks},
+          {"one_step_rmse", {{"vy", o.one_step_rmse_vy}, {"yaw_rate", o.one_step_rmse_yaw_rate}}},
+          {"sim_time_s", o.sim_time_s},
+          {"wall_time_s", o.wall_time_s}};
+}
+
+void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) {
+  writeFileAtomically(path, [&rows](std::ostream& out) {
+    out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
+           "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m\n";
+    out.precision(10);
+    for (const RaceLogRow& r : rows) {
+      const Observation& m = r.measured;
+      out << r.time << ',' << m.x << ',' << m.y << ',' << m.yaw << ',' << m.vx << ',' << m.vy << ','
+          << m.yaw_rate << ',' << m.ax << ',' << m.ay << ',' << r.frenet.s << ',' << r.frenet.e_y
+          << ',' << r.frenet.e_psi << ',' << r.progress_m << ',' << r.command.acc << ','
+          << r.command.steer << ',' << r.command.tv << ',' << toString(r.source) << ','
+          << r.solve_status << ',' << r.iterations << ',' << r.solve_ms << ',' << r.max_slack_m
+          << ',' << r.footprint_violation_m << '\n';
+    }
+  });
+}
+
+}  // namespace
+
+void validateRaceConfig(const RaceConfig& config, const std::string& source) {
+  validateNmpcSettings(config.nmpc, source + " (nmpc)");
+  validateOcpSettings(config.ocp, source + " (ocp)");
+  validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
+  sim::validateSimConfig(config.sim, source + " (sim)");
+  requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
+  // The NMPC's period must fall on physics steps.
+  const double steps = config.nmpc.control_period_s * config.sim.physics_rate_hz;
+  if (std::abs(steps - std::round(steps)) > 1e-9) {
+    throw InputError(source, 0, "nmpc.control_period_s", "must be a whole number of physics steps");
+  }
+}
+
+double footprintViolation(const Track& track, const KartParams& params, const Pose2& pose,
+                          double s_hint) {
+  const ChassisParams& c = params.chassis;
+  const double c_yaw = std::cos(pose.yaw), s_yaw = std::sin(pose.yaw);
+  double worst = 0.0;
+  for (const double along : {c.footprint_front_m, -c.footprint_rear_m}) {
+    for (const double across : {c.half_width_m, -c.half_width_m}) {
+      const Pose2 corner{pose.x + along * c_yaw - across * s_yaw,
+                         pose.y + along * s_yaw + across * c_yaw, pose.yaw};
+      const FrenetPose f = track.toFrenet(corner, s_hint);
+      worst = std::max({worst, f.e_y - track.widthLeft(f.s), -f.e_y - track.widthRight(f.s)});
+    }
+  }
+  return worst;
+}
+
+RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
+                    int laps, const std::string& out_dir) {
+  validateRaceConfig(config, "race config");
+  if (laps < 1) throw InputError("--laps", 0, "", "must be at least 1");
+  const auto begin = std::chrono::steady_clock::now();
+
+  const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
+  const NominalModel model(params);
+  const SpatialDynamics dynamics(model, track);
+  const Ocp ocp(config.ocp, dynamics, raceline.line, params);
+  IpoptOcpSolver solver(config.ipopt);
+  NmpcController controller(config.nmpc, ocp, solver, params);
+
+  const CurveSample start = track.evaluate(0.0);
+  sim::SimVehicle vehicle(params, config.sim, {{start.x, start.y, start.heading}, 0.0}, &track);
+
+  RaceOutcome outcome;
+  outcome.laps_requested = laps;
+  std::vector<std::string> horizon_rows;
+  const double period = config.nmpc.control_period_s;
+  const double max_time = laps * config.max_seconds_per_lap;
+  const double length = track.length();
+  double progress = 0.0, true_s = 0.0, lap_start = 0.0;
+  double squared_vy = 0.0, squared_yaw_rate = 0.0;
+  int predictions = 0;
+  // The last plan's vy and yaw rate one period ahead, if the solver made the last command.
+  bool have_prediction = false;
+  double predicted_vy = 0.0, predicted_yaw_rate = 0.0;
+  for (int k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
+    const double now = k * period;
+    if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
+    vehicle.waitUntil(now);
+    const Observation observation = vehicle.read();
+    if (have_prediction) {
+      squared_vy += std::pow(predicted_vy - observation.vy, 2);
+      squared_yaw_rate += std::pow(predicted_yaw_rate - observation.yaw_rate, 2);
+      ++predictions;
+    }
+    const NmpcStep step = controller.step(observation);
+    vehicle.send(step.command);
+    have_prediction = step.source == CommandSource::kSolver && step.plan != nullptr;
+    if (have_prediction) {
+      const StateVector predicted = ocp.stateAtTime(*step.plan, period);
+      predicted_vy = predicted(kVy);
+      predicted_yaw_rate = predicted(kYawRate);
+      for (int j = 0; j <= ocp.intervals(); ++j) {
+        const double s = step.frenet.s + ocp.nodeOffset(j);
+        const CurveSample c = track.evaluate(s);
+        const double e_y = step.plan->x[j](kEy);
+        horizon_rows.push_back(std::to_string(now) + "," + std::to_string(j) + "," +
+                               std::to_string(c.x - e_y * std::sin(c.heading)) + "," +
+                               std::to_string(c.y + e_y * std::cos(c.heading)));
+      }
+    }
+    if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
+
+    // Progress and laps from the true pose.
+    const sim::PlantState& truth = vehicle.truth();
+    const Pose2 pose{truth.x, truth.y, truth.yaw};
+    const FrenetPose frenet = track.toFrenet(pose, true_s);
+    progress += track.centreLine().arcDistance(true_s, frenet.s);
+    true_s = frenet.s;
+    const double completed = std::floor(progress / length);
+    if (completed > static_cast<double>(outcome.lap_times_s.size())) {
+      outcome.lap_times_s.push_back(now - lap_start);
+      lap_start = now;
+    }
+
+    RaceLogRow row;
+    row.time = now;
+    row.measured = observation;
+    row.frenet = step.frenet;
+    row.progress_m = progress;
+    row.command = step.command;
+    row.source = step.source;
+    if (step.solve_status) row.solve_status = std::string(toString(*step.solve_status));
+    row.iterations = step.iterations;
+    row.solve_ms = 1e3 * step.solve_seconds;
+    row.max_slack_m = step.max_slack;
+    row.footprint_violation_m = footprintViolation(track, params, pose, true_s);
+    outcome.log.push_back(row);
+  }
+  // The footprint between control steps: every row of the 100 Hz plant log.
+  double hint = 0.0;
+  for (const sim::SimLogRow& row : vehicle.log()) {
+    const Pose2 pose{row.truth.x, row.truth.y, row.truth.yaw};
+    hint = track.toFrenet(pose, hint).s;
+    outcome.max_track_violation_m =
+        std::max(outcome.max_track_violation_m, footprintViolation(track, params, pose, hint));
+  }
+  outcome.sim_status = std::string(sim::toString(vehicle.status()));
+  outcome.safe_stop = controller.safeStopLatched();
+  outcome.solver_failures = controller.failures();
+  outcome.sim_time_s = vehicle.time();
+  if (predictions > 0) {
+    outcome.one_step_rmse_vy = std::sqrt(squared_vy / predictions);
+    outcome.one_step_rmse_yaw_rate = std::sqrt(squared_yaw_rate / predictions);
+  }
+  outcome.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+
+  if (!out_dir.empty()) {
+    const std::filesystem::path out(out_dir);
+    std::filesystem::create_directories(out);
+    writeRaceLog((out / "log.csv").string(), outcome.log);
+    writeFileAtomically((out / "horizon.csv").string(), [&](std::ostream& file) {
+      file << "t,node,x,y\n";
+      for (const std::string& line : horizon_rows) file << line << '\n';
+    });
+    sim::writeSimLog((out / "sim_log.csv").string(), vehicle.log());
+    writeFileAtomically((out / "summary.json").string(), [&](std::ostream& file) {
+      file << summaryJson(outcome, track, config).dump(2) << '\n';
+    });
+  }
+  return outcome;
+}
+
+}  // namespace kart::experiments

@@ -1,0 +1,84 @@
+#pragma once
+// A race: the NMPC at 20 Hz against the simulated kart through the vehicle interface, for a
+// number of laps, with its logs and summary (docs/formats.md). `kart race` runs one; the
+// campaign of a later issue runs many.
+
+#include <string>
+#include <vector>
+
+#include "controller/ipopt_solver.h"
+#include "controller/nmpc.h"
+#include "controller/ocp.h"
+#include "models/kart_params.h"
+#include "sim/sim_config.h"
+#include "tracks/min_curvature.h"
+#include "tracks/track.h"
+
+namespace kart::experiments {
+
+/// Everything a race needs besides the track, the kart and the lap count.
+struct RaceConfig {
+  NmpcSettings nmpc;
+  OcpSettings ocp;
+  IpoptSolverSettings ipopt;
+  sim::SimConfig sim;
+  MinCurvatureSettings raceline;       ///< the reference line, computed at the start
+  double max_seconds_per_lap = 120.0;  ///< a run ends after laps x this of sim time
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("nmpc", nmpc, "");
+    v("ocp", ocp, "");
+    v("ipopt", ipopt, "");
+    v("sim", sim, "");
+    v("raceline", raceline, "minimum-curvature reference line");
+    v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
+  }
+};
+
+/// Throws InputError naming `source` and the field if the config makes no race.
+void validateRaceConfig(const RaceConfig& config, const std::string& source);
+
+/// One control step of the race log.
+struct RaceLogRow {
+  double time = 0.0;
+  Observation measured;
+  FrenetPose frenet;        ///< of the measured pose
+  double progress_m = 0.0;  ///< true distance along the centre line since the start
+  Command command;
+  CommandSource source = CommandSource::kLaunch;
+  std::string solve_status;  ///< "" when the solver did not run
+  int iterations = 0;
+  double solve_ms = 0.0;
+  double max_slack_m = 0.0;
+  double footprint_violation_m = 0.0;  ///< the footprint's distance past an edge, now
+};
+
+/// What a race gives.
+struct RaceOutcome {
+  std::vector<RaceLogRow> log;
+  std::vector<double> lap_times_s;
+  int laps_requested = 0;
+  std::string sim_status;  ///< the plant's status at the end
+  bool safe_stop = false;
+  double max_track_violation_m = 0.0;
+  int solver_failures = 0;
+  int fallbacks = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double one_step_rmse_vy = 0.0;  ///< plan one period ahead vs the next measurement
+  double one_step_rmse_yaw_rate = 0.0;
+};
+
+/// How far the kart's footprint (a rectangle from footprint_rear_m behind the CoG to
+/// footprint_front_m ahead, half_width_m either side) sticks out past the track's edges at
+/// `pose` [m] (0 inside). `s_hint` warm-starts the projections.
+double footprintViolation(const Track& track, const KartParams& params, const Pose2& pose,
+                          double s_hint);
+
+/// Races `laps` laps on `track` with the nominal NMPC and Ipopt, writing DIR/log.csv,
+/// DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not empty).
+RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
+                    int laps, const std::string& out_dir);
+
+}  // namespace kart::experiments

@@ -1,0 +1,71 @@
+// `kart race`: the NMPC racing laps in the simulator.
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "common/config.h"
+#include "common/input_error.h"
+#include "experiments/commands.h"
+#include "experiments/race.h"
+
+namespace kart::cli {
+namespace {
+
+struct RaceOptions {
+  std::string track;
+  std::string controller = "nominal";
+  std::string solver = "ipopt";
+  int laps = 3;
+  std::string out;
+  std::string config;
+  std::string kart;
+  int seed = -1;
+  bool allow_self_crossing = false;
+};
+
+void runRaceCommand(const RaceOptions& options) {
+  TrackLoadOptions load_options;
+  load_options.allow_self_crossing = options.allow_self_crossing;
+  const Track track = loadTrack(options.track, load_options);
+  const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
+  experiments::RaceConfig config;
+  if (!options.config.empty()) {
+    loadConfigFile(options.config, config);
+    experiments::validateRaceConfig(config, options.config);
+  }
+  if (options.seed >= 0) config.sim.sensors.seed = options.seed;
+  const experiments::RaceOutcome outcome =
+      experiments::runRace(track, params, config, options.laps, options.out);
+  std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
+            << outcome.lap_times_s.size() << "/" << options.laps << " laps";
+  for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
+  std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
+            << "; max track violation " << std::setprecision(3) << outcome.max_track_violation_m
+            << " m; solver failures " << outcome.solver_failures << "; " << std::setprecision(1)
+            << outcome.wall_time_s << " s wall\n";
+}
+
+}  // namespace
+
+void registerRaceCommands(CLI::App& app) {
+  auto options = std::make_shared<RaceOptions>();
+  CLI::App* command = app.add_subcommand(
+      "race", "race laps with the NMPC in the simulator: DIR/log.csv, DIR/summary.json");
+  command->add_option("--track", options->track, "track file")->required();
+  command->add_option("--controller", options->controller, "nominal (gp: the GP issue)")
+      ->check(CLI::IsMember({"nominal"}));
+  command->add_option("--solver", options->solver, "ipopt (rti: the real-time issue)")
+      ->check(CLI::IsMember({"ipopt"}));
+  command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
+  command->add_option("--out", options->out, "output directory")->required();
+  command->add_option("--config", options->config,
+                      "race config YAML: nmpc, ocp, ipopt, sim, raceline (docs/formats.md)");
+  command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
+  command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
+  command->add_flag("--allow-self-crossing", options->allow_self_crossing,
+                    "accept a track centre line that crosses itself");
+  command->callback([options]() { runRaceCommand(*options); });
+}
+
+}  // namespace kart::cli
