@@ -18,6 +18,13 @@ using Ipopt::Number;
 
 constexpr int kNodeSize = kStateSize + kInputSize;  // x_j then u_j
 constexpr int kRowsPerInterval = kStateSize + 1;    // continuity, then the track row
+/// The states the time of an interval depends on, and the pairs of them below the diagonal.
+constexpr int kTimeCurvatureStates[4] = {kVx, kVy, kEpsi, kEy};
+constexpr int kTimeCurvaturePairs = 6;
+constexpr std::pair<int, int> kTimeCurvaturePairIndex[kTimeCurvaturePairs] = {
+    {1, 0}, {2, 0}, {2, 1}, {3, 0}, {3, 1}, {3, 2}};
+constexpr std::pair<int, int> kTimeCurvatureOffDiagonal[kTimeCurvaturePairs] = {
+    {kVy, kVx}, {kEpsi, kVx}, {kEpsi, kVy}, {kEy, kVx}, {kEy, kVy}, {kEy, kEpsi}};
 
 /// The OCP as an Ipopt NLP (layout in ocp.h). Shooting results are cached per iterate.
 class OcpNlp final : public Ipopt::TNLP {
@@ -51,7 +58,8 @@ class OcpNlp final : public Ipopt::TNLP {
     n = variables();
     m = constraints();
     nnz_jac_g = n_intervals_ * (kStateSize * kNodeSize + kStateSize + 2) + 2;
-    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3 : n;
+    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3
+                               : n + n_intervals_ * kTimeCurvaturePairs;
     index_style = C_STYLE;
     return true;
   }
@@ -213,9 +221,26 @@ class OcpNlp final : public Ipopt::TNLP {
       // variable so that Ipopt's steps stay bounded along directions the cost does not see.
       if (values == nullptr) {
         for (Index i = 0; i < n; ++i) rows[i] = cols[i] = i;
+        Index k = n;
+        for (int j = 0; j < n_intervals_; ++j) {
+          for (const auto& [r, c] : kTimeCurvatureOffDiagonal) {
+            rows[k] = stateIndex(j) + r;
+            cols[k++] = stateIndex(j) + c;
+          }
+        }
         return true;
       }
       std::fill(values, values + n, regularisation_);
+      // The one curvature Gauss-Newton must not drop: that of the time each interval takes,
+      // h / s_dot, convex in the speed and the source of the cost's pull on it.
+      Index k = n;
+      for (int j = 0; j < n_intervals_; ++j) {
+        const double multiplier = lambda[kRowsPerInterval * j + kTime];
+        const Eigen::Matrix4d h = timeCurvature(j, z);
+        for (int a = 0; a < 4; ++a)
+          values[stateIndex(j) + kTimeCurvatureStates[a]] += multiplier * h(a, a);
+        for (const auto& [a, b] : kTimeCurvaturePairIndex) values[k++] = multiplier * h(a, b);
+      }
       for (int j = 0; j < n_intervals_; ++j) {
         for (int i = 0; i < kInputSize; ++i) values[inputIndex(j) + i] += obj_factor * weights_(i);
         for (int i = 0; i < kStateSize; ++i) {
@@ -318,6 +343,35 @@ class OcpNlp final : public Ipopt::TNLP {
     return true;
   }
 
+  /// d^2 / dx^2 of the time interval j takes, h_j / s_dot(x_j) at its start, over the states
+  /// it depends on (kTimeCurvatureStates), by central differences.
+  Eigen::Matrix4d timeCurvature(int j, const Number* z) const {
+    const double s = s0_ + ocp_.nodeOffset(j);
+    const double kappa = ocp_.track().curvature(s);
+    const double length = ocp_.intervalLength(j);
+    Eigen::Vector4d p;
+    for (int a = 0; a < 4; ++a) p(a) = z[stateIndex(j) + kTimeCurvatureStates[a]];
+    auto time = [&](const Eigen::Vector4d& q) {  // q = [vx, vy, e_psi, e_y]
+      return length * (1.0 - kappa * q(3)) / (q(0) * std::cos(q(2)) - q(1) * std::sin(q(2)));
+    };
+    Eigen::Matrix4d h;
+    const double step = 1e-4;
+    const double centre = time(p);
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b <= a; ++b) {
+        Eigen::Vector4d pp = p, pm = p, mp = p, mm = p;
+        pp(a) += step, pp(b) += step;
+        pm(a) += step, pm(b) -= step;
+        mp(a) -= step, mp(b) += step;
+        mm(a) -= step, mm(b) -= step;
+        h(a, b) = a == b ? (time(pp) - 2.0 * centre + time(mm)) / (4.0 * step * step)
+                         : (time(pp) - time(pm) - time(mp) + time(mm)) / (4.0 * step * step);
+        h(b, a) = h(a, b);
+      }
+    }
+    return h;
+  }
+
   /// d^2 (lambda^T F_j) / d(x_j, u_j)^2 by central differences of the analytic Jacobians.
   Eigen::Matrix<double, kNodeSize, kNodeSize> constraintHessian(
       int j, const Number* z, const Eigen::Ref<const StateVector>& lambda) const {
@@ -408,7 +462,7 @@ struct IpoptOcpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   /// One Ipopt run with the given Hessian and caps.
   SolveResult run(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm_start,
-                  bool exact, int max_iterations, double max_seconds);
+                  const std::string& hessian, int max_iterations, double max_seconds);
 };
 
 IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
@@ -433,15 +487,15 @@ IpoptOcpSolver::~IpoptOcpSolver() = default;
 SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
                                   const OcpSolution* warm_start) {
   const IpoptSolverSettings& settings = impl_->settings;
-  const bool exact = settings.hessian == "exact";
-  SolveResult result =
-      impl_->run(ocp, s0, x0, warm_start, exact, settings.max_iterations, settings.max_seconds);
-  if (result.status != SolveStatus::kSolved && !exact && settings.exact_rescue) {
+  SolveResult result = impl_->run(ocp, s0, x0, warm_start, settings.hessian,
+                                  settings.max_iterations, settings.max_seconds);
+  if (result.status != SolveStatus::kSolved && settings.hessian != "exact" &&
+      settings.exact_rescue) {
     // Gauss-Newton stalls where the multipliers times the dynamics' curvature matter: start
     // again from where it stopped with the exact Hessian.
     const bool resume = result.solution.has_duals && result.status != SolveStatus::kFailed;
     const OcpSolution from = resume ? result.solution : OcpSolution{};
-    SolveResult rescue = impl_->run(ocp, s0, x0, resume ? &from : warm_start, true,
+    SolveResult rescue = impl_->run(ocp, s0, x0, resume ? &from : warm_start, "exact",
                                     settings.rescue_max_iterations, settings.max_seconds);
     rescue.iterations += result.iterations;
     rescue.solve_seconds += result.solve_seconds;
@@ -452,8 +506,8 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
 }
 
 SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVector& x0,
-                                      const OcpSolution* warm_start, bool exact, int max_iterations,
-                                      double max_seconds) {
+                                      const OcpSolution* warm_start, const std::string& hessian,
+                                      int max_iterations, double max_seconds) {
   Ipopt::OptionsList& options = *app->Options();
   const bool warm = warm_start != nullptr && warm_start->has_duals;
   options.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
@@ -468,7 +522,7 @@ SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVect
     options.SetNumericValue("mu_init", 0.1);
   }
   Ipopt::SmartPtr<OcpNlp> nlp =
-      new OcpNlp(ocp, s0, x0, warm_start, exact, settings.gauss_newton_regularisation);
+      new OcpNlp(ocp, s0, x0, warm_start, hessian == "exact", settings.gauss_newton_regularisation);
   const auto begin = std::chrono::steady_clock::now();
   const Ipopt::ApplicationReturnStatus code = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
   SolveResult result;

@@ -12,14 +12,16 @@ namespace kart {
 
 /// Ipopt's settings for the OCP.
 struct IpoptSolverSettings {
-  double tolerance = 1e-6;             ///< Ipopt `tol`
+  double tolerance = 1e-4;             ///< Ipopt `tol` (scaled; constraints have their own)
   double constraint_tolerance = 1e-7;  ///< `constr_viol_tol` (absolute, unscaled)
   int max_iterations = 100;            ///< `max_iter`: the iteration cap
   double max_seconds = 0.5;            ///< `max_cpu_time`: the time cap (CPU time in Ipopt 3.11)
-  /// "gauss_newton" (the cost's Hessian only: the cost is least squares) or "exact" (plus
-  /// the multipliers times the shooting maps' second derivatives, by central differences of
-  /// their analytic Jacobians). Ipopt's limited-memory BFGS was tried and dropped: it needs
-  /// over 500 iterations on this OCP.
+  /// "gauss_newton" (the cost's Hessian, plus the curvature of each interval's time h/s_dot
+  /// times its multiplier, plus a proximal term) or "exact" (plus the multipliers times the
+  /// shooting maps' second derivatives, by central differences of their analytic
+  /// Jacobians: robust, ~25 ms an iteration). Tried and dropped: Ipopt's limited-memory
+  /// BFGS (over 500 iterations) and the dynamics' curvature at each interval's start times
+  /// its length (no better than Gauss-Newton).
   std::string hessian = "gauss_newton";
   /// A proximal term added to the Gauss-Newton Hessian's diagonal on every variable.
   double gauss_newton_regularisation = 1e-3;

@@ -137,6 +137,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   for (int k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
     const double now = k * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
+    // A latched safe stop ends the race once the kart stands still.
+    if (controller.safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
     vehicle.waitUntil(now);
     const Observation observation = vehicle.read();
     if (have_prediction) {

@@ -35,12 +35,16 @@ kart_add_test(models_spatial_dynamics_test models/spatial_dynamics_test.cpp DEPS
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)
+kart_add_test(controller_nmpc_test controller/nmpc_test.cpp DEPS kart_controller)
 
 if(KART_HAVE_BULLET)
   kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
   kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
+  if(KART_BUILD_CLI)
+    kart_add_test(experiments_race_test experiments/race_test.cpp DEPS kart_experiments)
+  endif()
 endif()
 
 if(KART_BUILD_CLI)
@@ -49,6 +53,11 @@ if(KART_BUILD_CLI)
                    KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/track_commands_test.sh)
   if(KART_HAVE_BULLET)
+    add_test(NAME cli_race_command
+             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
+                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/race_command_test.sh)
+    set_tests_properties(cli_race_command PROPERTIES TIMEOUT 900)
     add_test(NAME cli_sim_command
              COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
                      KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}

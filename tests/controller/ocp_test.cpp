@@ -197,12 +197,15 @@ TEST(IpoptOcpSolver, ExactHessianReachesTheGaussNewtonSolution) {
   const Fixture f(stadium());
   const double s0 = 110.0;
   const StateVector x0 = stateAt(11.0);
-  IpoptOcpSolver gauss_newton;
+  IpoptSolverSettings tight;  // both to a tight tolerance: the same point, two ways
+  tight.tolerance = 1e-8;
+  tight.max_seconds = 20.0;
+  tight.exact_rescue = false;
+  IpoptOcpSolver gauss_newton(tight);
   const SolveResult reference = gauss_newton.solve(f.ocp, s0, x0, nullptr);
   ASSERT_EQ(reference.status, SolveStatus::kSolved);
-  IpoptSolverSettings settings;
+  IpoptSolverSettings settings = tight;
   settings.hessian = "exact";
-  settings.max_seconds = 20.0;
   IpoptOcpSolver solver(settings);
   const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
   ASSERT_EQ(result.status, SolveStatus::kSolved);

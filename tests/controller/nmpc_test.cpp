@@ -1,0 +1,142 @@
+// The NMPC loop: launch rule, fresh plans, and what happens when the solver fails (the
+// last plan, moved on) or keeps failing (a latched safe stop), or a measurement is NaN.
+
+#include "controller/nmpc.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "controller/ipopt_solver.h"
+#include "models/nominal_model.h"
+#include "tests/tracks/track_fixtures.h"
+
+namespace kart {
+namespace {
+
+/// Ipopt, until told to fail: then every solve reports kFailed with no solution.
+class FailingSolver final : public OcpSolver {
+ public:
+  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+                    const OcpSolution* warm_start) override {
+    ++calls;
+    if (failing) return SolveResult{};
+    return ipopt.solve(ocp, s0, x0, warm_start);
+  }
+  std::string name() const override { return "failing"; }
+  IpoptOcpSolver ipopt;
+  bool failing = false;
+  int calls = 0;
+};
+
+struct Fixture {
+  Fixture()
+      : track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)),
+        reference(ReferenceLine::centreLine(track)),
+        model(params),
+        dynamics(model, track),
+        ocp(OcpSettings{}, dynamics, reference, params) {}
+  KartParams params;
+  Track track;
+  ReferenceLine reference;
+  NominalModel model;
+  SpatialDynamics dynamics;
+  Ocp ocp;
+};
+
+/// On the bottom straight (y = -12), heading +x, at `vx`, at time `t`.
+Observation onStraight(double x, double vx, double t) {
+  Observation o;
+  o.time = t;
+  o.x = x;
+  o.y = -12.0;
+  o.vx = vx;
+  return o;
+}
+
+TEST(NmpcController, LaunchesBelowTheLaunchSpeedThenSolves) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  const NmpcStep launch = nmpc.step(onStraight(5.0, 1.0, 0.0));
+  EXPECT_EQ(launch.source, CommandSource::kLaunch);
+  EXPECT_EQ(launch.command.acc, NmpcSettings{}.launch_acceleration_mps2);
+  EXPECT_EQ(solver.calls, 0);
+  const NmpcStep solved = nmpc.step(onStraight(5.5, 8.0, 0.05));
+  EXPECT_EQ(solved.source, CommandSource::kSolver);
+  ASSERT_TRUE(solved.solve_status.has_value());
+  EXPECT_EQ(*solved.solve_status, SolveStatus::kSolved);
+  ASSERT_NE(solved.plan, nullptr);
+  // The command is the plan one control period ahead.
+  const StateVector ahead = f.ocp.stateAtTime(*solved.plan, 0.05);
+  EXPECT_DOUBLE_EQ(solved.command.acc, ahead(kAcc));
+  EXPECT_DOUBLE_EQ(solved.command.steer, ahead(kSteer));
+  EXPECT_GT(solved.command.acc, launch.command.acc);  // straight ahead: speed up
+}
+
+TEST(NmpcController, FailedSolvesFallBackOnTheLastPlanThenLatchASafeStop) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcSettings settings;
+  settings.max_consecutive_failures = 3;
+  NmpcController nmpc(settings, f.ocp, solver, f.params);
+  const NmpcStep good = nmpc.step(onStraight(5.0, 8.0, 0.0));
+  ASSERT_EQ(good.source, CommandSource::kSolver);
+  const OcpTrajectory plan = *good.plan;
+
+  solver.failing = true;
+  for (int k = 1; k <= settings.max_consecutive_failures; ++k) {
+    const double t = 0.05 * k;
+    const NmpcStep step = nmpc.step(onStraight(5.0 + 8.0 * t, 8.0, t));
+    EXPECT_EQ(step.source, CommandSource::kFallback) << "failure " << k;
+    // The last good plan, moved on by the time since it was made.
+    const StateVector ahead = f.ocp.stateAtTime(plan, t + settings.control_period_s);
+    EXPECT_DOUBLE_EQ(step.command.acc, ahead(kAcc));
+    EXPECT_DOUBLE_EQ(step.command.steer, ahead(kSteer));
+    EXPECT_EQ(nmpc.consecutiveFailures(), k);
+  }
+  const NmpcStep stop = nmpc.step(onStraight(5.0 + 8.0 * 0.2, 8.0, 0.2));
+  EXPECT_EQ(stop.source, CommandSource::kSafeStop);
+  EXPECT_EQ(stop.command.acc, -settings.safe_stop_deceleration_mps2);
+  EXPECT_EQ(stop.command.tv, 0.0);
+  EXPECT_TRUE(nmpc.safeStopLatched());
+
+  // Latched: even a recovered solver does not take over again.
+  solver.failing = false;
+  const int calls = solver.calls;
+  const NmpcStep after = nmpc.step(onStraight(8.0, 7.5, 0.25));
+  EXPECT_EQ(after.source, CommandSource::kSafeStop);
+  EXPECT_EQ(after.command.steer, stop.command.steer);  // the steering is held
+  EXPECT_EQ(solver.calls, calls);
+  EXPECT_EQ(nmpc.failures(), settings.max_consecutive_failures + 1);
+}
+
+TEST(NmpcController, FirstSolveFailingBrakesRatherThanGuessing) {
+  Fixture f;
+  FailingSolver solver;
+  solver.failing = true;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  const NmpcStep step = nmpc.step(onStraight(5.0, 8.0, 0.0));
+  EXPECT_EQ(step.source, CommandSource::kSafeStop);
+  EXPECT_LT(step.command.acc, 0.0);
+  EXPECT_FALSE(nmpc.safeStopLatched());  // one failure is not yet too many
+}
+
+TEST(NmpcController, NonFiniteMeasurementNeverReachesTheSolverOrTheCommand) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  ASSERT_EQ(nmpc.step(onStraight(5.0, 8.0, 0.0)).source, CommandSource::kSolver);
+  const int calls = solver.calls;
+  Observation broken = onStraight(5.4, 8.0, 0.05);
+  broken.vy = std::numeric_limits<double>::quiet_NaN();
+  const NmpcStep step = nmpc.step(broken);
+  EXPECT_EQ(step.source, CommandSource::kFallback);
+  EXPECT_EQ(solver.calls, calls);
+  EXPECT_TRUE(isFinite(step.command));
+  EXPECT_EQ(nmpc.consecutiveFailures(), 1);
+}
+
+}  // namespace
+}  // namespace kart

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC writes its
+# files, completes the lap and keeps the footprint on the track; bad input exits 2.
+set -u
+source "$(dirname "$0")/cli_test_lib.sh"
+
+expect 0 "race: indoor180, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
+for file in log.csv horizon.csv sim_log.csv summary.json; do
+  [ -s "$work/r/$file" ] || fail "missing $work/r/$file"
+done
+summary="$work/r/summary.json"
+for key in track controller laps_requested laps_completed lap_times_s crashed \
+  max_track_violation_m solve_ms deadline_misses one_step_rmse sim_time_s wall_time_s; do
+  grep -q "\"$key\"" "$summary" || fail "summary lacks $key"
+done
+grep -q '"laps_completed": 1' "$summary" || fail "lap not completed: $(cat "$summary")"
+grep -q '"crashed": false' "$summary" || fail "crashed: $(cat "$summary")"
+grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat "$summary")"
+head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
+head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y" || fail "horizon header"
+
+# Bad input: exit 2, one line.
+expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller gp --out "$work/x"
+expect 2 "laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 0 --out "$work/x"
+expect 2 "cannot open" -- "$kart" race --track "$work/none.csv" --out "$work/x"
+printf 'ocp:\n  horizon: 3\n' >"$work/bad.yaml"
+expect 2 "bad.yaml:2.*ocp.horizon" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/bad.yaml" --out "$work/x"
+printf 'nmpc:\n  control_period_s: 0.0505\n' >"$work/period.yaml"
+expect 2 "period.yaml.*control_period_s" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/period.yaml" --out "$work/x"
+
+finish "kart race"
