@@ -2,7 +2,8 @@
 # Sets up a fresh Debian 12 machine, builds, and runs the main job (the README's first
 # command). Today the main job describes the default track, computes its minimum-curvature
 # reference line and runs the simulator's open-loop manoeuvres (straight-line acceleration,
-# step steer, ramp steer) into results/; the full simulation study of the paper
+# step steer, ramp steer) and races three laps with the nominal NMPC into results/; the
+# full simulation study of the paper
 # (collect, train, race both controllers, report, render) joins it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,4 +16,5 @@ mkdir -p results
 for manoeuvre in straight_acceleration step_steer ramp_steer; do
   "$kart" sim --commands "experiments/manoeuvres/$manoeuvre.csv" --out "results/sim_$manoeuvre"
 done
+"$kart" race --track tracks/indoor180.csv --controller nominal --laps 3 --out results/race_nominal_indoor180
 echo "results are in $(pwd)/results"
