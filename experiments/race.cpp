@@ -25,15 +25,7 @@ double percentile(std::vector<double> values, double p) {
 }
 
 nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceConfig& config) {
-  std::vector<double> solve_ms;
-  int deadline_misses = 0;
-  for (const RaceLogRow& row : o.log) {
-    if (row.solve_status.empty()) continue;
-    solve_ms.push_back(row.solve_ms);
-    if (row.solve_ms > 1e3 * config.nmpc.control_period_s) ++deadline_misses;
-  }
-  double mean = 0.0;
-  for (const double ms : solve_ms) mean += ms / static_cast<double>(solve_ms.size());
+  const SolveTimeStatistics times = solveTimeStatistics(o.log, config.nmpc.control_period_s);
   const bool crashed = o.sim_status != "running" || o.safe_stop;
   return {{"track", track.name()},
           {"controller", "nominal"},
@@ -46,11 +38,9 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"safe_stop", o.safe_stop},
           {"max_track_violation_m", o.max_track_violation_m},
           {"solve_ms",
-           {{"mean", mean},
-            {"p50", percentile(solve_ms, 0.5)},
-            {"p99", percentile(solve_ms, 0.99)},
-            {"max", percentile(solve_ms, 1.0)}}},
-          {"deadline_misses", deadline_misses},
+           {{"mean", times.mean}, {"p50", times.p50}, {"p99", times.p99}, {"max", times.max}}},
+          {"deadline_misses", times.deadline_misses},
+          {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
           {"fallbacks", o.fallbacks},
           {"one_step_rmse", {{"vy", o.one_step_rmse_vy}, {"yaw_rate", o.one_step_rmse_yaw_rate}}},
@@ -76,6 +66,27 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
 }
 
 }  // namespace
+
+SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
+                                        double control_period_s) {
+  SolveTimeStatistics out;
+  std::vector<double> ms;
+  double iterations = 0.0;
+  for (const RaceLogRow& row : log) {
+    if (row.solve_status.empty()) continue;
+    ms.push_back(row.solve_ms);
+    iterations += row.iterations;
+    if (row.solve_ms > 1e3 * control_period_s) ++out.deadline_misses;
+  }
+  out.solves = static_cast<int>(ms.size());
+  if (ms.empty()) return out;
+  for (const double m : ms) out.mean += m / static_cast<double>(ms.size());
+  out.mean_iterations = iterations / static_cast<double>(ms.size());
+  out.p50 = percentile(ms, 0.5);
+  out.p99 = percentile(ms, 0.99);
+  out.max = percentile(ms, 1.0);
+  return out;
+}
 
 void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateNmpcSettings(config.nmpc, source + " (nmpc)");

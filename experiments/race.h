@@ -70,6 +70,18 @@ struct RaceOutcome {
   double one_step_rmse_yaw_rate = 0.0;
 };
 
+/// Solve times of the control steps where the solver ran [ms].
+struct SolveTimeStatistics {
+  int solves = 0;
+  double mean = 0.0, p50 = 0.0, p99 = 0.0, max = 0.0;
+  int deadline_misses = 0;  ///< solves longer than the control period
+  double mean_iterations = 0.0;
+};
+
+/// The solve-time statistics of a race log, against a control period [s].
+SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
+                                        double control_period_s);
+
 /// How far the kart's footprint (a rectangle from footprint_rear_m behind the CoG to
 /// footprint_front_m ahead, half_width_m either side) sticks out past the track's edges at
 /// `pose` [m] (0 inside). `s_hint` warm-starts the projections.

@@ -3,10 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <cmath>
 #include <string>
-#include <vector>
 
 #include "controller/ipopt_solver.h"
 #include "experiments/race.h"
@@ -17,37 +14,23 @@ namespace {
 
 const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv";
 
-double percentile(std::vector<double> values, double p) {
-  std::sort(values.begin(), values.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(values.size())));
-  return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
-}
-
 void BM_IpoptSolveTimesOverALap(benchmark::State& state) {
   const kart::Track track = kart::loadTrack(kTrack);
-  std::vector<double> ms;
-  int iterations = 0, rescued_or_slow = 0;
+  const kart::experiments::RaceConfig config;
+  kart::experiments::SolveTimeStatistics times;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
-        kart::experiments::runRace(track, kart::KartParams{}, {}, 1, "");
-    for (const kart::experiments::RaceLogRow& row : outcome.log) {
-      if (row.solve_status.empty()) continue;
-      ms.push_back(row.solve_ms);
-      iterations += row.iterations;
-      if (row.iterations > 30) ++rescued_or_slow;
-    }
+        kart::experiments::runRace(track, kart::KartParams{}, config, 1, "");
+    times = kart::experiments::solveTimeStatistics(outcome.log, config.nmpc.control_period_s);
     state.counters["laps"] = static_cast<double>(outcome.lap_times_s.size());
   }
-  state.counters["solves"] = static_cast<double>(ms.size());
-  double mean = 0.0;
-  for (const double m : ms) mean += m / static_cast<double>(ms.size());
-  state.counters["mean_ms"] = mean;
-  state.counters["p50_ms"] = percentile(ms, 0.5);
-  state.counters["p99_ms"] = percentile(ms, 0.99);
-  state.counters["max_ms"] = percentile(ms, 1.0);
-  state.counters["mean_iterations"] =
-      static_cast<double>(iterations) / static_cast<double>(ms.size());
-  state.counters["over_30_iterations"] = rescued_or_slow;
+  state.counters["solves"] = times.solves;
+  state.counters["mean_ms"] = times.mean;
+  state.counters["p50_ms"] = times.p50;
+  state.counters["p99_ms"] = times.p99;
+  state.counters["max_ms"] = times.max;
+  state.counters["deadline_misses"] = times.deadline_misses;
+  state.counters["mean_iterations"] = times.mean_iterations;
 }
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 
