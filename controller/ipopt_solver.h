@@ -14,8 +14,10 @@ namespace kart {
 struct IpoptSolverSettings {
   double tolerance = 1e-4;             ///< Ipopt `tol` (scaled; constraints have their own)
   double constraint_tolerance = 1e-7;  ///< `constr_viol_tol` (absolute, unscaled)
-  int max_iterations = 100;            ///< `max_iter`: the iteration cap
-  double max_seconds = 0.5;            ///< `max_cpu_time`: the time cap (CPU time in Ipopt 3.11)
+  /// `max_iter`: the cap. A Gauss-Newton solve not done in 30 rarely converges; the exact
+  /// rescue then finishes it in a few (mean solve 72 ms instead of 120 ms at a cap of 100).
+  int max_iterations = 30;
+  double max_seconds = 0.5;  ///< `max_cpu_time`: the time cap (CPU time in Ipopt 3.11)
   /// "gauss_newton" (the cost's Hessian, plus the curvature of each interval's time h/s_dot
   /// times its multiplier, plus a proximal term) or "exact" (plus the multipliers times the
   /// shooting maps' second derivatives, by central differences of their analytic

@@ -199,6 +199,7 @@ TEST(IpoptOcpSolver, ExactHessianReachesTheGaussNewtonSolution) {
   const StateVector x0 = stateAt(11.0);
   IpoptSolverSettings tight;  // both to a tight tolerance: the same point, two ways
   tight.tolerance = 1e-8;
+  tight.max_iterations = 300;
   tight.max_seconds = 20.0;
   tight.exact_rescue = false;
   IpoptOcpSolver gauss_newton(tight);
