@@ -52,6 +52,8 @@ class OcpNlp final : public Ipopt::TNLP {
   int constraints() const { return kRowsPerInterval * n_intervals_ + 1; }
   static int stateIndex(int j) { return kNodeSize * j; }
   static int inputIndex(int j) { return kNodeSize * j + kStateSize; }
+  /// The first constraint row of interval j (the terminal track row for j = N).
+  static int row(int j) { return kRowsPerInterval * j; }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -117,10 +119,10 @@ class OcpNlp final : public Ipopt::TNLP {
         }
         if (init_lambda) {
           if (j < n_intervals_) {
-            Eigen::Map<StateVector>(lambda + kRowsPerInterval * j) = d.continuity[j];
-            lambda[kRowsPerInterval * j + kStateSize] = d.track[j];
+            Eigen::Map<StateVector>(lambda + row(j)) = d.continuity[j];
+            lambda[row(j) + kStateSize] = d.track[j];
           } else {
-            lambda[kRowsPerInterval * n_intervals_] = d.track[j];
+            lambda[row(n_intervals_)] = d.track[j];
           }
         }
       }
@@ -164,11 +166,11 @@ class OcpNlp final : public Ipopt::TNLP {
   bool eval_g(Index, const Number* z, bool new_x, Index, Number* g) override {
     if (!shoot(z, new_x)) return false;
     for (int j = 0; j < n_intervals_; ++j) {
-      Eigen::Map<StateVector>(g + kRowsPerInterval * j) =
+      Eigen::Map<StateVector>(g + row(j)) =
           shots_[j] - Eigen::Map<const StateVector>(z + stateIndex(j + 1));
-      g[kRowsPerInterval * j + kStateSize] = z[stateIndex(j) + kEy] + z[inputIndex(j) + kSlack];
+      g[row(j) + kStateSize] = z[stateIndex(j) + kEy] + z[inputIndex(j) + kSlack];
     }
-    g[kRowsPerInterval * n_intervals_] =
+    g[row(n_intervals_)] =
         z[stateIndex(n_intervals_) + kEy] + z[inputIndex(n_intervals_ - 1) + kSlack];
     return true;
   }
@@ -235,10 +237,11 @@ class OcpNlp final : public Ipopt::TNLP {
       // h / s_dot, convex in the speed and the source of the cost's pull on it.
       Index k = n;
       for (int j = 0; j < n_intervals_; ++j) {
-        const double multiplier = lambda[kRowsPerInterval * j + kTime];
+        const double multiplier = lambda[row(j) + kTime];
         const Eigen::Matrix4d h = timeCurvature(j, z);
-        for (int a = 0; a < 4; ++a)
+        for (int a = 0; a < 4; ++a) {
           values[stateIndex(j) + kTimeCurvatureStates[a]] += multiplier * h(a, a);
+        }
         for (const auto& [a, b] : kTimeCurvaturePairIndex) values[k++] = multiplier * h(a, b);
       }
       for (int j = 0; j < n_intervals_; ++j) {
@@ -270,7 +273,7 @@ class OcpNlp final : public Ipopt::TNLP {
     }
     for (int j = 0; j < n_intervals_; ++j) {
       const Eigen::Matrix<double, kNodeSize, kNodeSize> h =
-          constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j));
+          constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + row(j)));
       for (int r = 0; r < kNodeSize; ++r) {
         for (int c = 0; c <= r; ++c) {
           double value = h(r, c);
@@ -313,11 +316,11 @@ class OcpNlp final : public Ipopt::TNLP {
         out.primal.u[j] = Eigen::Map<const InputVector>(z + inputIndex(j));
         d.input_lower[j] = Eigen::Map<const InputVector>(z_l + inputIndex(j));
         d.input_upper[j] = Eigen::Map<const InputVector>(z_u + inputIndex(j));
-        d.continuity[j] = Eigen::Map<const StateVector>(lambda + kRowsPerInterval * j);
-        d.track[j] = lambda[kRowsPerInterval * j + kStateSize];
+        d.continuity[j] = Eigen::Map<const StateVector>(lambda + row(j));
+        d.track[j] = lambda[row(j) + kStateSize];
         finite = finite && out.primal.u[j].allFinite();
       } else {
-        d.track[j] = lambda[kRowsPerInterval * n_intervals_];
+        d.track[j] = lambda[row(n_intervals_)];
       }
     }
     out.has_duals = true;
@@ -458,6 +461,9 @@ void validateIpoptSolverSettings(const IpoptSolverSettings& s, const std::string
 }
 
 struct IpoptOcpSolver::Impl {
+  explicit Impl(const IpoptSolverSettings& s) : settings(s), app(makeIpoptApplication()) {
+    validateIpoptSolverSettings(settings, "Ipopt settings");
+  }
   IpoptSolverSettings settings;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   /// One Ipopt run with the given Hessian and caps.
@@ -466,20 +472,17 @@ struct IpoptOcpSolver::Impl {
 };
 
 IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
-    : impl_(std::make_unique<Impl>()) {
-  validateIpoptSolverSettings(settings, "Ipopt settings");
-  impl_->settings = settings;
-  impl_->app = makeIpoptApplication();
+    : impl_(std::make_unique<Impl>(settings)) {
   if (Ipopt::IsNull(impl_->app)) throw std::runtime_error("Ipopt failed to initialise");
-  Ipopt::OptionsList& options = *impl_->app->Options();
-  options.SetNumericValue("tol", settings.tolerance);
-  options.SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
-  options.SetIntegerValue("max_iter", settings.max_iterations);
-  options.SetNumericValue("max_cpu_time", settings.max_seconds);
-  options.SetStringValue("mu_strategy", settings.mu_strategy);
-  options.SetStringValue("mehrotra_algorithm", settings.mehrotra ? "yes" : "no");
-  options.SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
-  options.SetStringValue("hessian_approximation", "exact");
+  const Ipopt::SmartPtr<Ipopt::OptionsList> options = impl_->app->Options();
+  options->SetNumericValue("tol", settings.tolerance);
+  options->SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
+  options->SetIntegerValue("max_iter", settings.max_iterations);
+  options->SetNumericValue("max_cpu_time", settings.max_seconds);
+  options->SetStringValue("mu_strategy", settings.mu_strategy);
+  options->SetStringValue("mehrotra_algorithm", settings.mehrotra ? "yes" : "no");
+  options->SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
+  options->SetStringValue("hessian_approximation", "exact");
 }
 
 IpoptOcpSolver::~IpoptOcpSolver() = default;
@@ -508,23 +511,24 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
 SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVector& x0,
                                       const OcpSolution* warm_start, const std::string& hessian,
                                       int max_iterations, double max_seconds) {
-  Ipopt::OptionsList& options = *app->Options();
+  const Ipopt::SmartPtr<Ipopt::OptionsList> options = app->Options();
   const bool warm = warm_start != nullptr && warm_start->has_duals;
-  options.SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-  options.SetIntegerValue("max_iter", max_iterations);
-  options.SetNumericValue("max_cpu_time", max_seconds);
+  options->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  options->SetIntegerValue("max_iter", max_iterations);
+  options->SetNumericValue("max_cpu_time", max_seconds);
   if (warm) {
-    options.SetNumericValue("mu_init", settings.warm_mu_init);
-    options.SetNumericValue("warm_start_bound_push", 1e-6);
-    options.SetNumericValue("warm_start_mult_bound_push", 1e-6);
-    options.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+    options->SetNumericValue("mu_init", settings.warm_mu_init);
+    options->SetNumericValue("warm_start_bound_push", 1e-6);
+    options->SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    options->SetNumericValue("warm_start_slack_bound_push", 1e-6);
   } else {
-    options.SetNumericValue("mu_init", 0.1);
+    options->SetNumericValue("mu_init", 0.1);
   }
-  Ipopt::SmartPtr<OcpNlp> nlp =
+  auto* nlp =
       new OcpNlp(ocp, s0, x0, warm_start, hessian == "exact", settings.gauss_newton_regularisation);
+  const Ipopt::SmartPtr<Ipopt::TNLP> owner(nlp);  // Ipopt's intrusive count frees it
   const auto begin = std::chrono::steady_clock::now();
-  const Ipopt::ApplicationReturnStatus code = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+  const Ipopt::ApplicationReturnStatus code = app->OptimizeTNLP(owner);
   SolveResult result;
   result.solve_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

@@ -26,7 +26,7 @@ StateVector integrateRk4(const SpatialDynamics& dynamics, double s0, double leng
   InputJacobian f_u;
   auto stage = [&](double s, const StateVector& z, const StateJacobian& z_x,
                    const InputJacobian& z_u, StateJacobian& k_x, InputJacobian& k_u) {
-    const StateVector k = dynamics.derivative(s, z, u, &f_x, &f_u);
+    StateVector k = dynamics.derivative(s, z, u, &f_x, &f_u);
     k_x.noalias() = f_x.lazyProduct(z_x);
     k_u.noalias() = f_x.lazyProduct(z_u);
     k_u += f_u;
