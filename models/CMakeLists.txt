@@ -1,5 +1,5 @@
 # kart_models: kart parameters, the acceleration-model interface, the nominal model and the
 # spatial dynamics; with the GP issue, the GP models.
 kart_add_library(kart_models
-  SOURCES kart_params.cpp nominal_model.cpp spatial_dynamics.cpp
+  SOURCES kart_params.cpp nominal_model.cpp spatial_dynamics.cpp gaussian_process.cpp
   DEPS kart_tracks kart_common Eigen3::Eigen)
