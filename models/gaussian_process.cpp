@@ -91,6 +91,39 @@ double GaussianProcess::variance(const Eigen::VectorXd& x) const {
   return std::max(0.0, hyper_.signal_std * hyper_.signal_std - v.squaredNorm());
 }
 
+std::vector<int> selectSubsetOfData(const Eigen::MatrixXd& inputs,
+                                    const SeArdHyperparameters& hyper, double threshold) {
+  requireValid(hyper, inputs.cols());
+  const Eigen::Index n = inputs.rows();
+  std::vector<int> kept;
+  if (n == 0) return kept;
+  const double signal_variance = hyper.signal_std * hyper.signal_std;
+  const double noise_variance = hyper.noise_std * hyper.noise_std;
+  const double limit = threshold * noise_variance;
+  // Lower-triangular factor of K_S + n^2 I, grown row by row (capacity doubled as needed).
+  Eigen::MatrixXd factor(std::min<Eigen::Index>(n, 64), std::min<Eigen::Index>(n, 64));
+  Eigen::VectorXd k, v;
+  for (Eigen::Index candidate = 0; candidate < n; ++candidate) {
+    const auto m = static_cast<Eigen::Index>(kept.size());
+    k.resize(m);
+    for (Eigen::Index a = 0; a < m; ++a) {
+      k(a) = seArdKernel(inputs.row(kept[a]), inputs.row(candidate), hyper);
+    }
+    v = factor.topLeftCorner(m, m).triangularView<Eigen::Lower>().solve(k);
+    const double variance = signal_variance - v.squaredNorm();
+    if (m > 0 && !(variance > limit)) continue;
+    if (m == factor.rows()) {
+      Eigen::MatrixXd bigger = Eigen::MatrixXd::Zero(std::min(n, 2 * m), std::min(n, 2 * m));
+      bigger.topLeftCorner(m, m) = factor.topLeftCorner(m, m);
+      factor.swap(bigger);
+    }
+    factor.row(m).head(m) = v.transpose();
+    factor(m, m) = std::sqrt(std::max(variance + noise_variance, 1e-300));
+    kept.push_back(static_cast<int>(candidate));
+  }
+  return kept;
+}
+
 Eigen::VectorXd logHyperparameters(const SeArdHyperparameters& hyper) {
   Eigen::VectorXd theta(hyper.lengthscales.size() + 2);
   theta.head(hyper.lengthscales.size()) = hyper.lengthscales.array().log();

@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace kart {
 
@@ -50,6 +51,14 @@ class GaussianProcess {
   Eigen::LLT<Eigen::MatrixXd> cholesky_;  // of K + n^2 I
   Eigen::VectorXd alpha_;
 };
+
+/// Subset of Data (the paper's offline reduction): goes through the points in order and
+/// keeps a point if the latent posterior variance there, given the points kept so far, is
+/// above `threshold` times sigma_n^2. The first point is always kept. The Cholesky factor
+/// of the kept set grows by one row per kept point, so each candidate costs O(m^2).
+/// Returns the kept row indices, increasing.
+std::vector<int> selectSubsetOfData(const Eigen::MatrixXd& inputs,
+                                    const SeArdHyperparameters& hyper, double threshold);
 
 /// The log-hyperparameters theta = [log l_1 .. log l_d, log s, log n].
 Eigen::VectorXd logHyperparameters(const SeArdHyperparameters& hyper);

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -119,6 +120,35 @@ TEST(TrainGaussianProcess, KeepsTheNoiseFloorInPhysicalUnits) {
   const GpTrainingResult result = trainGaussianProcess(x, y, GpTrainingSettings{});
   EXPECT_GE(result.hyper.noise_std, 0.15 * (1.0 - 1e-9));
   EXPECT_LT(result.hyper.noise_std, 0.5);
+}
+
+TEST(SubsetOfData, ThresholdZeroKeepsAllAndAHugeOneKeepsOne) {
+  const Eigen::MatrixXd x = randomInputs(60, 3, 7);
+  const SeArdHyperparameters h = hyper({0.5, 0.5, 0.5}, 1.0, 0.2);
+  EXPECT_EQ(selectSubsetOfData(x, h, 0.0).size(), 60u);
+  const std::vector<int> one = selectSubsetOfData(x, h, 1e9);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0], 0);
+}
+
+TEST(SubsetOfData, EveryPointLeftOutIsExplainedByThoseKept) {
+  const Eigen::MatrixXd x = randomInputs(400, 2, 8);
+  const SeArdHyperparameters h = hyper({0.6, 0.6}, 1.0, 0.2);
+  const double threshold = 1.0;
+  const std::vector<int> kept = selectSubsetOfData(x, h, threshold);
+  EXPECT_GT(kept.size(), 5u);
+  EXPECT_LT(kept.size(), 200u);  // a dense cloud: most points are redundant
+  // Against a direct computation on the final subset: every point's latent variance is at
+  // most the threshold (adding points only lowers it).
+  Eigen::MatrixXd xs(static_cast<Eigen::Index>(kept.size()), 2);
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    xs.row(static_cast<Eigen::Index>(i)) = x.row(kept[i]);
+  const GaussianProcess gp(xs, Eigen::VectorXd::Zero(xs.rows()), h, 0.0);
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    if (std::find(kept.begin(), kept.end(), static_cast<int>(i)) != kept.end()) continue;
+    EXPECT_LE(gp.variance(x.row(i).transpose()), threshold * h.noise_std * h.noise_std + 1e-9)
+        << "point " << i;
+  }
 }
 
 }  // namespace
