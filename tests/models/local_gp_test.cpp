@@ -1,0 +1,98 @@
+// The nearest-neighbour local GP: equal to the SoD GP when it takes every point, its
+// Jacobian against finite differences, and the workspace's reuse of a neighbour set.
+
+#include "models/local_gp.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "common/finite_difference.h"
+#include "tests/test_util/numeric_assertions.h"
+
+namespace kart {
+namespace {
+
+struct Data {
+  Eigen::MatrixXd x;
+  Eigen::VectorXd y;
+};
+
+Data sample(int n, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> uniform(-2.0, 2.0);
+  Data d{Eigen::MatrixXd(n, 6), Eigen::VectorXd(n)};
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < 6; ++j) d.x(i, j) = uniform(random);
+    d.y(i) = std::sin(d.x(i, 0)) + 0.5 * d.x(i, 1) * d.x(i, 2) - 0.2 * d.x(i, 5);
+  }
+  return d;
+}
+
+SeArdHyperparameters hyper() {
+  Eigen::VectorXd l(6);
+  l << 1.0, 1.5, 0.8, 2.0, 3.0, 1.2;
+  return {l, 1.2, 0.15};
+}
+
+TEST(NearestNeighbourGp, WithEveryPointItIsTheFullGp) {
+  const Data d = sample(80, 1);
+  const GaussianProcess full(d.x, d.y, hyper(), 0.1);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.1, 80);
+  LocalGpWorkspace workspace;
+  for (unsigned k = 0; k < 5; ++k) {
+    const Eigen::VectorXd x = sample(1, 10 + k).x.row(0).transpose();
+    Eigen::VectorXd g_full, g_local;
+    EXPECT_NEAR(local.mean(x, workspace, &g_local), full.mean(x, &g_full), 1e-9);
+    EXPECT_TRUE(test::compareMatrices(g_local, g_full, 1e-9));
+    EXPECT_NEAR(local.variance(x, workspace), full.variance(x), 1e-9);
+  }
+  EXPECT_EQ(workspace.factorisations, 1);  // one neighbour set: factorised once
+}
+
+TEST(NearestNeighbourGp, TakesTheNearestInTheLengthscaleMetricAndReusesTheSet) {
+  const Data d = sample(300, 2);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 30);
+  LocalGpWorkspace workspace;
+  const Eigen::VectorXd x = d.x.row(7).transpose();
+  local.mean(x, workspace);
+  ASSERT_EQ(workspace.neighbours.size(), 30u);
+  // The neighbours are exactly the 30 smallest weighted distances.
+  std::vector<std::pair<double, Eigen::Index>> distances;
+  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+    distances.emplace_back(
+        ((d.x.row(i).transpose() - x).cwiseQuotient(hyper().lengthscales)).squaredNorm(), i);
+  }
+  std::sort(distances.begin(), distances.end());
+  std::vector<Eigen::Index> expected;
+  for (int i = 0; i < 30; ++i) expected.push_back(distances[i].second);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(workspace.neighbours, expected);
+  // A tiny move keeps the set: no new factorisation.
+  local.mean(x + Eigen::VectorXd::Constant(6, 1e-6), workspace);
+  EXPECT_EQ(workspace.factorisations, 1);
+  local.mean(-x, workspace);
+  EXPECT_EQ(workspace.factorisations, 2);
+}
+
+TEST(NearestNeighbourGp, MeanJacobianMatchesFiniteDifferences) {
+  const Data d = sample(200, 3);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 50);
+  LocalGpWorkspace workspace;
+  const Eigen::VectorXd x = (Eigen::VectorXd(6) << 0.3, -0.2, 0.5, 0.1, -0.4, 0.2).finished();
+  Eigen::VectorXd gradient;
+  local.mean(x, workspace, &gradient);
+  // Differences small enough to keep the neighbour set (checked by the factorisation count).
+  const Eigen::MatrixXd numeric = centralDifferenceJacobian(
+      [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+        return Eigen::VectorXd::Constant(1, local.mean(z, workspace));
+      },
+      x);
+  EXPECT_EQ(workspace.factorisations, 1);
+  EXPECT_TRUE(
+      test::compareMatrices(gradient.transpose(), numeric, test::kFiniteDifferenceTolerance));
+}
+
+}  // namespace
+}  // namespace kart
