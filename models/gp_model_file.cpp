@@ -1,0 +1,230 @@
+#include "models/gp_model_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+
+namespace kart {
+namespace {
+
+/// Reads fields of a JSON document, naming the file and the dotted field path in errors.
+class FieldReader {
+ public:
+  explicit FieldReader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& reason) const {
+    throw InputError(source_, 0, field, reason);
+  }
+
+  const nlohmann::json& member(const nlohmann::json& node, const std::string& key,
+                               const std::string& path) const {
+    if (!node.is_object() || !node.contains(key)) fail(join(path, key), "missing");
+    return node.at(key);
+  }
+
+  double number(const nlohmann::json& value, const std::string& field, bool positive) const {
+    if (!value.is_number()) fail(field, "must be a number");
+    const double x = value.get<double>();
+    if (!std::isfinite(x)) fail(field, "must be finite");
+    if (positive && !(x > 0.0)) fail(field, "must be positive");
+    return x;
+  }
+
+  Eigen::VectorXd vector(const nlohmann::json& value, const std::string& field, Eigen::Index size,
+                         bool positive) const {
+    if (!value.is_array()) fail(field, "must be an array of numbers");
+    if (size >= 0 && static_cast<Eigen::Index>(value.size()) != size) {
+      fail(field,
+           "must have " + std::to_string(size) + " entries, has " + std::to_string(value.size()));
+    }
+    Eigen::VectorXd out(static_cast<Eigen::Index>(value.size()));
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      out(static_cast<Eigen::Index>(i)) =
+          number(value[i], field + "[" + std::to_string(i) + "]", positive);
+    }
+    return out;
+  }
+
+  static std::string join(const std::string& path, const std::string& key) {
+    return path.empty() ? key : path + "." + key;
+  }
+
+ private:
+  std::string source_;
+};
+
+GpOutputModel readOutput(const FieldReader& r, const nlohmann::json& node,
+                         const std::string& path) {
+  const auto field = [&](const std::string& key) { return FieldReader::join(path, key); };
+  const nlohmann::json& kernel = r.member(node, "kernel", path);
+  if (!kernel.is_string() || kernel.get<std::string>() != "se-ard") {
+    r.fail(field("kernel"), "must be \"se-ard\"");
+  }
+  GpOutputModel out;
+  out.hyper.lengthscales =
+      r.vector(r.member(node, "lengthscales", path), field("lengthscales"), 6, true);
+  out.hyper.signal_std = r.number(r.member(node, "signal_std", path), field("signal_std"), true);
+  out.hyper.noise_std = r.number(r.member(node, "noise_std", path), field("noise_std"), true);
+  out.output_mean = r.number(r.member(node, "output_mean", path), field("output_mean"), false);
+  const nlohmann::json& inputs = r.member(node, "sod_inputs", path);
+  if (!inputs.is_array() || inputs.empty())
+    r.fail(field("sod_inputs"), "must be a non-empty array");
+  out.sod_inputs.resize(static_cast<Eigen::Index>(inputs.size()), 6);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    out.sod_inputs.row(static_cast<Eigen::Index>(i)) =
+        r.vector(inputs[i], field("sod_inputs") + "[" + std::to_string(i) + "]", 6, false)
+            .transpose();
+  }
+  const auto m = out.sod_inputs.rows();
+  out.sod_targets = r.vector(r.member(node, "sod_targets", path), field("sod_targets"), m, false);
+  out.alpha = r.vector(r.member(node, "alpha", path), field("alpha"), m, false);
+  const nlohmann::json& t_nn = r.member(node, "t_nn", path);
+  if (!t_nn.is_number_integer() || t_nn.get<long>() < 1) {
+    r.fail(field("t_nn"), "must be a whole number >= 1");
+  }
+  out.t_nn = t_nn.get<int>();
+  // The stored alpha must be the SoD set's: recompute and compare.
+  const GaussianProcess gp(out.sod_inputs, out.sod_targets, out.hyper, out.output_mean);
+  const double scale = std::max(1.0, gp.alpha().cwiseAbs().maxCoeff());
+  if ((gp.alpha() - out.alpha).cwiseAbs().maxCoeff() > 1e-6 * scale) {
+    r.fail(field("alpha"), "does not match (K + noise_std^2 I)^-1 (sod_targets - output_mean)");
+  }
+  return out;
+}
+
+nlohmann::json outputJson(const GpOutputModel& o) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < o.sod_inputs.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < o.sod_inputs.cols(); ++j) row.push_back(o.sod_inputs(i, j));
+    inputs.push_back(row);
+  }
+  auto list = [](const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  return {{"kernel", "se-ard"},
+          {"lengthscales", list(o.hyper.lengthscales)},
+          {"signal_std", o.hyper.signal_std},
+          {"noise_std", o.hyper.noise_std},
+          {"output_mean", o.output_mean},
+          {"sod_inputs", inputs},
+          {"sod_targets", list(o.sod_targets)},
+          {"alpha", list(o.alpha)},
+          {"t_nn", o.t_nn}};
+}
+
+}  // namespace
+
+GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
+                                const SeArdHyperparameters& hyper, double output_mean, int t_nn) {
+  GpOutputModel out;
+  out.hyper = hyper;
+  out.output_mean = output_mean;
+  out.t_nn = t_nn;
+  const GaussianProcess gp(sod_inputs, sod_targets, hyper, output_mean);
+  out.alpha = gp.alpha();
+  out.sod_inputs = std::move(sod_inputs);
+  out.sod_targets = std::move(sod_targets);
+  return out;
+}
+
+GpModelFile loadGpModel(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, "", "cannot open file");
+  nlohmann::json document;
+  try {
+    document = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, 0, "", std::string("not valid JSON: ") + e.what());
+  }
+  const FieldReader r(path);
+  const nlohmann::json& format = r.member(document, "format", "");
+  if (!format.is_string() || format.get<std::string>() != "kart-gp/1") {
+    r.fail("format", "must be \"kart-gp/1\"");
+  }
+  const nlohmann::json& inputs = r.member(document, "inputs", "");
+  if (!inputs.is_array() || inputs.size() != 6) r.fail("inputs", "must list the 6 input names");
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (!inputs[i].is_string() || inputs[i].get<std::string>() != kGpInputNames[i]) {
+      r.fail("inputs[" + std::to_string(i) + "]",
+             std::string("must be \"") + kGpInputNames[i] + "\"");
+    }
+  }
+  const nlohmann::json& outputs = r.member(document, "outputs", "");
+  GpModelFile model;
+  model.dvy = readOutput(r, r.member(outputs, "dvy", "outputs"), "outputs.dvy");
+  model.dyaw_rate = readOutput(r, r.member(outputs, "dyaw_rate", "outputs"), "outputs.dyaw_rate");
+  for (const auto& [key, value] : document.items()) {
+    if (key != "format" && key != "inputs" && key != "outputs") model.extra[key] = value;
+  }
+  return model;
+}
+
+nlohmann::json gpModelJson(const GpModelFile& model) {
+  nlohmann::json document = model.extra.is_object() ? model.extra : nlohmann::json::object();
+  document["format"] = "kart-gp/1";
+  document["inputs"] = std::vector<std::string>(std::begin(kGpInputNames), std::end(kGpInputNames));
+  document["outputs"] = {{"dvy", outputJson(model.dvy)},
+                         {"dyaw_rate", outputJson(model.dyaw_rate)}};
+  return document;
+}
+
+void saveGpModel(const std::string& path, const GpModelFile& model) {
+  const nlohmann::json document = gpModelJson(model);
+  writeFileAtomically(path, [&](std::ostream& out) { out << document.dump(1) << '\n'; });
+}
+
+SodGpModel::SodGpModel(const GpModelFile& m)
+    : dvy_(m.dvy.sod_inputs, m.dvy.sod_targets, m.dvy.hyper, m.dvy.output_mean),
+      dyaw_rate_(m.dyaw_rate.sod_inputs, m.dyaw_rate.sod_targets, m.dyaw_rate.hyper,
+                 m.dyaw_rate.output_mean) {}
+
+AccelerationOutput SodGpModel::evaluate(const AccelerationInput& input,
+                                        AccelerationJacobian* jacobian) const {
+  const Eigen::VectorXd x = input;
+  Eigen::VectorXd g0, g1;
+  const AccelerationOutput out(dvy_.mean(x, jacobian ? &g0 : nullptr),
+                               dyaw_rate_.mean(x, jacobian ? &g1 : nullptr));
+  if (jacobian != nullptr) {
+    jacobian->row(0) = g0.transpose();
+    jacobian->row(1) = g1.transpose();
+  }
+  return out;
+}
+
+AccelerationOutput SodGpModel::standardDeviation(const AccelerationInput& input) const {
+  const Eigen::VectorXd x = input;
+  return {std::sqrt(dvy_.variance(x)), std::sqrt(dyaw_rate_.variance(x))};
+}
+
+NearestNeighbourGpModel::NearestNeighbourGpModel(const GpModelFile& m)
+    : dvy_(m.dvy.sod_inputs, m.dvy.sod_targets, m.dvy.hyper, m.dvy.output_mean, m.dvy.t_nn),
+      dyaw_rate_(m.dyaw_rate.sod_inputs, m.dyaw_rate.sod_targets, m.dyaw_rate.hyper,
+                 m.dyaw_rate.output_mean, m.dyaw_rate.t_nn) {}
+
+AccelerationOutput NearestNeighbourGpModel::evaluate(const AccelerationInput& input,
+                                                     AccelerationJacobian* jacobian) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const Eigen::VectorXd x = input;
+  Eigen::VectorXd g0, g1;
+  const AccelerationOutput out(dvy_.mean(x, dvy_workspace_, jacobian ? &g0 : nullptr),
+                               dyaw_rate_.mean(x, dyaw_rate_workspace_, jacobian ? &g1 : nullptr));
+  if (jacobian != nullptr) {
+    jacobian->row(0) = g0.transpose();
+    jacobian->row(1) = g1.transpose();
+  }
+  return out;
+}
+
+AccelerationOutput NearestNeighbourGpModel::standardDeviation(
+    const AccelerationInput& input) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  const Eigen::VectorXd x = input;
+  return {std::sqrt(dvy_.variance(x, dvy_workspace_)),
+          std::sqrt(dyaw_rate_.variance(x, dyaw_rate_workspace_))};
+}
+
+}  // namespace kart

@@ -1,0 +1,92 @@
+#pragma once
+// The GP model file, format "kart-gp/1" (JSON, physical units), and the acceleration models
+// made from it. Anyone can evaluate such a file with a few lines of numpy:
+//   k(a, b) = s^2 exp(-1/2 sum_i ((a_i - b_i) / l_i)^2),  mean(x) = m + k(x, X_sod) alpha.
+//
+//   {"format": "kart-gp/1",
+//    "inputs": ["vx", "vy", "yaw_rate", "acc_cmd", "steer", "tv"],
+//    "outputs": {"dvy": GP, "dyaw_rate": GP}, ...extra keys...}
+//   GP = {"kernel": "se-ard", "lengthscales": [6], "signal_std": s, "noise_std": n,
+//         "output_mean": m, "sod_inputs": [[6], ...], "sod_targets": [...],
+//         "alpha": [...], "t_nn": k}
+
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "models/acceleration_model.h"
+#include "models/gaussian_process.h"
+#include "models/local_gp.h"
+
+namespace kart {
+
+/// One output's GP as stored: hyperparameters, prior mean, the SoD set and its alpha.
+struct GpOutputModel {
+  SeArdHyperparameters hyper;
+  double output_mean = 0.0;
+  Eigen::MatrixXd sod_inputs;  ///< one row per point, columns as kGpInputNames
+  Eigen::VectorXd sod_targets;
+  Eigen::VectorXd alpha;  ///< (K + n^2 I)^-1 (y - m) on the SoD set
+  int t_nn = 30;          ///< neighbours of the local GP
+};
+
+/// The whole model file.
+struct GpModelFile {
+  GpOutputModel dvy;                                ///< dvy/dt [m/s^2]
+  GpOutputModel dyaw_rate;                          ///< d yaw_rate/dt [rad/s^2]
+  nlohmann::json extra = nlohmann::json::object();  ///< training settings, provenance, ...
+};
+
+/// The input names, in the order of AccelerationInput.
+inline const char* const kGpInputNames[6] = {"vx", "vy", "yaw_rate", "acc_cmd", "steer", "tv"};
+
+/// Makes the stored model of an output from its SoD set (alpha computed here).
+GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
+                                const SeArdHyperparameters& hyper, double output_mean, int t_nn);
+
+/// Reads a model file. Throws InputError naming the file and the field at fault (e.g.
+/// "outputs.dvy.lengthscales[2]: must be positive"): wrong format tag, missing keys, wrong
+/// sizes, non-finite numbers, non-positive lengthscales or standard deviations, an alpha
+/// that does not belong to the SoD set.
+GpModelFile loadGpModel(const std::string& path);
+
+/// The model as JSON text.
+nlohmann::json gpModelJson(const GpModelFile& model);
+
+/// Writes a model file atomically.
+void saveGpModel(const std::string& path, const GpModelFile& model);
+
+/// The GP on the whole SoD set as an acceleration model. Immutable, thread-safe.
+class SodGpModel final : public AccelerationModel {
+ public:
+  explicit SodGpModel(const GpModelFile& model);
+  AccelerationOutput evaluate(const AccelerationInput& input,
+                              AccelerationJacobian* jacobian = nullptr) const override;
+  std::string name() const override { return "gp-sod"; }
+  /// Posterior standard deviations (latent, without noise) of both outputs.
+  AccelerationOutput standardDeviation(const AccelerationInput& input) const;
+
+ private:
+  GaussianProcess dvy_, dyaw_rate_;
+};
+
+/// The nearest-neighbour local GPs as an acceleration model: each evaluation takes the
+/// T_NN nearest SoD points of its input. Holds one workspace behind a mutex (safe, but
+/// serial across threads; the LbNMPC keeps one workspace per node instead).
+class NearestNeighbourGpModel final : public AccelerationModel {
+ public:
+  explicit NearestNeighbourGpModel(const GpModelFile& model);
+  AccelerationOutput evaluate(const AccelerationInput& input,
+                              AccelerationJacobian* jacobian = nullptr) const override;
+  std::string name() const override { return "gp-nn"; }
+  /// Posterior standard deviations (latent, without noise) of both outputs.
+  AccelerationOutput standardDeviation(const AccelerationInput& input) const;
+
+ private:
+  NearestNeighbourGp dvy_, dyaw_rate_;
+  mutable std::mutex mutex_;
+  mutable LocalGpWorkspace dvy_workspace_, dyaw_rate_workspace_;
+};
+
+}  // namespace kart
