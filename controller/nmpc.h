@@ -77,6 +77,9 @@ class NmpcController {
   /// The command for the observation `observation` (made at its time stamp).
   NmpcStep step(const Observation& observation);
 
+  /// Takes over a kart already moving under `in_force` (the commands are OCP states).
+  void takeOver(const Command& in_force) { last_command_ = in_force; }
+
   /// Failures so far, in a row, and whether the safe stop is latched.
   int failures() const { return failures_; }
   int consecutiveFailures() const { return consecutive_failures_; }

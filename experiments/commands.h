@@ -16,4 +16,7 @@ void registerSimCommands(CLI::App& app);
 /// `kart race` (built only with the simulator).
 void registerRaceCommands(CLI::App& app);
 
+/// `kart collect` (built only with the simulator).
+void registerCollectCommands(CLI::App& app);
+
 }  // namespace kart::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
 #ifdef KART_HAVE_SIM
   kart::cli::registerSimCommands(app);
   kart::cli::registerRaceCommands(app);
+  kart::cli::registerCollectCommands(app);
 #endif
   try {
     app.parse(argc, argv);

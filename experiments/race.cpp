@@ -94,6 +94,10 @@ void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
+  requirePositive(config.model_grip_scale, source, "model_grip_scale");
+  if (!std::isfinite(config.line_offset_m)) {
+    throw InputError(source, 0, "line_offset_m", "must be finite");
+  }
   // The NMPC's period must fall on physics steps.
   const double steps = config.nmpc.control_period_s * config.sim.physics_rate_hz;
   if (std::abs(steps - std::round(steps)) > 1e-9) {
@@ -117,18 +121,53 @@ double footprintViolation(const Track& track, const KartParams& params, const Po
   return worst;
 }
 
+namespace {
+
+/// The controller of one lap's settings: reference line, model, OCP, solver, NMPC.
+struct LapController {
+  LapController(const Track& track, const ReferenceLine& optimal, const KartParams& params,
+                const RaceConfig& config)
+      : line(shiftedLine(track, optimal, config.line_offset_m)),
+        model(believedParams(params, config.model_grip_scale)),
+        dynamics(model, track),
+        ocp(config.ocp, dynamics, line, params),
+        solver(config.ipopt),
+        controller(config.nmpc, ocp, solver, params) {}
+
+  static KartParams believedParams(KartParams params, double grip_scale) {
+    params.tyre_front.d *= grip_scale;
+    params.tyre_rear.d *= grip_scale;
+    return params;
+  }
+
+  static ReferenceLine shiftedLine(const Track& track, const ReferenceLine& line, double offset) {
+    if (offset == 0.0) return line;
+    std::vector<double> offsets;
+    for (const double s : line.arcLengths()) offsets.push_back(line.lateralOffset(s) + offset);
+    return ReferenceLine(track, line.arcLengths(), offsets);
+  }
+
+  ReferenceLine line;
+  NominalModel model;
+  SpatialDynamics dynamics;
+  Ocp ocp;
+  IpoptOcpSolver solver;
+  NmpcController controller;
+};
+
+}  // namespace
+
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
-                    int laps, const std::string& out_dir) {
+                    int laps, const std::string& out_dir, const RaceHooks& hooks) {
   validateRaceConfig(config, "race config");
   if (laps < 1) throw InputError("--laps", 0, "", "must be at least 1");
   const auto begin = std::chrono::steady_clock::now();
 
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
-  const NominalModel model(params);
-  const SpatialDynamics dynamics(model, track);
-  const Ocp ocp(config.ocp, dynamics, raceline.line, params);
-  IpoptOcpSolver solver(config.ipopt);
-  NmpcController controller(config.nmpc, ocp, solver, params);
+  RaceConfig lap_config = config;
+  auto lap = std::make_unique<LapController>(track, raceline.line, params, lap_config);
+  int earlier_failures = 0;  // of the controllers of earlier laps
+  int lap_index = 0;         // laps done when the controller was last built
 
   const CurveSample start = track.evaluate(0.0);
   sim::SimVehicle vehicle(params, config.sim, {{start.x, start.y, start.heading}, 0.0}, &track);
@@ -149,7 +188,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     const double now = k * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
     // A latched safe stop ends the race once the kart stands still.
-    if (controller.safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
+    if (lap->controller.safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
     vehicle.waitUntil(now);
     const Observation observation = vehicle.read();
     if (have_prediction) {
@@ -157,15 +196,16 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       squared_yaw_rate += std::pow(predicted_yaw_rate - observation.yaw_rate, 2);
       ++predictions;
     }
-    const NmpcStep step = controller.step(observation);
+    NmpcStep step = lap->controller.step(observation);
+    if (hooks.perturb) hooks.perturb(now, step.command);
     vehicle.send(step.command);
     have_prediction = step.source == CommandSource::kSolver && step.plan != nullptr;
     if (have_prediction) {
-      const StateVector predicted = ocp.stateAtTime(*step.plan, period);
+      const StateVector predicted = lap->ocp.stateAtTime(*step.plan, period);
       predicted_vy = predicted(kVy);
       predicted_yaw_rate = predicted(kYawRate);
-      for (int j = 0; j <= ocp.intervals(); ++j) {
-        const double s = step.frenet.s + ocp.nodeOffset(j);
+      for (int j = 0; j <= lap->ocp.intervals(); ++j) {
+        const double s = step.frenet.s + lap->ocp.nodeOffset(j);
         const CurveSample c = track.evaluate(s);
         const double e_y = step.plan->x[j](kEy);
         horizon_rows.push_back(std::to_string(now) + "," + std::to_string(j) + "," +
@@ -200,6 +240,18 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.max_slack_m = step.max_slack;
     row.footprint_violation_m = footprintViolation(track, params, pose, true_s);
     outcome.log.push_back(row);
+    if (hooks.after_step) hooks.after_step(row, truth);
+
+    // A new lap may bring new settings: rebuild the controller with them.
+    const int laps_done = static_cast<int>(outcome.lap_times_s.size());
+    if (hooks.before_lap && laps_done > lap_index && laps_done < laps) {
+      lap_index = laps_done;
+      hooks.before_lap(lap_index + 1, lap_config);
+      validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
+      earlier_failures += lap->controller.failures();
+      lap = std::make_unique<LapController>(track, raceline.line, params, lap_config);
+      lap->controller.takeOver(step.command);
+    }
   }
   // The footprint between control steps: every row of the 100 Hz plant log.
   double hint = 0.0;
@@ -210,8 +262,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         std::max(outcome.max_track_violation_m, footprintViolation(track, params, pose, hint));
   }
   outcome.sim_status = std::string(sim::toString(vehicle.status()));
-  outcome.safe_stop = controller.safeStopLatched();
-  outcome.solver_failures = controller.failures();
+  outcome.safe_stop = lap->controller.safeStopLatched();
+  outcome.solver_failures = earlier_failures + lap->controller.failures();
   outcome.sim_time_s = vehicle.time();
   if (predictions > 0) {
     outcome.one_step_rmse_vy = std::sqrt(squared_vy / predictions);

@@ -3,6 +3,7 @@
 // number of laps, with its logs and summary (docs/formats.md). `kart race` runs one; the
 // campaign of a later issue runs many.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,7 @@
 #include "controller/nmpc.h"
 #include "controller/ocp.h"
 #include "models/kart_params.h"
+#include "sim/kart_plant.h"
 #include "sim/sim_config.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
@@ -23,6 +25,8 @@ struct RaceConfig {
   IpoptSolverSettings ipopt;
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
+  double line_offset_m = 0.0;          ///< a constant lateral shift of that line, left positive
+  double model_grip_scale = 1.0;       ///< scales the nominal model's tyre peaks D (belief only)
   double max_seconds_per_lap = 120.0;  ///< a run ends after laps x this of sim time
 
   template <class Visitor>
@@ -32,6 +36,9 @@ struct RaceConfig {
     v("ipopt", ipopt, "");
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");
+    v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]");
+    v("model_grip_scale", model_grip_scale,
+      "scales the tyre peaks D the nominal model believes in (the plant keeps its own)");
     v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
   }
 };
@@ -88,9 +95,20 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
 double footprintViolation(const Track& track, const KartParams& params, const Pose2& pose,
                           double s_hint);
 
+/// Ways to drive other than racing (data collection): all optional.
+struct RaceHooks {
+  /// Called as lap `lap` (1-based) begins, from the second lap on: may change the NMPC,
+  /// OCP, Ipopt and line settings of that lap (the controller is rebuilt with them).
+  std::function<void(int lap, RaceConfig& config)> before_lap;
+  /// Called on every command before it is sent, with the time [s].
+  std::function<void(double time, Command& command)> perturb;
+  /// Called after every control step with its log row and the plant's true state.
+  std::function<void(const RaceLogRow& row, const sim::PlantState& truth)> after_step;
+};
+
 /// Races `laps` laps on `track` with the nominal NMPC and Ipopt, writing DIR/log.csv,
 /// DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not empty).
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
-                    int laps, const std::string& out_dir);
+                    int laps, const std::string& out_dir, const RaceHooks& hooks = {});
 
 }  // namespace kart::experiments

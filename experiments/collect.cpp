@@ -1,0 +1,180 @@
+#include "experiments/collect.h"
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <random>
+
+#include "common/atomic_file.h"
+#include "common/input_error.h"
+
+namespace kart::experiments {
+namespace {
+
+double rmse(const std::vector<DataSample>& samples, double DataSample::*estimate,
+            double DataSample::*truth) {
+  double sum = 0.0;
+  for (const DataSample& d : samples) sum += std::pow(d.*estimate - d.*truth, 2);
+  return samples.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(samples.size()));
+}
+
+/// Sampled signals of one run, on the control grid.
+struct Signals {
+  std::vector<double> vx, vy, yaw_rate, ay;
+};
+
+/// The sensor pipeline: vy smoothed with the IMU's ay - r vx as its rate, the yaw rate
+/// smoothed alone.
+std::pair<SmoothedSignal, SmoothedSignal> smoothTargets(const Signals& signals, double dt,
+                                                        const CollectConfig& config) {
+  std::vector<double> vy_rate(signals.vy.size());
+  for (std::size_t k = 0; k < vy_rate.size(); ++k) {
+    vy_rate[k] = signals.ay[k] - signals.yaw_rate[k] * signals.vx[k];
+  }
+  return {smoothSignal(signals.vy, vy_rate, dt, config.vy_smoother),
+          smoothSignal(signals.yaw_rate, {}, dt, config.yaw_rate_smoother)};
+}
+
+}  // namespace
+
+CollectConfig::CollectConfig() {
+  // As on the real kart: noisy sensors.
+  race.sim.sensors.pose.noise_std = 0.02;
+  race.sim.sensors.pose.angle_noise_std = 0.005;
+  race.sim.sensors.velocity.noise_std = 0.02;
+  race.sim.sensors.velocity.angle_noise_std = 0.005;
+  race.sim.sensors.imu.noise_std = 0.1;
+}
+
+const std::vector<std::string>& datasetColumns() {
+  static const std::vector<std::string> columns = {
+      "t",     "lap",       "x",       "y",        "yaw",           "s",        "e_y",
+      "e_psi", "vx",        "vy",      "yaw_rate", "acc_cmd",       "steer",    "tv",
+      "dvy",   "dyaw_rate", "true_vx", "true_vy",  "true_yaw_rate", "true_dvy", "true_dyaw_rate"};
+  return columns;
+}
+
+CollectOutcome collectData(const Track& track, const KartParams& params,
+                           const CollectConfig& config, int laps, int seed,
+                           const std::string& out_dir) {
+  if (!(config.perturbation.correlation_s > 0.0)) {
+    throw InputError("collect config", 0, "perturbation.correlation_s", "must be positive");
+  }
+  RaceConfig race = config.race;
+  race.sim.sensors.seed = seed;
+  std::mt19937_64 random(static_cast<std::uint64_t>(seed) * 7919u + 17u);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const double period = race.nmpc.control_period_s;
+  const PerturbationConfig& p = config.perturbation;
+  const double keep = std::exp(-period / p.correlation_s);
+  const double drive = std::sqrt(1.0 - keep * keep);
+  Command perturbation;
+
+  CollectOutcome outcome;
+  Signals measured, true_signals;
+  Command in_force;  // the command sent at the previous step: the actuators' target now
+  int lap = 1;
+  RaceHooks hooks;
+  hooks.before_lap = [&](int next, RaceConfig& lap_config) {
+    const LapRandomisation& r = config.randomisation;
+    lap = next;
+    lap_config.model_grip_scale =
+        r.grip_scale_min + 0.5 * (unit(random) + 1.0) * (r.grip_scale_max - r.grip_scale_min);
+    lap_config.line_offset_m = r.line_offset_max_m * unit(random);
+    lap_config.ocp.weights.terminal_offset =
+        race.ocp.weights.terminal_offset * std::pow(10.0, r.weight_decades * unit(random));
+    lap_config.ocp.weights.terminal_time =
+        race.ocp.weights.terminal_time * std::pow(10.0, r.weight_decades * unit(random));
+  };
+  hooks.perturb = [&](double, Command& command) {
+    perturbation.acc = keep * perturbation.acc + drive * p.acc_std * normal(random);
+    perturbation.steer = keep * perturbation.steer + drive * p.steer_std * normal(random);
+    perturbation.tv = keep * perturbation.tv + drive * p.tv_std * normal(random);
+    command.acc += perturbation.acc;
+    command.steer += perturbation.steer;
+    command.tv += perturbation.tv;
+  };
+  hooks.after_step = [&](const RaceLogRow& row, const sim::PlantState& truth) {
+    DataSample d;
+    d.time = row.time;
+    d.lap = lap;
+    d.x = row.measured.x, d.y = row.measured.y, d.yaw = row.measured.yaw;
+    d.s = row.frenet.s, d.e_y = row.frenet.e_y, d.e_psi = row.frenet.e_psi;
+    d.vx = row.measured.vx;
+    d.acc_cmd = in_force.acc, d.steer = in_force.steer, d.tv = in_force.tv;
+    d.true_vx = truth.vx, d.true_vy = truth.vy, d.true_yaw_rate = truth.yaw_rate;
+    d.true_dvy = truth.dvy_dt, d.true_dyaw_rate = truth.dyaw_rate_dt;
+    outcome.samples.push_back(d);
+    in_force = row.command;
+    measured.vx.push_back(row.measured.vx);
+    measured.vy.push_back(row.measured.vy);
+    measured.yaw_rate.push_back(row.measured.yaw_rate);
+    measured.ay.push_back(row.measured.ay);
+    true_signals.vx.push_back(truth.vx);
+    true_signals.vy.push_back(truth.vy);
+    true_signals.yaw_rate.push_back(truth.yaw_rate);
+    true_signals.ay.push_back(truth.ay);
+  };
+  outcome.race = runRace(track, params, race, laps, out_dir, hooks);
+  if (outcome.samples.size() < 2) throw std::runtime_error("collect: the run gave no data");
+
+  // The sensor pipeline on the samples, and the same pipeline on the truth (noise off).
+  const auto [vy_smoothed, yaw_rate_smoothed] = smoothTargets(measured, period, config);
+  const auto [vy_noise_free, yaw_rate_noise_free] = smoothTargets(true_signals, period, config);
+  std::vector<DataSample> noise_free = outcome.samples;
+  for (std::size_t k = 0; k < outcome.samples.size(); ++k) {
+    DataSample& d = outcome.samples[k];
+    d.vy = vy_smoothed.value[k];
+    d.dvy = vy_smoothed.rate[k];
+    d.yaw_rate = yaw_rate_smoothed.value[k];
+    d.dyaw_rate = yaw_rate_smoothed.rate[k];
+    noise_free[k].dvy = vy_noise_free.rate[k];
+    noise_free[k].dyaw_rate = yaw_rate_noise_free.rate[k];
+  }
+  outcome.rmse_dvy = rmse(outcome.samples, &DataSample::dvy, &DataSample::true_dvy);
+  outcome.rmse_dyaw_rate =
+      rmse(outcome.samples, &DataSample::dyaw_rate, &DataSample::true_dyaw_rate);
+  outcome.rmse_dvy_noise_free = rmse(noise_free, &DataSample::dvy, &DataSample::true_dvy);
+  outcome.rmse_dyaw_rate_noise_free =
+      rmse(noise_free, &DataSample::dyaw_rate, &DataSample::true_dyaw_rate);
+
+  if (!out_dir.empty()) {
+    const std::filesystem::path out(out_dir);
+    writeFileAtomically((out / "dataset.csv").string(), [&](std::ostream& file) {
+      const auto& columns = datasetColumns();
+      for (std::size_t i = 0; i < columns.size(); ++i) file << (i ? "," : "") << columns[i];
+      file << '\n';
+      file.precision(10);
+      for (const DataSample& d : outcome.samples) {
+        file << d.time << ',' << d.lap << ',' << d.x << ',' << d.y << ',' << d.yaw << ',' << d.s
+             << ',' << d.e_y << ',' << d.e_psi << ',' << d.vx << ',' << d.vy << ',' << d.yaw_rate
+             << ',' << d.acc_cmd << ',' << d.steer << ',' << d.tv << ',' << d.dvy << ','
+             << d.dyaw_rate << ',' << d.true_vx << ',' << d.true_vy << ',' << d.true_yaw_rate << ','
+             << d.true_dvy << ',' << d.true_dyaw_rate << '\n';
+      }
+    });
+    const nlohmann::json summary = {
+        {"track", track.name()},
+        {"laps_requested", laps},
+        {"laps_completed", outcome.race.lap_times_s.size()},
+        {"lap_times_s", outcome.race.lap_times_s},
+        {"seed", seed},
+        {"samples", outcome.samples.size()},
+        {"crashed", outcome.race.sim_status != "running" || outcome.race.safe_stop},
+        {"max_track_violation_m", outcome.race.max_track_violation_m},
+        {"target_rmse",
+         {{"sensors", {{"dvy", outcome.rmse_dvy}, {"dyaw_rate", outcome.rmse_dyaw_rate}}},
+          {"noise_free",
+           {{"dvy", outcome.rmse_dvy_noise_free},
+            {"dyaw_rate", outcome.rmse_dyaw_rate_noise_free}}}}},
+        {"wall_time_s", outcome.race.wall_time_s}};
+    // The race runner wrote its own summary.json: the collection's replaces it.
+    writeFileAtomically((out / "summary.json").string(),
+                        [&](std::ostream& file) { file << summary.dump(2) << '\n'; });
+  }
+  return outcome;
+}
+
+}  // namespace kart::experiments

@@ -1,0 +1,97 @@
+#pragma once
+// Data collection for the GP (MISSION.md steps 1-2): the nominal NMPC drives laps close to
+// the limit with per-lap randomised settings and bounded random perturbations of its
+// commands, like a human driver; the sensor streams, sampled on the 20 Hz control grid, go
+// through the RTS smoother, which estimates the accelerations the GP learns.
+
+#include <string>
+#include <vector>
+
+#include "experiments/race.h"
+#include "models/rts_smoother.h"
+
+namespace kart::experiments {
+
+/// Ornstein-Uhlenbeck perturbations added to the NMPC's commands (then clamped to the
+/// actuator limits by the vehicle): standard deviations and correlation time.
+struct PerturbationConfig {
+  double acc_std = 0.3;        ///< [m/s^2]
+  double steer_std = 0.02;     ///< [rad]
+  double tv_std = 0.3;         ///< [m/s^2]
+  double correlation_s = 0.5;  ///< [s]
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("acc_std", acc_std, "std of the acceleration perturbation [m/s^2]");
+    v("steer_std", steer_std, "std of the steering perturbation [rad]");
+    v("tv_std", tv_std, "std of the torque-vectoring perturbation [m/s^2]");
+    v("correlation_s", correlation_s, "correlation time of the perturbations [s]");
+  }
+};
+
+/// Ranges the settings of each lap are drawn from (uniformly).
+struct LapRandomisation {
+  double grip_scale_min = 0.8, grip_scale_max = 1.0;  ///< the model's believed grip: speed
+  double line_offset_max_m = 0.5;                     ///< |shift| of the reference line
+  double weight_decades = 0.5;                        ///< terminal weights scaled by 10^U(-w, w)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("grip_scale_min", grip_scale_min, "lowest scale of the model's believed grip");
+    v("grip_scale_max", grip_scale_max, "highest scale of the model's believed grip");
+    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]");
+    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)");
+  }
+};
+
+/// Everything `kart collect` needs besides the track, kart, laps and seed.
+struct CollectConfig {
+  RaceConfig race;
+  PerturbationConfig perturbation;
+  LapRandomisation randomisation;
+  SmootherSettings vy_smoother{40.0, 0.02, 0.3};         ///< vy [m/s], IMU-fused rate
+  SmootherSettings yaw_rate_smoother{40.0, 0.005, 1.0};  ///< yaw rate [rad/s]
+
+  CollectConfig();
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("race", race, "the driver and the plant (sensor noise on by default)");
+    v("perturbation", perturbation, "");
+    v("randomisation", randomisation, "");
+    v("vy_smoother", vy_smoother, "RTS smoother of vy (rates from the IMU: ay - r vx)");
+    v("yaw_rate_smoother", yaw_rate_smoother, "RTS smoother of the yaw rate");
+  }
+};
+
+/// One sample of the data set (20 Hz).
+struct DataSample {
+  double time = 0.0;
+  int lap = 1;
+  double x = 0.0, y = 0.0, yaw = 0.0, s = 0.0, e_y = 0.0, e_psi = 0.0;
+  double vx = 0.0, vy = 0.0, yaw_rate = 0.0;    ///< the pipeline's (smoothed) estimates
+  double acc_cmd = 0.0, steer = 0.0, tv = 0.0;  ///< the commands in force
+  double dvy = 0.0, dyaw_rate = 0.0;            ///< the pipeline's targets
+  double true_vx = 0.0, true_vy = 0.0, true_yaw_rate = 0.0;
+  double true_dvy = 0.0, true_dyaw_rate = 0.0;
+};
+
+/// What a collection gives.
+struct CollectOutcome {
+  std::vector<DataSample> samples;
+  RaceOutcome race;
+  double rmse_dvy = 0.0, rmse_dyaw_rate = 0.0;  ///< smoothed targets vs truth, sensors as set
+  double rmse_dvy_noise_free = 0.0, rmse_dyaw_rate_noise_free = 0.0;  ///< same pipeline on truth
+};
+
+/// Drives `laps` laps and builds the data set; with `out_dir` not empty writes
+/// DIR/dataset.csv, DIR/summary.json and the race files. `seed` sets the sensor noise, the
+/// perturbations and the lap settings.
+CollectOutcome collectData(const Track& track, const KartParams& params,
+                           const CollectConfig& config, int laps, int seed,
+                           const std::string& out_dir);
+
+/// The data set's column names, in order.
+const std::vector<std::string>& datasetColumns();
+
+}  // namespace kart::experiments

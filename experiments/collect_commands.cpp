@@ -1,0 +1,61 @@
+// `kart collect`: data for the GP, driven by the randomised, perturbed nominal NMPC.
+
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+
+#include "common/config.h"
+#include "experiments/collect.h"
+#include "experiments/commands.h"
+
+namespace kart::cli {
+namespace {
+
+struct CollectOptions {
+  std::string track;
+  int laps = 10;
+  int seed = 1;
+  std::string out;
+  std::string config;
+  std::string kart;
+};
+
+void runCollect(const CollectOptions& options) {
+  const Track track = loadTrack(options.track);
+  const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
+  experiments::CollectConfig config;
+  if (!options.config.empty()) {
+    loadConfigFile(options.config, config);
+    experiments::validateRaceConfig(config.race, options.config);
+  }
+  std::filesystem::create_directories(options.out);
+  const experiments::CollectOutcome outcome =
+      experiments::collectData(track, params, config, options.laps, options.seed, options.out);
+  std::cout << std::setprecision(3) << "collect: " << track.name() << ", "
+            << outcome.race.lap_times_s.size() << "/" << options.laps << " laps, "
+            << outcome.samples.size() << " samples; target RMSE dvy " << outcome.rmse_dvy
+            << " m/s^2, dyaw_rate " << outcome.rmse_dyaw_rate << " rad/s^2 (noise-free pipeline "
+            << outcome.rmse_dvy_noise_free << ", " << outcome.rmse_dyaw_rate_noise_free
+            << "); max track violation " << outcome.race.max_track_violation_m << " m\n";
+}
+
+}  // namespace
+
+void registerCollectCommands(CLI::App& app) {
+  auto options = std::make_shared<CollectOptions>();
+  CLI::App* command = app.add_subcommand(
+      "collect", "GP training data from randomised NMPC laps: DIR/dataset.csv, DIR/summary.json");
+  command->add_option("--track", options->track, "track file")->required();
+  command->add_option("--laps", options->laps, "laps to drive (default 10)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--seed", options->seed, "seed of noise, perturbations and lap settings")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--out", options->out, "output directory")->required();
+  command->add_option("--config", options->config,
+                      "collect config YAML: race, perturbation, randomisation, smoothers");
+  command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
+  command->callback([options]() { runCollect(*options); });
+}
+
+}  // namespace kart::cli
