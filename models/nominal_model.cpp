@@ -55,11 +55,11 @@ void NominalModel::accelerations(const Scalar* x, Scalar* out) const {
   // The driven rear wheels: their longitudinal force takes its share of the friction ellipse.
   const double rear_share = acc < 0.0 ? 1.0 - params_.drive.brake_front_share : 1.0;
   const Scalar friction_rear = load_rear_wheel * (params_.tyre_rear.d / kGravity);
-  auto ellipse = [&](const Scalar& longitudinal) {
+  auto ellipse = [&](const Scalar& longitudinal) -> Scalar {  // not auto: sqrt is lazy
     const Scalar ratio = longitudinal / friction_rear;
     Scalar remaining = 1.0 - ratio * ratio;
     if (remaining < kMinEllipse) remaining = Scalar(kMinEllipse) + 0.0 * remaining;
-    return sqrt(remaining);
+    return Scalar(sqrt(remaining));
   };
   const Scalar longitudinal_left = 0.5 * m * (rear_share * acc - 0.5 * tv);
   const Scalar longitudinal_right = 0.5 * m * (rear_share * acc + 0.5 * tv);

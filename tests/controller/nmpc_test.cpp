@@ -25,7 +25,13 @@ class FailingSolver final : public OcpSolver {
     return ipopt.solve(ocp, s0, x0, warm_start);
   }
   std::string name() const override { return "failing"; }
-  IpoptOcpSolver ipopt;
+  /// A time cap too long to bind: the test depends on iterations, never on the clock.
+  static IpoptSolverSettings untimed() {
+    IpoptSolverSettings settings;
+    settings.max_seconds = 600.0;
+    return settings;
+  }
+  IpoptOcpSolver ipopt{untimed()};
   bool failing = false;
   int calls = 0;
 };

@@ -33,6 +33,13 @@ struct Fixture {
   Ocp ocp;
 };
 
+/// Ipopt with a time cap too long to bind: tests depend on iterations, never on the clock.
+IpoptSolverSettings untimed() {
+  IpoptSolverSettings settings;
+  settings.max_seconds = 600.0;
+  return settings;
+}
+
 Track stadium() { return Track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)); }
 
 StateVector stateAt(double vx) {
@@ -133,7 +140,7 @@ TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
   // Receding horizon on a 300 m straight, each new state taken from the last plan 50 ms on:
   // the commanded acceleration ramps up and the kart reaches vx_max, and never passes it.
   const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
-  IpoptOcpSolver solver;
+  IpoptOcpSolver solver(untimed());
   double s = 5.0;
   StateVector x = stateAt(10.0);
   std::optional<OcpSolution> warm;
@@ -160,7 +167,7 @@ TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
 
 TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
   const Fixture f(stadium());
-  IpoptOcpSolver solver;
+  IpoptOcpSolver solver(untimed());
   const double s0 = 110.0;  // the end of the straight, a 12 m half circle ahead
   StateVector x0 = stateAt(9.0);
   x0(kEy) = -0.5;
@@ -176,7 +183,7 @@ TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
 
 TEST(IpoptOcpSolver, WarmStartNeedsFewerIterationsThanCold) {
   const Fixture f(stadium());
-  IpoptOcpSolver solver;
+  IpoptOcpSolver solver(untimed());
   const double s0 = 105.0;
   const StateVector x0 = stateAt(10.0);
   const SolveResult first = solver.solve(f.ocp, s0, x0, nullptr);
@@ -200,7 +207,7 @@ TEST(IpoptOcpSolver, ExactHessianReachesTheGaussNewtonSolution) {
   IpoptSolverSettings tight;  // both to a tight tolerance: the same point, two ways
   tight.tolerance = 1e-8;
   tight.max_iterations = 300;
-  tight.max_seconds = 20.0;
+  tight.max_seconds = 600.0;
   tight.exact_rescue = false;
   IpoptOcpSolver gauss_newton(tight);
   const SolveResult reference = gauss_newton.solve(f.ocp, s0, x0, nullptr);
