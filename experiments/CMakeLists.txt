@@ -6,10 +6,11 @@ target_include_directories(kart PRIVATE ${PROJECT_SOURCE_DIR})
 kart_set_warnings(kart)
 if(KART_HAVE_BULLET)
   kart_add_library(kart_experiments
-    SOURCES race.cpp collect.cpp
+    SOURCES race.cpp collect.cpp train.cpp
     DEPS kart_sim kart_controller kart_models kart_tracks kart_common
     PRIVATE_DEPS nlohmann_json::nlohmann_json)
-  target_sources(kart PRIVATE sim_commands.cpp race_commands.cpp collect_commands.cpp)
+  target_sources(kart PRIVATE sim_commands.cpp race_commands.cpp collect_commands.cpp
+                              gp_commands.cpp)
   target_link_libraries(kart PRIVATE kart_experiments kart_sim)
   target_compile_definitions(kart PRIVATE KART_HAVE_SIM)
 endif()

@@ -19,4 +19,7 @@ void registerRaceCommands(CLI::App& app);
 /// `kart collect` (built only with the simulator).
 void registerCollectCommands(CLI::App& app);
 
+/// `kart train` and `kart gp predict`.
+void registerGpCommands(CLI::App& app);
+
 }  // namespace kart::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   kart::cli::registerSimCommands(app);
   kart::cli::registerRaceCommands(app);
   kart::cli::registerCollectCommands(app);
+  kart::cli::registerGpCommands(app);
 #endif
   try {
     app.parse(argc, argv);

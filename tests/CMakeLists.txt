@@ -62,6 +62,10 @@ if(KART_BUILD_CLI)
                      KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                      bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/race_command_test.sh)
     set_tests_properties(cli_race_command PROPERTIES TIMEOUT 900)
+    add_test(NAME cli_gp_commands
+             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
+                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/gp_commands_test.sh)
     add_test(NAME cli_collect_command
              COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
                      KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}

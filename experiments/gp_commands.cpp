@@ -1,0 +1,106 @@
+// `kart train` and `kart gp predict`.
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <ostream>
+
+#include "common/atomic_file.h"
+#include "common/config.h"
+#include "common/csv.h"
+#include "common/input_error.h"
+#include "experiments/commands.h"
+#include "experiments/train.h"
+
+namespace kart::cli {
+namespace {
+
+struct TrainOptions {
+  std::string data, validation, out, config, kart;
+};
+
+void runTrain(const TrainOptions& options) {
+  experiments::TrainConfig config;
+  if (!options.config.empty()) loadConfigFile(options.config, config);
+  const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
+  const experiments::GpData train = experiments::loadGpData(options.data);
+  const experiments::GpData validation =
+      experiments::loadGpData(options.validation.empty() ? options.data : options.validation);
+  const experiments::TrainReport report =
+      experiments::trainGpModel(train, validation, params, config);
+  const std::filesystem::path out(options.out);
+  const std::filesystem::path directory = out.parent_path().empty() ? "." : out.parent_path();
+  std::filesystem::create_directories(directory);
+  saveGpModel(options.out, report.model);
+  writeFileAtomically((directory / "train_report.json").string(), [&](std::ostream& file) {
+    file << experiments::trainReportJson(report).dump(2) << '\n';
+  });
+  const std::string markdown = experiments::trainReportMarkdown(report);
+  writeFileAtomically((directory / "train_report.md").string(),
+                      [&](std::ostream& file) { file << markdown; });
+  std::cout << markdown;
+}
+
+struct PredictOptions {
+  std::string model, inputs, out, mode = "sod";
+};
+
+void runPredict(const PredictOptions& options) {
+  const GpModelFile file = loadGpModel(options.model);
+  const CsvTable table = readCsvFile(options.inputs);
+  std::vector<std::vector<double>> columns;
+  for (const char* name : kGpInputNames) columns.push_back(table.column(name));
+  std::unique_ptr<AccelerationModel> model;
+  const SodGpModel* sod = nullptr;
+  const NearestNeighbourGpModel* nn = nullptr;
+  if (options.mode == "sod") {
+    model = std::make_unique<SodGpModel>(file);
+    sod = static_cast<const SodGpModel*>(model.get());
+  } else {
+    model = std::make_unique<NearestNeighbourGpModel>(file);
+    nn = static_cast<const NearestNeighbourGpModel*>(model.get());
+  }
+  writeFileAtomically(options.out, [&](std::ostream& out) {
+    out << "dvy_mean,dvy_std,dyaw_rate_mean,dyaw_rate_std\n";
+    out.precision(10);
+    for (std::size_t r = 0; r < table.rows.size(); ++r) {
+      AccelerationInput x;
+      for (int i = 0; i < 6; ++i) x(i) = columns[i][r];
+      const AccelerationOutput mean = model->evaluate(x);
+      const AccelerationOutput std = sod ? sod->standardDeviation(x) : nn->standardDeviation(x);
+      out << mean(0) << ',' << std(0) << ',' << mean(1) << ',' << std(1) << '\n';
+    }
+  });
+  std::cout << "gp predict: " << table.rows.size() << " rows (" << options.mode << ") -> "
+            << options.out << "\n";
+}
+
+}  // namespace
+
+void registerGpCommands(CLI::App& app) {
+  auto train = std::make_shared<TrainOptions>();
+  CLI::App* train_command = app.add_subcommand(
+      "train", "train the GP model: MODEL.json, train_report.json and train_report.md beside it");
+  train_command->add_option("--data", train->data, "training data set (kart collect)")->required();
+  train_command->add_option("--validation", train->validation,
+                            "validation data set (default: the training set)");
+  train_command->add_option("--out", train->out, "model file (kart-gp/1 JSON)")->required();
+  train_command->add_option("--config", train->config, "train config YAML (docs/formats.md)");
+  train_command->add_option("--kart", train->kart, "kart parameters of the nominal model");
+  train_command->callback([train]() { runTrain(*train); });
+
+  auto predict = std::make_shared<PredictOptions>();
+  CLI::App* gp = app.add_subcommand("gp", "use a GP model");
+  gp->require_subcommand(1);
+  CLI::App* predict_command =
+      gp->add_subcommand("predict", "posterior mean and std of both outputs for each input row");
+  predict_command->add_option("--model", predict->model, "model file (kart-gp/1)")->required();
+  predict_command->add_option("--inputs", predict->inputs, "CSV with the six input columns")
+      ->required();
+  predict_command->add_option("--out", predict->out, "output CSV")->required();
+  predict_command->add_option("--mode", predict->mode, "sod (whole SoD set) or nn (local GPs)")
+      ->check(CLI::IsMember({"sod", "nn"}));
+  predict_command->callback([predict]() { runPredict(*predict); });
+}
+
+}  // namespace kart::cli

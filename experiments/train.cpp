@@ -1,0 +1,166 @@
+#include "experiments/train.h"
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "common/csv.h"
+#include "common/input_error.h"
+#include "models/nominal_model.h"
+
+namespace kart::experiments {
+namespace {
+
+Eigen::VectorXd columnOf(const CsvTable& table, const std::string& name) {
+  const std::vector<double> values = table.column(name);
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+bool hasColumn(const CsvTable& table, const std::string& name) {
+  return std::find(table.columns.begin(), table.columns.end(), name) != table.columns.end();
+}
+
+/// RMSE of a model's outputs against targets.
+OutputErrors errorsOf(const AccelerationModel& model, const Eigen::MatrixXd& inputs,
+                      const Eigen::VectorXd& dvy, const Eigen::VectorXd& dyaw_rate) {
+  double sum_dvy = 0.0, sum_dyaw = 0.0;
+  for (Eigen::Index i = 0; i < inputs.rows(); ++i) {
+    const AccelerationOutput y = model.evaluate(inputs.row(i).transpose());
+    sum_dvy += std::pow(y(0) - dvy(i), 2);
+    sum_dyaw += std::pow(y(1) - dyaw_rate(i), 2);
+  }
+  const auto n = static_cast<double>(std::max<Eigen::Index>(1, inputs.rows()));
+  return {std::sqrt(sum_dvy / n), std::sqrt(sum_dyaw / n)};
+}
+
+GpOutputModel fitOutput(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
+                        const TrainConfig& config, int t_nn, GpTrainingResult& training) {
+  training = trainGaussianProcess(inputs, targets, config.training);
+  const std::vector<int> kept = selectSubsetOfData(inputs, training.hyper, config.sod_threshold);
+  Eigen::MatrixXd sod_inputs(static_cast<Eigen::Index>(kept.size()), inputs.cols());
+  Eigen::VectorXd sod_targets(static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    sod_inputs.row(static_cast<Eigen::Index>(i)) = inputs.row(kept[i]);
+    sod_targets(static_cast<Eigen::Index>(i)) = targets(kept[i]);
+  }
+  return makeGpOutputModel(std::move(sod_inputs), std::move(sod_targets), training.hyper,
+                           training.output_mean, t_nn);
+}
+
+nlohmann::json errorsJson(const OutputErrors& e) {
+  return {{"dvy", e.dvy}, {"dyaw_rate", e.dyaw_rate}};
+}
+
+nlohmann::json trainingJson(const GpTrainingResult& t) {
+  return {{"lengthscales",
+           std::vector<double>(t.hyper.lengthscales.data(),
+                               t.hyper.lengthscales.data() + t.hyper.lengthscales.size())},
+          {"signal_std", t.hyper.signal_std},
+          {"noise_std", t.hyper.noise_std},
+          {"output_mean", t.output_mean},
+          {"log_likelihood", t.log_likelihood},
+          {"iterations", t.iterations},
+          {"seconds", t.seconds}};
+}
+
+}  // namespace
+
+GpData loadGpData(const std::string& path) {
+  const CsvTable table = readCsvFile(path);
+  GpData data;
+  data.inputs.resize(static_cast<Eigen::Index>(table.rows.size()), 6);
+  for (int i = 0; i < 6; ++i) data.inputs.col(i) = columnOf(table, kGpInputNames[i]);
+  data.dvy = columnOf(table, "dvy");
+  data.dyaw_rate = columnOf(table, "dyaw_rate");
+  if (hasColumn(table, "true_dvy") && hasColumn(table, "true_dyaw_rate")) {
+    data.true_dvy = columnOf(table, "true_dvy");
+    data.true_dyaw_rate = columnOf(table, "true_dyaw_rate");
+  }
+  if (data.inputs.rows() < 2) throw InputError(path, 0, "", "needs at least two samples");
+  return data;
+}
+
+TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
+                         const TrainConfig& config) {
+  if (config.t_nn_dvy < 1 || config.t_nn_dyaw_rate < 1) {
+    throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
+  }
+  requireNonNegative(config.sod_threshold, "train config", "sod_threshold");
+  const auto begin = std::chrono::steady_clock::now();
+  TrainReport report;
+  report.train_samples = static_cast<int>(train.inputs.rows());
+  report.validation_samples = static_cast<int>(validation.inputs.rows());
+  report.model.dvy =
+      fitOutput(train.inputs, train.dvy, config, config.t_nn_dvy, report.dvy_training);
+  report.model.dyaw_rate = fitOutput(train.inputs, train.dyaw_rate, config, config.t_nn_dyaw_rate,
+                                     report.dyaw_rate_training);
+  report.train_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  report.model.extra["training"] = {{"samples", report.train_samples},
+                                    {"sod_threshold", config.sod_threshold},
+                                    {"max_points", config.training.max_points},
+                                    {"min_noise_std", config.training.min_noise_std}};
+
+  const NominalModel nominal(params);
+  const SodGpModel sod(report.model);
+  const NearestNeighbourGpModel nn(report.model);
+  report.nominal = errorsOf(nominal, validation.inputs, validation.dvy, validation.dyaw_rate);
+  report.sod = errorsOf(sod, validation.inputs, validation.dvy, validation.dyaw_rate);
+  report.nn = errorsOf(nn, validation.inputs, validation.dvy, validation.dyaw_rate);
+  report.has_truth = validation.true_dvy.size() == validation.inputs.rows();
+  if (report.has_truth) {
+    report.nominal_truth =
+        errorsOf(nominal, validation.inputs, validation.true_dvy, validation.true_dyaw_rate);
+    report.sod_truth =
+        errorsOf(sod, validation.inputs, validation.true_dvy, validation.true_dyaw_rate);
+    report.nn_truth =
+        errorsOf(nn, validation.inputs, validation.true_dvy, validation.true_dyaw_rate);
+  }
+  return report;
+}
+
+nlohmann::json trainReportJson(const TrainReport& r) {
+  nlohmann::json out = {
+      {"rmse",
+       {{"nominal", errorsJson(r.nominal)}, {"sod", errorsJson(r.sod)}, {"nn", errorsJson(r.nn)}}},
+      {"sod_size",
+       {{"dvy", r.model.dvy.sod_inputs.rows()},
+        {"dyaw_rate", r.model.dyaw_rate.sod_inputs.rows()}}},
+      {"t_nn", {{"dvy", r.model.dvy.t_nn}, {"dyaw_rate", r.model.dyaw_rate.t_nn}}},
+      {"hyperparameters",
+       {{"dvy", trainingJson(r.dvy_training)}, {"dyaw_rate", trainingJson(r.dyaw_rate_training)}}},
+      {"train_samples", r.train_samples},
+      {"validation_samples", r.validation_samples},
+      {"train_seconds", r.train_seconds}};
+  if (r.has_truth) {
+    out["rmse_against_truth"] = {{"nominal", errorsJson(r.nominal_truth)},
+                                 {"sod", errorsJson(r.sod_truth)},
+                                 {"nn", errorsJson(r.nn_truth)}};
+  }
+  return out;
+}
+
+std::string trainReportMarkdown(const TrainReport& r) {
+  std::ostringstream md;
+  md << std::fixed << std::setprecision(3);
+  md << "| model | RMSE dvy/dt [m/s^2] | RMSE d yaw_rate/dt [rad/s^2] |\n|---|---|---|\n";
+  md << "| nominal | " << r.nominal.dvy << " | " << r.nominal.dyaw_rate << " |\n";
+  md << "| GP, SoD (" << r.model.dvy.sod_inputs.rows() << " / "
+     << r.model.dyaw_rate.sod_inputs.rows() << " points) | " << r.sod.dvy << " | "
+     << r.sod.dyaw_rate << " |\n";
+  md << "| GP, NN (T_NN " << r.model.dvy.t_nn << " / " << r.model.dyaw_rate.t_nn << ") | "
+     << r.nn.dvy << " | " << r.nn.dyaw_rate << " |\n";
+  md << "\nValidation on " << r.validation_samples << " samples; trained on " << r.train_samples
+     << " in " << std::setprecision(1) << r.train_seconds << " s.";
+  if (r.has_truth) {
+    md << std::setprecision(3) << " Against the simulator's true accelerations: nominal "
+       << r.nominal_truth.dvy << " / " << r.nominal_truth.dyaw_rate << ", SoD " << r.sod_truth.dvy
+       << " / " << r.sod_truth.dyaw_rate << ", NN " << r.nn_truth.dvy << " / "
+       << r.nn_truth.dyaw_rate << ".";
+  }
+  md << "\n";
+  return md.str();
+}
+
+}  // namespace kart::experiments

@@ -1,0 +1,67 @@
+#pragma once
+// Training the GP model (MISSION.md step 3): both outputs' hyperparameters by marginal
+// likelihood, the Subset of Data, the model file, and the paper's comparison table
+// (Tab. sim_comp_err) on validation data: nominal model vs SoD GP vs NN local GP.
+
+#include <string>
+#include <vector>
+
+#include "models/gaussian_process.h"
+#include "models/gp_model_file.h"
+#include "models/kart_params.h"
+
+namespace kart::experiments {
+
+/// Settings of `kart train`.
+struct TrainConfig {
+  GpTrainingSettings training;
+  double sod_threshold = 1.0;  ///< keep a point if its posterior variance > this sigma_n^2
+  int t_nn_dvy = 30;           ///< neighbours of the local GP of dvy/dt (paper: 30)
+  int t_nn_dyaw_rate = 50;     ///< of d yaw_rate/dt (paper: 50)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("training", training, "marginal-likelihood fit");
+    v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2");
+    v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP");
+    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP");
+  }
+};
+
+/// Inputs and targets read from a data set CSV (columns by name; others ignored).
+struct GpData {
+  Eigen::MatrixXd inputs;  ///< vx, vy, yaw_rate, acc_cmd, steer, tv
+  Eigen::VectorXd dvy, dyaw_rate;
+  Eigen::VectorXd true_dvy, true_dyaw_rate;  ///< empty when the file has no truth columns
+};
+
+/// Reads a data set (as written by `kart collect`). Throws InputError for missing columns.
+GpData loadGpData(const std::string& path);
+
+/// RMSE of one model on one output set.
+struct OutputErrors {
+  double dvy = 0.0;
+  double dyaw_rate = 0.0;
+};
+
+/// What training gives.
+struct TrainReport {
+  GpModelFile model;
+  OutputErrors nominal, sod, nn;                    ///< against the validation targets
+  OutputErrors nominal_truth, sod_truth, nn_truth;  ///< against the truth, if present
+  bool has_truth = false;
+  GpTrainingResult dvy_training, dyaw_rate_training;
+  int train_samples = 0, validation_samples = 0;
+  double train_seconds = 0.0;
+};
+
+/// Trains both GPs on `train`, reduces them by SoD and compares nominal, SoD and NN on
+/// `validation`.
+TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
+                         const TrainConfig& config);
+
+/// The report as JSON (train_report.json) and as a Markdown table.
+nlohmann::json trainReportJson(const TrainReport& report);
+std::string trainReportMarkdown(const TrainReport& report);
+
+}  // namespace kart::experiments
