@@ -177,6 +177,9 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
   if (inputs.rows() != targets.size() || inputs.rows() < 2) {
     throw std::invalid_argument("GP training: one target per input row, at least two rows");
   }
+  if (settings.optimiser != "lbfgsb" && settings.optimiser != "minibatch") {
+    throw std::invalid_argument("GP training: optimiser must be lbfgsb or minibatch");
+  }
   const Eigen::Index d = inputs.cols();
   // Normalise: inputs to unit standard deviation (the SE kernel ignores shifts), targets
   // centred and scaled.
@@ -220,25 +223,67 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
   theta(d + 1) = std::log(std::max(0.1, 1.5 * min_noise));
   theta = theta.cwiseMax(lower).cwiseMin(upper);
 
-  auto objective = [&](const Eigen::VectorXd& t, Eigen::VectorXd& gradient) {
-    const double value = logMarginalLikelihood(x, y, t, &gradient);
-    if (!std::isfinite(value)) {
-      gradient.setZero(t.size());
-      return std::numeric_limits<double>::max();
-    }
-    gradient *= -1.0 / static_cast<double>(n);
-    return -value / static_cast<double>(n);
-  };
-  LBFGSpp::LBFGSBParam<double> param;
-  param.max_iterations = settings.max_iterations;
-  param.epsilon = 1e-5;
-  LBFGSpp::LBFGSBSolver<double> solver(param);
-  double best = 0.0;
   GpTrainingResult result;
-  try {
-    result.iterations = solver.minimize(objective, theta, best, lower, upper);
-  } catch (const std::runtime_error&) {
-    // LBFGS++ gives up when the line search cannot progress: theta is its best point.
+  if (settings.optimiser == "minibatch") {
+    // Adam on the mean log likelihood of mini-batches of every point (the paper's way).
+    Eigen::MatrixXd all(inputs.rows(), d);
+    Eigen::VectorXd all_targets(inputs.rows());
+    for (Eigen::Index r = 0; r < inputs.rows(); ++r) {
+      all.row(r) = (inputs.row(r) - input_mean.transpose()).cwiseQuotient(input_std.transpose());
+      all_targets(r) = (targets(r) - target_mean) / target_std;
+    }
+    std::vector<Eigen::Index> rows(static_cast<std::size_t>(inputs.rows()));
+    std::iota(rows.begin(), rows.end(), 0);
+    std::mt19937_64 random(static_cast<std::uint64_t>(settings.seed));
+    Eigen::VectorXd first = Eigen::VectorXd::Zero(d + 2), second = Eigen::VectorXd::Zero(d + 2);
+    Eigen::VectorXd gradient;
+    const auto batch = static_cast<std::size_t>(std::max(2, settings.batch_size));
+    long step = 0;
+    for (int epoch = 0; epoch < settings.epochs; ++epoch) {
+      std::shuffle(rows.begin(), rows.end(), random);
+      for (std::size_t begin_row = 0; begin_row + 1 < rows.size(); begin_row += batch) {
+        const auto size = static_cast<Eigen::Index>(std::min(batch, rows.size() - begin_row));
+        if (size < 2) break;
+        Eigen::MatrixXd xb(size, d);
+        Eigen::VectorXd yb(size);
+        for (Eigen::Index r = 0; r < size; ++r) {
+          xb.row(r) = all.row(rows[begin_row + static_cast<std::size_t>(r)]);
+          yb(r) = all_targets(rows[begin_row + static_cast<std::size_t>(r)]);
+        }
+        if (!std::isfinite(logMarginalLikelihood(xb, yb, theta, &gradient))) continue;
+        gradient /= static_cast<double>(size);  // ascend the mean log likelihood
+        ++step;
+        first = 0.9 * first + 0.1 * gradient;
+        second = 0.999 * second + 0.001 * gradient.cwiseAbs2();
+        const double t = static_cast<double>(step);
+        const Eigen::VectorXd first_hat = first / (1.0 - std::pow(0.9, t));
+        const Eigen::VectorXd second_hat = second / (1.0 - std::pow(0.999, t));
+        theta += settings.learning_rate *
+                 first_hat.cwiseQuotient((second_hat.cwiseSqrt().array() + 1e-8).matrix());
+        theta = theta.cwiseMax(lower).cwiseMin(upper);
+      }
+    }
+    result.iterations = static_cast<int>(step);
+  } else {
+    auto objective = [&](const Eigen::VectorXd& t, Eigen::VectorXd& gradient) {
+      const double value = logMarginalLikelihood(x, y, t, &gradient);
+      if (!std::isfinite(value)) {
+        gradient.setZero(t.size());
+        return std::numeric_limits<double>::max();
+      }
+      gradient *= -1.0 / static_cast<double>(n);
+      return -value / static_cast<double>(n);
+    };
+    LBFGSpp::LBFGSBParam<double> param;
+    param.max_iterations = settings.max_iterations;
+    param.epsilon = 1e-5;
+    LBFGSpp::LBFGSBSolver<double> solver(param);
+    double best = 0.0;
+    try {
+      result.iterations = solver.minimize(objective, theta, best, lower, upper);
+    } catch (const std::runtime_error&) {
+      // LBFGS++ gives up when the line search cannot progress: theta is its best point.
+    }
   }
   const SeArdHyperparameters normalised = hyperparametersOf(theta);
   result.hyper.lengthscales = normalised.lengthscales.cwiseProduct(input_std);

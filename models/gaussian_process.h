@@ -79,6 +79,12 @@ struct GpTrainingSettings {
   int max_points = 1000;          ///< the likelihood is fitted on at most this many points
   int max_iterations = 200;       ///< L-BFGS-B iterations at most
   int seed = 1;                   ///< for choosing the points when there are more
+  /// "lbfgsb" (the likelihood of max_points points, L-BFGS-B with bounds) or "minibatch"
+  /// (the paper's: Adam on the likelihood of mini-batches of all the points).
+  std::string optimiser = "lbfgsb";
+  int batch_size = 100;         ///< mini-batch: points per batch (paper: 100)
+  int epochs = 400;             ///< mini-batch: passes over the data (paper: 400)
+  double learning_rate = 1e-3;  ///< mini-batch: Adam's step (paper: 0.001)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -87,7 +93,11 @@ struct GpTrainingSettings {
     v("max_lengthscale", max_lengthscale, "upper bound on l_i / std(x_i)");
     v("max_points", max_points, "points the likelihood is fitted on at most");
     v("max_iterations", max_iterations, "L-BFGS-B iterations at most");
-    v("seed", seed, "seed of the choice of points");
+    v("seed", seed, "seed of the choice of points (and of the batches)");
+    v("optimiser", optimiser, "lbfgsb | minibatch (the paper's Adam on mini-batches)");
+    v("batch_size", batch_size, "mini-batch: points per batch");
+    v("epochs", epochs, "mini-batch: passes over the data");
+    v("learning_rate", learning_rate, "mini-batch: Adam step");
   }
 };
 

@@ -88,30 +88,52 @@ TEST(LogMarginalLikelihood, GradientMatchesFiniteDifferences) {
   EXPECT_TRUE(test::compareMatrices(gradient.transpose(), numeric, 1e-5));
 }
 
-TEST(TrainGaussianProcess, RecoversTheLengthscalesOfAKnownGp) {
-  // 500 points drawn from a GP with lengthscales (0.5, 2.0) in inputs of std ~1.15.
+/// 500 points drawn from a GP with lengthscales (0.5, 2.0), signal 1.5, noise 0.1.
+struct KnownGp {
+  Eigen::MatrixXd x;
+  Eigen::VectorXd y;
+};
+
+KnownGp knownGp() {
   const int n = 500;
-  const Eigen::MatrixXd x = randomInputs(n, 2, 4, 2.0);
+  KnownGp data{randomInputs(n, 2, 4, 2.0), Eigen::VectorXd(n)};
   const SeArdHyperparameters truth = hyper({0.5, 2.0}, 1.5, 0.1);
   Eigen::MatrixXd k(n, n);
   for (int a = 0; a < n; ++a) {
-    for (int b = 0; b < n; ++b) k(a, b) = seArdKernel(x.row(a), x.row(b), truth);
+    for (int b = 0; b < n; ++b) k(a, b) = seArdKernel(data.x.row(a), data.x.row(b), truth);
   }
   k.diagonal().array() += 1e-8;
   std::mt19937 random(5);
   std::normal_distribution<double> normal;
   Eigen::VectorXd white(n), noise(n);
   for (int i = 0; i < n; ++i) white(i) = normal(random), noise(i) = 0.1 * normal(random);
-  const Eigen::VectorXd y = Eigen::LLT<Eigen::MatrixXd>(k).matrixL() * white + noise;
+  data.y = Eigen::LLT<Eigen::MatrixXd>(k).matrixL() * white + noise;
+  return data;
+}
 
+TEST(TrainGaussianProcess, RecoversTheLengthscalesOfAKnownGp) {
+  const KnownGp data = knownGp();
   GpTrainingSettings settings;
   settings.min_noise_std = 0.01;
-  settings.max_points = n;
-  const GpTrainingResult result = trainGaussianProcess(x, y, settings);
+  settings.max_points = 500;
+  const GpTrainingResult result = trainGaussianProcess(data.x, data.y, settings);
   EXPECT_NEAR(result.hyper.lengthscales(0) / 0.5, 1.0, 0.2);
   EXPECT_NEAR(result.hyper.lengthscales(1) / 2.0, 1.0, 0.2);
   EXPECT_NEAR(result.hyper.noise_std / 0.1, 1.0, 0.3);
   EXPECT_GT(result.iterations, 0);
+}
+
+TEST(TrainGaussianProcess, PapersMiniBatchOptimiserGetsCloseToo) {
+  const KnownGp data = knownGp();
+  GpTrainingSettings settings;
+  settings.min_noise_std = 0.01;
+  settings.optimiser = "minibatch";
+  settings.epochs = 150;
+  settings.learning_rate = 0.02;  // fewer epochs than the paper's 400 at 0.001
+  const GpTrainingResult result = trainGaussianProcess(data.x, data.y, settings);
+  EXPECT_EQ(result.iterations, 150 * 5);
+  EXPECT_NEAR(result.hyper.lengthscales(0) / 0.5, 1.0, 0.3);
+  EXPECT_NEAR(result.hyper.lengthscales(1) / 2.0, 1.0, 0.3);
 }
 
 TEST(TrainGaussianProcess, KeepsTheNoiseFloorInPhysicalUnits) {
