@@ -56,9 +56,9 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd inputs, const Eigen::VectorXd& 
     throw std::invalid_argument("GP: one target per input row, at least one row");
   }
   requireValid(hyper_, inputs_.cols());
-  inverse_squared_lengthscales_ = hyper_.lengthscales.array().square().inverse();
-  Eigen::MatrixXd k = kernelMatrix(scaledInputs(inputs_, hyper_.lengthscales),
-                                   hyper_.signal_std * hyper_.signal_std);
+  inverse_lengthscales_ = hyper_.lengthscales.cwiseInverse();
+  scaled_inputs_ = scaledInputs(inputs_, hyper_.lengthscales);
+  Eigen::MatrixXd k = kernelMatrix(scaled_inputs_, hyper_.signal_std * hyper_.signal_std);
   k.diagonal().array() += hyper_.noise_std * hyper_.noise_std;
   cholesky_.compute(k);
   if (cholesky_.info() != Eigen::Success) {
@@ -67,27 +67,26 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd inputs, const Eigen::VectorXd& 
   alpha_ = cholesky_.solve((targets.array() - output_mean_).matrix());
 }
 
+Eigen::VectorXd GaussianProcess::kernelVector(const Eigen::VectorXd& x) const {
+  const Eigen::RowVectorXd z = x.cwiseProduct(inverse_lengthscales_).transpose();
+  return hyper_.signal_std * hyper_.signal_std *
+         ((scaled_inputs_.rowwise() - z).rowwise().squaredNorm() * -0.5).array().exp().matrix();
+}
+
 double GaussianProcess::mean(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const {
-  const double signal_variance = hyper_.signal_std * hyper_.signal_std;
-  double value = output_mean_;
-  if (gradient != nullptr) gradient->setZero(x.size());
-  for (Eigen::Index a = 0; a < inputs_.rows(); ++a) {
-    const Eigen::VectorXd difference = x - inputs_.row(a).transpose();
-    const double k = signal_variance *
-                     std::exp(-0.5 * difference.cwiseAbs2().dot(inverse_squared_lengthscales_));
-    value += alpha_(a) * k;
-    if (gradient != nullptr) *gradient -= (alpha_(a) * k) * difference;
+  const Eigen::VectorXd weights = kernelVector(x).cwiseProduct(alpha_);  // alpha_a k_a
+  if (gradient != nullptr) {
+    // d/dx sum_a alpha_a k_a = -sum_a alpha_a k_a (x - X_a) / l^2
+    //                        = -(sum_a w_a z - Z^T w) / l, with z = x / l, Z = X / l.
+    const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
+    *gradient = -(weights.sum() * z - scaled_inputs_.transpose() * weights)
+                     .cwiseProduct(inverse_lengthscales_);
   }
-  if (gradient != nullptr) *gradient = gradient->cwiseProduct(inverse_squared_lengthscales_);
-  return value;
+  return output_mean_ + weights.sum();
 }
 
 double GaussianProcess::variance(const Eigen::VectorXd& x) const {
-  Eigen::VectorXd k(inputs_.rows());
-  for (Eigen::Index a = 0; a < inputs_.rows(); ++a) {
-    k(a) = seArdKernel(x, inputs_.row(a).transpose(), hyper_);
-  }
-  const Eigen::VectorXd v = cholesky_.matrixL().solve(k);
+  const Eigen::VectorXd v = cholesky_.matrixL().solve(kernelVector(x));
   return std::max(0.0, hyper_.signal_std * hyper_.signal_std - v.squaredNorm());
 }
 
@@ -100,23 +99,34 @@ std::vector<int> selectSubsetOfData(const Eigen::MatrixXd& inputs,
   const double signal_variance = hyper.signal_std * hyper.signal_std;
   const double noise_variance = hyper.noise_std * hyper.noise_std;
   const double limit = threshold * noise_variance;
-  // Lower-triangular factor of K_S + n^2 I, grown row by row (capacity doubled as needed).
-  Eigen::MatrixXd factor(std::min<Eigen::Index>(n, 64), std::min<Eigen::Index>(n, 64));
-  Eigen::VectorXd k, v;
+  const Eigen::MatrixXd scaled = scaledInputs(inputs, hyper.lengthscales);
+  // The kept points (scaled) and the lower-triangular factor of K_S + n^2 I, grown row by
+  // row (capacity doubled as needed).
+  Eigen::Index capacity = std::min<Eigen::Index>(n, 64);
+  Eigen::MatrixXd kept_points(capacity, inputs.cols());
+  Eigen::MatrixXd factor(capacity, capacity);
+  Eigen::VectorXd v;
   for (Eigen::Index candidate = 0; candidate < n; ++candidate) {
     const auto m = static_cast<Eigen::Index>(kept.size());
-    k.resize(m);
-    for (Eigen::Index a = 0; a < m; ++a) {
-      k(a) = seArdKernel(inputs.row(kept[a]), inputs.row(candidate), hyper);
-    }
+    const Eigen::RowVectorXd z = scaled.row(candidate);
+    const Eigen::VectorXd k =
+        signal_variance * ((kept_points.topRows(m).rowwise() - z).rowwise().squaredNorm() * -0.5)
+                              .array()
+                              .exp()
+                              .matrix();
     v = factor.topLeftCorner(m, m).triangularView<Eigen::Lower>().solve(k);
     const double variance = signal_variance - v.squaredNorm();
     if (m > 0 && !(variance > limit)) continue;
-    if (m == factor.rows()) {
-      Eigen::MatrixXd bigger = Eigen::MatrixXd::Zero(std::min(n, 2 * m), std::min(n, 2 * m));
+    if (m == capacity) {
+      capacity = std::min(n, 2 * capacity);
+      Eigen::MatrixXd bigger = Eigen::MatrixXd::Zero(capacity, capacity);
       bigger.topLeftCorner(m, m) = factor.topLeftCorner(m, m);
       factor.swap(bigger);
+      Eigen::MatrixXd more_points(capacity, inputs.cols());
+      more_points.topRows(m) = kept_points.topRows(m);
+      kept_points.swap(more_points);
     }
+    kept_points.row(m) = z;
     factor.row(m).head(m) = v.transpose();
     factor(m, m) = std::sqrt(std::max(variance + noise_variance, 1e-300));
     kept.push_back(static_cast<int>(candidate));

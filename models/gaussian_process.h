@@ -37,6 +37,8 @@ class GaussianProcess {
   double mean(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
   /// The posterior variance of the latent function at x (without the noise), >= 0.
   double variance(const Eigen::VectorXd& x) const;
+  /// The kernel vector k(X, x).
+  Eigen::VectorXd kernelVector(const Eigen::VectorXd& x) const;
 
   const Eigen::MatrixXd& inputs() const { return inputs_; }
   const Eigen::VectorXd& alpha() const { return alpha_; }
@@ -45,9 +47,10 @@ class GaussianProcess {
 
  private:
   Eigen::MatrixXd inputs_;
+  Eigen::MatrixXd scaled_inputs_;  // inputs / lengthscales, row by row
   SeArdHyperparameters hyper_;
   double output_mean_;
-  Eigen::VectorXd inverse_squared_lengthscales_;
+  Eigen::VectorXd inverse_lengthscales_;
   Eigen::LLT<Eigen::MatrixXd> cholesky_;  // of K + n^2 I
   Eigen::VectorXd alpha_;
 };

@@ -11,6 +11,7 @@ function(kart_add_benchmark name source)
 endfunction()
 
 kart_add_benchmark(frenet_bench frenet_bench.cpp DEPS kart_tracks)
+kart_add_benchmark(gp_bench gp_bench.cpp DEPS kart_models)
 if(KART_HAVE_BULLET)
   kart_add_benchmark(sim_bench sim_bench.cpp DEPS kart_sim PkgConfig::BULLET64)
   kart_add_benchmark(nmpc_bench nmpc_bench.cpp DEPS kart_experiments)
