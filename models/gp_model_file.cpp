@@ -116,6 +116,17 @@ nlohmann::json outputJson(const GpOutputModel& o) {
           {"t_nn", o.t_nn}};
 }
 
+/// Both outputs' means (and gradients, as the Jacobian's rows).
+AccelerationOutput stackOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
+                                const Eigen::VectorXd& dyaw_rate_gradient,
+                                AccelerationJacobian* jacobian) {
+  if (jacobian != nullptr) {
+    jacobian->row(0) = dvy_gradient.transpose();
+    jacobian->row(1) = dyaw_rate_gradient.transpose();
+  }
+  return {dvy, dyaw_rate};
+}
+
 }  // namespace
 
 GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
@@ -186,13 +197,9 @@ AccelerationOutput SodGpModel::evaluate(const AccelerationInput& input,
                                         AccelerationJacobian* jacobian) const {
   const Eigen::VectorXd x = input;
   Eigen::VectorXd g0, g1;
-  const AccelerationOutput out(dvy_.mean(x, jacobian ? &g0 : nullptr),
-                               dyaw_rate_.mean(x, jacobian ? &g1 : nullptr));
-  if (jacobian != nullptr) {
-    jacobian->row(0) = g0.transpose();
-    jacobian->row(1) = g1.transpose();
-  }
-  return out;
+  const double dvy = dvy_.mean(x, jacobian ? &g0 : nullptr);
+  const double dyaw_rate = dyaw_rate_.mean(x, jacobian ? &g1 : nullptr);
+  return stackOutputs(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 AccelerationOutput SodGpModel::standardDeviation(const AccelerationInput& input) const {
@@ -210,13 +217,9 @@ AccelerationOutput NearestNeighbourGpModel::evaluate(const AccelerationInput& in
   const std::lock_guard<std::mutex> lock(mutex_);
   const Eigen::VectorXd x = input;
   Eigen::VectorXd g0, g1;
-  const AccelerationOutput out(dvy_.mean(x, dvy_workspace_, jacobian ? &g0 : nullptr),
-                               dyaw_rate_.mean(x, dyaw_rate_workspace_, jacobian ? &g1 : nullptr));
-  if (jacobian != nullptr) {
-    jacobian->row(0) = g0.transpose();
-    jacobian->row(1) = g1.transpose();
-  }
-  return out;
+  const double dvy = dvy_.mean(x, dvy_workspace_, jacobian ? &g0 : nullptr);
+  const double dyaw_rate = dyaw_rate_.mean(x, dyaw_rate_workspace_, jacobian ? &g1 : nullptr);
+  return stackOutputs(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 AccelerationOutput NearestNeighbourGpModel::standardDeviation(

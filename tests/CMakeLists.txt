@@ -51,30 +51,22 @@ if(KART_HAVE_BULLET)
   endif()
 endif()
 
-if(KART_BUILD_CLI)
-  add_test(NAME cli_track_commands
+# kart_add_cli_test(<name> <script>): an end-to-end test of the kart command line.
+function(kart_add_cli_test name script)
+  add_test(NAME ${name}
            COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
                    KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                   bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/track_commands_test.sh)
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/${script})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
+endfunction()
+
+if(KART_BUILD_CLI)
+  kart_add_cli_test(cli_track_commands track_commands_test.sh)
   if(KART_HAVE_BULLET)
-    add_test(NAME cli_race_command
-             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
-                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/race_command_test.sh)
-    set_tests_properties(cli_race_command PROPERTIES TIMEOUT 900)
-    add_test(NAME cli_gp_commands
-             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
-                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/gp_commands_test.sh)
-    add_test(NAME cli_collect_command
-             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
-                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/collect_command_test.sh)
-    set_tests_properties(cli_collect_command PROPERTIES TIMEOUT 900)
-    add_test(NAME cli_sim_command
-             COMMAND ${CMAKE_COMMAND} -E env KART=$<TARGET_FILE:kart>
-                     KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                     bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/sim_command_test.sh)
+    kart_add_cli_test(cli_sim_command sim_command_test.sh)
+    kart_add_cli_test(cli_race_command race_command_test.sh)
+    kart_add_cli_test(cli_collect_command collect_command_test.sh)
+    kart_add_cli_test(cli_gp_commands gp_commands_test.sh)
   endif()
 endif()
 
