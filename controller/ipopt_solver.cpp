@@ -1,10 +1,12 @@
 #include "controller/ipopt_solver.h"
 
 #include <IpIpoptApplication.hpp>
+#include <IpIpoptCalculatedQuantities.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "common/input_error.h"
@@ -293,8 +295,11 @@ class OcpNlp final : public Ipopt::TNLP {
   void finalize_solution(Ipopt::SolverReturn status, Index, const Number* z, const Number* z_l,
                          const Number* z_u, Index, const Number*, const Number* lambda,
                          Number obj_value, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
+                         Ipopt::IpoptCalculatedQuantities* quantities) override {
     status_ = status;
+    constraint_violation_ =
+        quantities != nullptr ? quantities->unscaled_curr_nlp_constraint_violation(Ipopt::NORM_MAX)
+                              : std::numeric_limits<double>::infinity();
     cost_ = obj_value;
     OcpSolution& out = solution_;
     out.primal.x.resize(n_intervals_ + 1);
@@ -330,6 +335,7 @@ class OcpNlp final : public Ipopt::TNLP {
   Ipopt::SolverReturn status() const { return status_; }
   bool finite() const { return finite_; }
   double cost() const { return cost_; }
+  double constraintViolation() const { return constraint_violation_; }
   const OcpSolution& solution() const { return solution_; }
 
  private:
@@ -420,6 +426,7 @@ class OcpNlp final : public Ipopt::TNLP {
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   bool finite_ = false;
   double cost_ = 0.0;
+  double constraint_violation_ = std::numeric_limits<double>::infinity();
   OcpSolution solution_;
 };
 
@@ -539,6 +546,7 @@ SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVect
   }
   result.solution = nlp->solution();
   result.cost = nlp->cost();
+  result.constraint_violation = nlp->constraintViolation();
   return result;
 }
 

@@ -17,6 +17,7 @@ void validateNmpcSettings(const NmpcSettings& s, const std::string& source) {
   requireNonNegative(s.launch_offset_gain, source, "launch_offset_gain");
   requireNonNegative(s.launch_heading_gain, source, "launch_heading_gain");
   requirePositive(s.safe_stop_deceleration_mps2, source, "safe_stop_deceleration_mps2");
+  requireNonNegative(s.unconverged_violation_max, source, "unconverged_violation_max");
 }
 
 std::string_view toString(CommandSource source) {
@@ -117,8 +118,11 @@ NmpcStep NmpcController::step(const Observation& observation) {
   out.solve_seconds = result.solve_seconds;
 
   const OcpTrajectory& plan = result.solution.primal;
-  const bool usable = result.status == SolveStatus::kSolved &&
-                      static_cast<int>(plan.x.size()) == ocp_.intervals() + 1 &&
+  const bool converged_enough =
+      result.status == SolveStatus::kSolved ||
+      (result.status == SolveStatus::kIterationLimit &&
+       result.constraint_violation <= settings_.unconverged_violation_max);
+  const bool usable = converged_enough && static_cast<int>(plan.x.size()) == ocp_.intervals() + 1 &&
                       static_cast<int>(plan.u.size()) == ocp_.intervals();
   if (!usable) return fail();
   consecutive_failures_ = 0;

@@ -26,6 +26,9 @@ struct NmpcSettings {
   double launch_offset_gain = 0.3;           ///< steer per metre of e_y [rad/m]
   double launch_heading_gain = 1.0;          ///< steer per radian of e_psi [-]
   double safe_stop_deceleration_mps2 = 3.0;  ///< braking of the safe stop
+  /// A solve stopped at its iteration cap is still used if its point violates no constraint
+  /// by more than this (as RTI uses every iterate): only its optimality is unproven.
+  double unconverged_violation_max = 1e-4;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -38,6 +41,8 @@ struct NmpcSettings {
     v("launch_offset_gain", launch_offset_gain, "launch steering per metre of e_y [rad/m]");
     v("launch_heading_gain", launch_heading_gain, "launch steering per radian of e_psi [-]");
     v("safe_stop_deceleration_mps2", safe_stop_deceleration_mps2, "safe-stop braking [m/s^2]");
+    v("unconverged_violation_max", unconverged_violation_max,
+      "an iteration-capped solve this feasible is still used");
   }
 };
 

@@ -46,6 +46,8 @@ struct SolveResult {
   double solve_seconds = 0.0;  ///< wall time of the solve
   double cost = 0.0;
   bool rescued = false;  ///< a first attempt failed and a more robust second one made this
+  /// Largest violation of any constraint (dynamics, track, bounds) at the returned point.
+  double constraint_violation = 0.0;
 };
 
 /// A solver of the OCP for a horizon starting at arc length `s0` from the fixed state `x0`.

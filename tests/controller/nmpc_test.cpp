@@ -22,7 +22,12 @@ class FailingSolver final : public OcpSolver {
                     const OcpSolution* warm_start) override {
     ++calls;
     if (failing) return SolveResult{};
-    return ipopt.solve(ocp, s0, x0, warm_start);
+    SolveResult result = ipopt.solve(ocp, s0, x0, warm_start);
+    if (capped_violation >= 0.0) {  // pretend the iteration cap stopped it there
+      result.status = SolveStatus::kIterationLimit;
+      result.constraint_violation = capped_violation;
+    }
+    return result;
   }
   std::string name() const override { return "failing"; }
   /// A time cap too long to bind: the test depends on iterations, never on the clock.
@@ -33,6 +38,7 @@ class FailingSolver final : public OcpSolver {
   }
   IpoptOcpSolver ipopt{untimed()};
   bool failing = false;
+  double capped_violation = -1.0;  ///< >= 0: report kIterationLimit with this violation
   int calls = 0;
 };
 
@@ -116,6 +122,20 @@ TEST(NmpcController, FailedSolvesFallBackOnTheLastPlanThenLatchASafeStop) {
   EXPECT_EQ(after.command.steer, stop.command.steer);  // the steering is held
   EXPECT_EQ(solver.calls, calls);
   EXPECT_EQ(nmpc.failures(), settings.max_consecutive_failures + 1);
+}
+
+TEST(NmpcController, UsesAnIterationCappedPlanOnlyIfItIsFeasible) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  ASSERT_EQ(nmpc.step(onStraight(5.0, 8.0, 0.0)).source, CommandSource::kSolver);
+  solver.capped_violation = 1e-7;  // feasible: only optimality unproven
+  const NmpcStep feasible = nmpc.step(onStraight(5.4, 8.0, 0.05));
+  EXPECT_EQ(feasible.source, CommandSource::kSolver);
+  EXPECT_EQ(*feasible.solve_status, SolveStatus::kIterationLimit);
+  solver.capped_violation = 0.1;  // the dynamics not yet met: not a plan to follow
+  EXPECT_EQ(nmpc.step(onStraight(5.8, 8.0, 0.1)).source, CommandSource::kFallback);
+  EXPECT_EQ(nmpc.consecutiveFailures(), 1);
 }
 
 TEST(NmpcController, FirstSolveFailingBrakesRatherThanGuessing) {
