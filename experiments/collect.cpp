@@ -45,6 +45,9 @@ CollectConfig::CollectConfig() {
   race.sim.sensors.velocity.noise_std = 0.02;
   race.sim.sensors.velocity.angle_noise_std = 0.005;
   race.sim.sensors.imu.noise_std = 0.1;
+  // A collecting driver rides out more failed solves on its last plan than a racing one:
+  // a ten-lap run with randomised settings safe-stopped (and slid off) after five.
+  race.nmpc.max_consecutive_failures = 10;
 }
 
 const std::vector<std::string>& datasetColumns() {
