@@ -269,8 +269,8 @@ void KartPlant::Impl::applyWheel(int i, const btTransform& pose, const btVector3
   // The wheel's drive and friction torques act whether or not it touches the ground.
   double drive = 0.0;
   double friction = 0.0;
-  const double brake_share = i == kFront ? params.drive.brake_front_share
-                                         : 0.5 * (1.0 - params.drive.brake_front_share);
+  const double brake_share =
+      i == kFront ? params.drive.brake_front_share : 0.5 * (1.0 - params.drive.brake_front_share);
   friction += brake_share * brake_force * g.radius;
   if (i != kFront) drive = motor_torque[i - kRearLeft];
 
