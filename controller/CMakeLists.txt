@@ -1,7 +1,8 @@
 # kart_controller: the vehicle interface (what the controller sees of the world), the OCP
 # (grid, cost, bounds), the RK4 shooting map, the solver interface and its Ipopt back-end,
-# and the NMPC loop. Never Bullet, GL or ROS.
+# the GP interval models of the LbNMPC, and the NMPC loop. Never Bullet, GL or ROS.
 kart_add_library(kart_controller
-  SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp nmpc.cpp
+  SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp
+          gp_interval_models.cpp nmpc.cpp
   DEPS kart_models kart_tracks kart_common
   PRIVATE_DEPS PkgConfig::IPOPT)

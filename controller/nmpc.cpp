@@ -112,6 +112,9 @@ NmpcStep NmpcController::step(const Observation& observation) {
       last_command_.steer, last_command_.tv, 0.0;
   std::optional<OcpSolution> warm;
   if (previous_) warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+  if (IntervalModels* models = ocp_.intervalModels()) {
+    models->prepare(warm ? warm->primal : ocp_.coldStart(x0));
+  }
   const SolveResult result = solver_.solve(ocp_, out.frenet.s, x0, warm ? &*warm : nullptr);
   out.solve_status = result.status;
   out.iterations = result.iterations;
@@ -134,6 +137,8 @@ NmpcStep NmpcController::step(const Observation& observation) {
     out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
   }
   out.plan = &last_good_->primal;
+  const StateVector predicted = ocp_.predict(out.frenet.s, x0, plan, settings_.control_period_s);
+  out.predicted_velocity = Eigen::Vector3d(predicted(kVx), predicted(kVy), predicted(kYawRate));
   return finish(planCommand(last_good_->primal, settings_.control_period_s),
                 CommandSource::kSolver);
 }

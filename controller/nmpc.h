@@ -2,7 +2,8 @@
 // The NMPC loop: from an observation to a command, once per control period. It projects
 // the observation to Frenet coordinates, builds the OCP's initial state (the commands in
 // force are states), warm-starts the solver from the last plan moved on by the distance
-// travelled, and sends the plan's commands one control period ahead. Below the OCP's speed
+// travelled (and lets per-interval models such as the local GPs adapt to that guess), and
+// sends the plan's commands one control period ahead. Below the OCP's speed
 // bound a launch rule drives; a failed solve falls back on the last good plan, and too
 // many failures in a row latch a safe stop.
 
@@ -70,6 +71,9 @@ struct NmpcStep {
   FrenetPose frenet;                    ///< of the observation
   double max_slack = 0.0;               ///< largest |eta| of the plan [m]
   const OcpTrajectory* plan = nullptr;  ///< the plan in force (valid until the next step)
+  /// With a fresh plan: the model's prediction of vx, vy, yaw rate one control period on
+  /// (Ocp::predict from the measured state), to hold against the next measurement.
+  std::optional<Eigen::Vector3d> predicted_velocity;
 };
 
 /// The NMPC controller of one run. Not thread-safe.

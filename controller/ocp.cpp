@@ -57,10 +57,11 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
 }
 
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
-         const ReferenceLine& reference, const KartParams& params)
+         const ReferenceLine& reference, const KartParams& params, IntervalModels* interval_models)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
+      interval_models_(interval_models),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
   offsets_.push_back(0.0);
@@ -99,7 +100,33 @@ std::pair<double, double> Ocp::trackBounds(double s) const {
 
 StateVector Ocp::shoot(double s0, int j, const StateVector& x, const InputVector& u,
                        StateJacobian* a, InputJacobian* b) const {
-  return integrateRk4(dynamics_, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+  if (interval_models_ == nullptr) {
+    return integrateRk4(dynamics_, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+  }
+  const SpatialDynamics interval(interval_models_->intervalModel(j), track());
+  return integrateRk4(interval, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+}
+
+StateVector Ocp::predict(double s0, const StateVector& x0, const OcpTrajectory& plan,
+                         double t) const {
+  const double until = x0(kTime) + t;
+  StateVector x = x0;
+  for (int j = 0; j < intervals() && j < static_cast<int>(plan.u.size()); ++j) {
+    const SpatialDynamics interval(
+        interval_models_ ? interval_models_->intervalModel(j) : dynamics_.model(), track());
+    const double h = lengths_[j] / steps_[j];
+    for (int i = 0; i < steps_[j]; ++i) {
+      const double s = s0 + offsets_[j] + i * h;
+      const StateVector next = integrateRk4(interval, s, h, 1, x, plan.u[j]);
+      if (next(kTime) >= until) {
+        const double span = next(kTime) - x(kTime);
+        const double fraction = span > 0.0 ? std::clamp((until - x(kTime)) / span, 0.0, 1.0) : 1.0;
+        return integrateRk4(interval, s, fraction * h, 1, x, plan.u[j]);
+      }
+      x = next;
+    }
+  }
+  return x;
 }
 
 InputVector Ocp::inputWeights() const {

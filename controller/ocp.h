@@ -123,6 +123,20 @@ struct OcpTrajectory {
   std::vector<InputVector> u;
 };
 
+/// Acceleration models that differ from shooting interval to shooting interval and follow
+/// the predicted trajectory: the LbNMPC's local GPs, one neighbour set per node. The OCP
+/// shoots interval j with intervalModel(j); the NMPC calls prepare() before every solve.
+class IntervalModels {
+ public:
+  virtual ~IntervalModels() = default;
+  /// The model of interval j (node j to node j + 1), j = 0..N-1. Immutable between two
+  /// prepare() calls and safe to evaluate from several threads then.
+  virtual const AccelerationModel& intervalModel(int j) const = 0;
+  /// Adapts the models to `guess`, the initial guess of the coming solve (the previous plan
+  /// shifted, or the cold start): for node j the model is chosen around guess.x[j].
+  virtual void prepare(const OcpTrajectory& guess) = 0;
+};
+
 /// Lower and upper bounds of one vector.
 template <int Size>
 struct Box {
@@ -132,17 +146,26 @@ struct Box {
 /// The OCP of one track, one model and one set of settings. Immutable; cheap to query.
 class Ocp {
  public:
-  /// Holds references to `dynamics` and `reference` (which must outlive it).
+  /// Holds references to `dynamics` and `reference` (which must outlive it). With
+  /// `interval_models` (which must outlive it too) interval j is shot with
+  /// interval_models->intervalModel(j) instead of dynamics.model().
   Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
-      const KartParams& params);
+      const KartParams& params, IntervalModels* interval_models = nullptr);
 
   const OcpSettings& settings() const { return settings_; }
   const SpatialDynamics& dynamics() const { return dynamics_; }
   const ReferenceLine& reference() const { return reference_; }
   const Track& track() const { return dynamics_.track(); }
+  /// The per-interval models, or nullptr when every interval uses dynamics().model().
+  IntervalModels* intervalModels() const { return interval_models_; }
 
   /// Number of shooting intervals N.
   int intervals() const { return static_cast<int>(lengths_.size()); }
+  /// The N that `settings` make.
+  static int intervalCount(const OcpSettings& settings) {
+    return settings.uniform_intervals > 0 ? settings.uniform_intervals
+                                          : static_cast<int>(settings.grid.size());
+  }
   /// Node j's distance from the start of the horizon [m] (j = 0..N).
   double nodeOffset(int j) const { return offsets_[j]; }
   /// Interval j's length [m].
@@ -163,6 +186,12 @@ class Ocp {
   /// `a`, `b` are non-null.
   StateVector shoot(double s0, int j, const StateVector& x, const InputVector& u,
                     StateJacobian* a = nullptr, InputJacobian* b = nullptr) const;
+
+  /// The model's prediction of the state `t` seconds after x0 at s0 under the plan's inputs:
+  /// the shooting intervals integrated one RK4 step at a time from x0 (not from the plan's
+  /// nodes), the step that passes t shortened to end on it. The last state if the horizon
+  /// ends sooner. The one-step-ahead prediction of MISSION.md's RMSE_simulation.
+  StateVector predict(double s0, const StateVector& x0, const OcpTrajectory& plan, double t) const;
 
   /// The cost of a trajectory whose horizon starts at s0.
   double cost(double s0, const OcpTrajectory& trajectory) const;
@@ -191,6 +220,7 @@ class Ocp {
   OcpSettings settings_;
   const SpatialDynamics& dynamics_;
   const ReferenceLine& reference_;
+  IntervalModels* interval_models_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;

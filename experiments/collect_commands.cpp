@@ -19,16 +19,17 @@ struct CollectOptions {
   std::string out;
   std::string config;
   std::string kart;
+  std::string mismatch;
 };
 
 void runCollect(const CollectOptions& options) {
   const Track track = loadTrack(options.track);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   experiments::CollectConfig config;
-  if (!options.config.empty()) {
-    loadConfigFile(options.config, config);
-    experiments::validateRaceConfig(config.race, options.config);
-  }
+  if (!options.config.empty()) loadConfigFile(options.config, config);
+  if (!options.mismatch.empty()) loadConfigFile(options.mismatch, config.race.sim.mismatch);
+  experiments::validateRaceConfig(config.race,
+                                  options.config.empty() ? "collect options" : options.config);
   std::filesystem::create_directories(options.out);
   const experiments::CollectOutcome outcome =
       experiments::collectData(track, params, config, options.laps, options.seed, options.out);
@@ -55,6 +56,8 @@ void registerCollectCommands(CLI::App& app) {
   command->add_option("--config", options->config,
                       "collect config YAML: race, perturbation, randomisation, smoothers");
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
+  command->add_option("--mismatch", options->mismatch,
+                      "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");
   command->callback([options]() { runCollect(*options); });
 }
 

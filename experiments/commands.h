@@ -19,6 +19,9 @@ void registerRaceCommands(CLI::App& app);
 /// `kart collect` (built only with the simulator).
 void registerCollectCommands(CLI::App& app);
 
+/// `kart compare` (reads race summaries; built always).
+void registerCompareCommands(CLI::App& app);
+
 /// `kart train` and `kart gp predict`.
 void registerGpCommands(CLI::App& app);
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   CLI::App app{"kart: learning-based NMPC for a racing go-kart (simulation, training, racing)"};
   app.require_subcommand(1);
   kart::cli::registerTrackCommands(app);
+  kart::cli::registerCompareCommands(app);
 #ifdef KART_HAVE_SIM
   kart::cli::registerSimCommands(app);
   kart::cli::registerRaceCommands(app);

@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "models/gp_model_file.h"
 #include "models/nominal_model.h"
 #include "models/spatial_dynamics.h"
 #include "sim/sim_vehicle.h"
@@ -28,7 +29,8 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
   const SolveTimeStatistics times = solveTimeStatistics(o.log, config.nmpc.control_period_s);
   const bool crashed = o.sim_status != "running" || o.safe_stop;
   return {{"track", track.name()},
-          {"controller", "nominal"},
+          {"controller", config.controller},
+          {"gp_mode", config.controller == "gp" ? config.gp.mode : ""},
           {"solver", "ipopt"},
           {"laps_requested", o.laps_requested},
           {"laps_completed", o.lap_times_s.size()},
@@ -43,7 +45,12 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
           {"fallbacks", o.fallbacks},
-          {"one_step_rmse", {{"vy", o.one_step_rmse_vy}, {"yaw_rate", o.one_step_rmse_yaw_rate}}},
+          {"one_step_rmse",
+           {{"vy", o.one_step_rmse(0)},
+            {"yaw_rate", o.one_step_rmse(1)},
+            {"vy_truth", o.one_step_rmse_truth(0)},
+            {"yaw_rate_truth", o.one_step_rmse_truth(1)},
+            {"predictions", o.one_step_predictions}}},
           {"sim_time_s", o.sim_time_s},
           {"wall_time_s", o.wall_time_s}};
 }
@@ -51,7 +58,8 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
 void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) {
   writeFileAtomically(path, [&rows](std::ostream& out) {
     out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
-           "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m\n";
+           "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m,"
+           "one_step_error_vy,one_step_error_yaw_rate\n";
     out.precision(10);
     for (const RaceLogRow& r : rows) {
       const Observation& m = r.measured;
@@ -60,7 +68,12 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
           << ',' << r.frenet.e_psi << ',' << r.progress_m << ',' << r.command.acc << ','
           << r.command.steer << ',' << r.command.tv << ',' << toString(r.source) << ','
           << r.solve_status << ',' << r.iterations << ',' << r.solve_ms << ',' << r.max_slack_m
-          << ',' << r.footprint_violation_m << '\n';
+          << ',' << r.footprint_violation_m << ',';
+      if (r.one_step_error)
+        out << (*r.one_step_error)(0) << ',' << (*r.one_step_error)(1);
+      else
+        out << ',';
+      out << '\n';
     }
   });
 }
@@ -94,6 +107,14 @@ void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
+  if (config.controller != "nominal" && config.controller != "gp") {
+    throw InputError(source, 0, "controller",
+                     "must be nominal or gp, not '" + config.controller + "'");
+  }
+  if (config.controller == "gp" && config.gp_model.empty()) {
+    throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
+  }
+  validateGpControllerSettings(config.gp, source + " (gp)");
   requirePositive(config.model_grip_scale, source, "model_grip_scale");
   if (!std::isfinite(config.line_offset_m)) {
     throw InputError(source, 0, "line_offset_m", "must be finite");
@@ -123,14 +144,19 @@ double footprintViolation(const Track& track, const KartParams& params, const Po
 
 namespace {
 
-/// The controller of one lap's settings: reference line, model, OCP, solver, NMPC.
+/// The controller of one lap's settings: reference line, model, OCP, solver, NMPC. `gp` is
+/// the loaded model file of the gp controller (null for the nominal one).
 struct LapController {
   LapController(const Track& track, const ReferenceLine& optimal, const KartParams& params,
-                const RaceConfig& config)
+                const RaceConfig& config, const GpModelFile* gp)
       : line(shiftedLine(track, optimal, config.line_offset_m)),
-        model(believedParams(params, config.model_grip_scale)),
-        dynamics(model, track),
-        ocp(config.ocp, dynamics, line, params),
+        model(gp ? std::unique_ptr<AccelerationModel>(std::make_unique<SodGpModel>(*gp))
+                 : std::make_unique<NominalModel>(believedParams(params, config.model_grip_scale))),
+        interval_models(
+            gp ? std::make_unique<GpIntervalModels>(*gp, config.gp, Ocp::intervalCount(config.ocp))
+               : nullptr),
+        dynamics(*model, track),
+        ocp(config.ocp, dynamics, line, params, interval_models.get()),
         solver(config.ipopt),
         controller(config.nmpc, ocp, solver, params) {}
 
@@ -148,7 +174,8 @@ struct LapController {
   }
 
   ReferenceLine line;
-  NominalModel model;
+  std::unique_ptr<AccelerationModel> model;           ///< the whole model (nominal, or the SoD GP)
+  std::unique_ptr<GpIntervalModels> interval_models;  ///< the gp controller's local GPs
   SpatialDynamics dynamics;
   Ocp ocp;
   IpoptOcpSolver solver;
@@ -163,9 +190,14 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   if (laps < 1) throw InputError("--laps", 0, "", "must be at least 1");
   const auto begin = std::chrono::steady_clock::now();
 
+  std::optional<GpModelFile> gp;
+  if (config.controller == "gp") gp = loadGpModel(config.gp_model);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
   RaceConfig lap_config = config;
-  auto lap = std::make_unique<LapController>(track, raceline.line, params, lap_config);
+  auto lap = std::make_unique<LapController>(track, raceline.line, params, lap_config,
+                                             gp ? &*gp : nullptr);
+  // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
+  const KartParams plant = sim::plantParams(params, config.sim.mismatch);
   int earlier_failures = 0;  // of the controllers of earlier laps
   int lap_index = 0;         // laps done when the controller was last built
 
@@ -179,11 +211,11 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   const double max_time = laps * config.max_seconds_per_lap;
   const double length = track.length();
   double progress = 0.0, true_s = 0.0, lap_start = 0.0;
-  double squared_vy = 0.0, squared_yaw_rate = 0.0;
-  int predictions = 0;
+  Eigen::Vector2d squared = Eigen::Vector2d::Zero(), squared_truth = Eigen::Vector2d::Zero();
   // The last plan's vy and yaw rate one period ahead, if the solver made the last command.
+  // (A flag beside the vector: GCC 12 misreads std::optional<Eigen::Vector2d> as uninitialised.)
   bool have_prediction = false;
-  double predicted_vy = 0.0, predicted_yaw_rate = 0.0;
+  Eigen::Vector2d prediction = Eigen::Vector2d::Zero();
   for (int k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
     const double now = k * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
@@ -191,19 +223,21 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     if (lap->controller.safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
     vehicle.waitUntil(now);
     const Observation observation = vehicle.read();
+    RaceLogRow row;
     if (have_prediction) {
-      squared_vy += std::pow(predicted_vy - observation.vy, 2);
-      squared_yaw_rate += std::pow(predicted_yaw_rate - observation.yaw_rate, 2);
-      ++predictions;
+      const sim::PlantState& now_truth = vehicle.truth();
+      row.one_step_error = prediction - Eigen::Vector2d(observation.vy, observation.yaw_rate);
+      row.one_step_error_truth = prediction - Eigen::Vector2d(now_truth.vy, now_truth.yaw_rate);
+      squared += row.one_step_error->cwiseAbs2();
+      squared_truth += row.one_step_error_truth->cwiseAbs2();
+      ++outcome.one_step_predictions;
     }
     NmpcStep step = lap->controller.step(observation);
     if (hooks.perturb) hooks.perturb(now, step.command);
     vehicle.send(step.command);
-    have_prediction = step.source == CommandSource::kSolver && step.plan != nullptr;
-    if (have_prediction) {
-      const StateVector predicted = lap->ocp.stateAtTime(*step.plan, period);
-      predicted_vy = predicted(kVy);
-      predicted_yaw_rate = predicted(kYawRate);
+    have_prediction = step.predicted_velocity.has_value();
+    if (have_prediction) prediction = step.predicted_velocity->tail<2>();
+    if (step.source == CommandSource::kSolver && step.plan != nullptr) {
       for (int j = 0; j <= lap->ocp.intervals(); ++j) {
         const double s = step.frenet.s + lap->ocp.nodeOffset(j);
         const CurveSample c = track.evaluate(s);
@@ -227,7 +261,6 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       lap_start = now;
     }
 
-    RaceLogRow row;
     row.time = now;
     row.measured = observation;
     row.frenet = step.frenet;
@@ -238,7 +271,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.iterations = step.iterations;
     row.solve_ms = 1e3 * step.solve_seconds;
     row.max_slack_m = step.max_slack;
-    row.footprint_violation_m = footprintViolation(track, params, pose, true_s);
+    row.footprint_violation_m = footprintViolation(track, plant, pose, true_s);
     outcome.log.push_back(row);
     if (hooks.after_step) hooks.after_step(row, truth);
 
@@ -249,7 +282,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       hooks.before_lap(lap_index + 1, lap_config);
       validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
       earlier_failures += lap->controller.failures();
-      lap = std::make_unique<LapController>(track, raceline.line, params, lap_config);
+      lap = std::make_unique<LapController>(track, raceline.line, params, lap_config,
+                                            gp ? &*gp : nullptr);
       lap->controller.takeOver(step.command);
     }
   }
@@ -259,15 +293,15 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     const Pose2 pose{row.truth.x, row.truth.y, row.truth.yaw};
     hint = track.toFrenet(pose, hint).s;
     outcome.max_track_violation_m =
-        std::max(outcome.max_track_violation_m, footprintViolation(track, params, pose, hint));
+        std::max(outcome.max_track_violation_m, footprintViolation(track, plant, pose, hint));
   }
   outcome.sim_status = std::string(sim::toString(vehicle.status()));
   outcome.safe_stop = lap->controller.safeStopLatched();
   outcome.solver_failures = earlier_failures + lap->controller.failures();
   outcome.sim_time_s = vehicle.time();
-  if (predictions > 0) {
-    outcome.one_step_rmse_vy = std::sqrt(squared_vy / predictions);
-    outcome.one_step_rmse_yaw_rate = std::sqrt(squared_yaw_rate / predictions);
+  if (outcome.one_step_predictions > 0) {
+    outcome.one_step_rmse = (squared / outcome.one_step_predictions).cwiseSqrt();
+    outcome.one_step_rmse_truth = (squared_truth / outcome.one_step_predictions).cwiseSqrt();
   }
   outcome.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

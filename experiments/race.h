@@ -4,9 +4,11 @@
 // campaign of a later issue runs many.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
 #include "controller/nmpc.h"
 #include "controller/ocp.h"
@@ -20,6 +22,10 @@ namespace kart::experiments {
 
 /// Everything a race needs besides the track, the kart and the lap count.
 struct RaceConfig {
+  /// The prediction model: "nominal" (the physics model) or "gp" (the LbNMPC on gp_model).
+  std::string controller = "nominal";
+  std::string gp_model;  ///< the kart-gp/1 model file of the gp controller
+  GpControllerSettings gp;
   NmpcSettings nmpc;
   OcpSettings ocp;
   IpoptSolverSettings ipopt;
@@ -31,6 +37,9 @@ struct RaceConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
+    v("controller", controller, "prediction model: nominal or gp");
+    v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
+    v("gp", gp, "how the gp controller uses the model");
     v("nmpc", nmpc, "");
     v("ocp", ocp, "");
     v("ipopt", ipopt, "");
@@ -59,6 +68,11 @@ struct RaceLogRow {
   double solve_ms = 0.0;
   double max_slack_m = 0.0;
   double footprint_violation_m = 0.0;  ///< the footprint's distance past an edge, now
+  /// The last step's one-period prediction minus this measurement (vy [m/s], yaw rate
+  /// [rad/s]), when the last command came from a fresh plan.
+  std::optional<Eigen::Vector2d> one_step_error;
+  /// The same prediction minus the plant's true velocities.
+  std::optional<Eigen::Vector2d> one_step_error_truth;
 };
 
 /// What a race gives.
@@ -73,8 +87,11 @@ struct RaceOutcome {
   int fallbacks = 0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
-  double one_step_rmse_vy = 0.0;  ///< plan one period ahead vs the next measurement
-  double one_step_rmse_yaw_rate = 0.0;
+  /// RMSE of the one-step prediction against the next measurement: vy [m/s], yaw rate
+  /// [rad/s] (MISSION.md's RMSE_simulation), and against the plant's truth.
+  Eigen::Vector2d one_step_rmse = Eigen::Vector2d::Zero();
+  Eigen::Vector2d one_step_rmse_truth = Eigen::Vector2d::Zero();
+  int one_step_predictions = 0;
 };
 
 /// Solve times of the control steps where the solver ran [ms].
@@ -106,7 +123,7 @@ struct RaceHooks {
   std::function<void(const RaceLogRow& row, const sim::PlantState& truth)> after_step;
 };
 
-/// Races `laps` laps on `track` with the nominal NMPC and Ipopt, writing DIR/log.csv,
+/// Races `laps` laps on `track` with the NMPC of config.controller and Ipopt, writing DIR/log.csv,
 /// DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not empty).
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
                     int laps, const std::string& out_dir, const RaceHooks& hooks = {});

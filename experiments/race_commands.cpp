@@ -14,12 +14,15 @@ namespace {
 
 struct RaceOptions {
   std::string track;
-  std::string controller = "nominal";
+  std::string controller;  ///< empty: the config's (nominal by default)
   std::string solver = "ipopt";
+  std::string gp;
+  std::string gp_mode;
   int laps = 3;
   std::string out;
   std::string config;
   std::string kart;
+  std::string mismatch;
   int seed = -1;
   bool allow_self_crossing = false;
 };
@@ -30,20 +33,29 @@ void runRaceCommand(const RaceOptions& options) {
   const Track track = loadTrack(options.track, load_options);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   experiments::RaceConfig config;
-  if (!options.config.empty()) {
-    loadConfigFile(options.config, config);
-    experiments::validateRaceConfig(config, options.config);
-  }
+  if (!options.config.empty()) loadConfigFile(options.config, config);
+  if (!options.mismatch.empty()) loadConfigFile(options.mismatch, config.sim.mismatch);
+  // The command line overrides the config file.
+  if (!options.controller.empty()) config.controller = options.controller;
+  if (!options.gp.empty()) config.gp_model = options.gp;
+  if (!options.gp_mode.empty()) config.gp.mode = options.gp_mode;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
+  if (config.controller == "gp" && config.gp_model.empty()) {
+    throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
+  }
+  experiments::validateRaceConfig(config, options.config.empty() ? "race options" : options.config);
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
-            << outcome.lap_times_s.size() << "/" << options.laps << " laps";
+            << config.controller << ", " << outcome.lap_times_s.size() << "/" << options.laps
+            << " laps";
   for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
             << "; max track violation " << std::setprecision(3) << outcome.max_track_violation_m
             << " m; solver failures " << outcome.solver_failures << "; " << std::setprecision(1)
-            << outcome.wall_time_s << " s wall\n";
+            << outcome.wall_time_s << " s wall; one-step RMSE vy " << std::setprecision(4)
+            << outcome.one_step_rmse(0) << " m/s, yaw rate " << outcome.one_step_rmse(1)
+            << " rad/s\n";
 }
 
 }  // namespace
@@ -53,8 +65,15 @@ void registerRaceCommands(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "race", "race laps with the NMPC in the simulator: DIR/log.csv, DIR/summary.json");
   command->add_option("--track", options->track, "track file")->required();
-  command->add_option("--controller", options->controller, "nominal (gp: the GP issue)")
-      ->check(CLI::IsMember({"nominal"}));
+  command
+      ->add_option("--controller", options->controller,
+                   "prediction model: nominal (physics) or gp (the LbNMPC; needs --gp)")
+      ->check(CLI::IsMember({"nominal", "gp"}));
+  command->add_option("--gp", options->gp, "GP model file (kart train --out) of --controller gp");
+  command
+      ->add_option("--gp-mode", options->gp_mode,
+                   "nn: local GPs per shooting node (the paper's); sod: the SoD GP everywhere")
+      ->check(CLI::IsMember({"nn", "sod"}));
   command->add_option("--solver", options->solver, "ipopt (rti: the real-time issue)")
       ->check(CLI::IsMember({"ipopt"}));
   command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
@@ -62,6 +81,8 @@ void registerRaceCommands(CLI::App& app) {
   command->add_option("--config", options->config,
                       "race config YAML: nmpc, ocp, ipopt, sim, raceline (docs/formats.md)");
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
+  command->add_option("--mismatch", options->mismatch,
+                      "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");
   command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
   command->add_flag("--allow-self-crossing", options->allow_self_crossing,
                     "accept a track centre line that crosses itself");

@@ -34,20 +34,6 @@ OutputErrors errorsOf(const AccelerationModel& model, const Eigen::MatrixXd& inp
   return {std::sqrt(sum_dvy / n), std::sqrt(sum_dyaw / n)};
 }
 
-GpOutputModel fitOutput(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
-                        const TrainConfig& config, int t_nn, GpTrainingResult& training) {
-  training = trainGaussianProcess(inputs, targets, config.training);
-  const std::vector<int> kept = selectSubsetOfData(inputs, training.hyper, config.sod_threshold);
-  Eigen::MatrixXd sod_inputs(static_cast<Eigen::Index>(kept.size()), inputs.cols());
-  Eigen::VectorXd sod_targets(static_cast<Eigen::Index>(kept.size()));
-  for (std::size_t i = 0; i < kept.size(); ++i) {
-    sod_inputs.row(static_cast<Eigen::Index>(i)) = inputs.row(kept[i]);
-    sod_targets(static_cast<Eigen::Index>(i)) = targets(kept[i]);
-  }
-  return makeGpOutputModel(std::move(sod_inputs), std::move(sod_targets), training.hyper,
-                           training.output_mean, t_nn);
-}
-
 nlohmann::json errorsJson(const OutputErrors& e) {
   return {{"dvy", e.dvy}, {"dyaw_rate", e.dyaw_rate}};
 }
@@ -91,10 +77,11 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
   TrainReport report;
   report.train_samples = static_cast<int>(train.inputs.rows());
   report.validation_samples = static_cast<int>(validation.inputs.rows());
-  report.model.dvy =
-      fitOutput(train.inputs, train.dvy, config, config.t_nn_dvy, report.dvy_training);
-  report.model.dyaw_rate = fitOutput(train.inputs, train.dyaw_rate, config, config.t_nn_dyaw_rate,
-                                     report.dyaw_rate_training);
+  report.model.dvy = fitGpOutputModel(train.inputs, train.dvy, config.training,
+                                      config.sod_threshold, config.t_nn_dvy, &report.dvy_training);
+  report.model.dyaw_rate =
+      fitGpOutputModel(train.inputs, train.dyaw_rate, config.training, config.sod_threshold,
+                       config.t_nn_dyaw_rate, &report.dyaw_rate_training);
   report.train_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   report.model.extra["training"] = {{"samples", report.train_samples},

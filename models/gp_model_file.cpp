@@ -6,59 +6,14 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "common/json_file.h"
 
 namespace kart {
 namespace {
 
-/// Reads fields of a JSON document, naming the file and the dotted field path in errors.
-class FieldReader {
- public:
-  explicit FieldReader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const std::string& field, const std::string& reason) const {
-    throw InputError(source_, 0, field, reason);
-  }
-
-  const nlohmann::json& member(const nlohmann::json& node, const std::string& key,
-                               const std::string& path) const {
-    if (!node.is_object() || !node.contains(key)) fail(join(path, key), "missing");
-    return node.at(key);
-  }
-
-  double number(const nlohmann::json& value, const std::string& field, bool positive) const {
-    if (!value.is_number()) fail(field, "must be a number");
-    const double x = value.get<double>();
-    if (!std::isfinite(x)) fail(field, "must be finite");
-    if (positive && !(x > 0.0)) fail(field, "must be positive");
-    return x;
-  }
-
-  Eigen::VectorXd vector(const nlohmann::json& value, const std::string& field, Eigen::Index size,
-                         bool positive) const {
-    if (!value.is_array()) fail(field, "must be an array of numbers");
-    if (size >= 0 && static_cast<Eigen::Index>(value.size()) != size) {
-      fail(field,
-           "must have " + std::to_string(size) + " entries, has " + std::to_string(value.size()));
-    }
-    Eigen::VectorXd out(static_cast<Eigen::Index>(value.size()));
-    for (std::size_t i = 0; i < value.size(); ++i) {
-      out(static_cast<Eigen::Index>(i)) =
-          number(value[i], field + "[" + std::to_string(i) + "]", positive);
-    }
-    return out;
-  }
-
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
- private:
-  std::string source_;
-};
-
-GpOutputModel readOutput(const FieldReader& r, const nlohmann::json& node,
+GpOutputModel readOutput(const JsonFieldReader& r, const nlohmann::json& node,
                          const std::string& path) {
-  const auto field = [&](const std::string& key) { return FieldReader::join(path, key); };
+  const auto field = [&](const std::string& key) { return JsonFieldReader::join(path, key); };
   const nlohmann::json& kernel = r.member(node, "kernel", path);
   if (!kernel.is_string() || kernel.get<std::string>() != "se-ard") {
     r.fail(field("kernel"), "must be \"se-ard\"");
@@ -116,18 +71,17 @@ nlohmann::json outputJson(const GpOutputModel& o) {
           {"t_nn", o.t_nn}};
 }
 
-/// Both outputs' means (and gradients, as the Jacobian's rows).
-AccelerationOutput stackOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
-                                const Eigen::VectorXd& dyaw_rate_gradient,
-                                AccelerationJacobian* jacobian) {
+}  // namespace
+
+AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
+                                  const Eigen::VectorXd& dyaw_rate_gradient,
+                                  AccelerationJacobian* jacobian) {
   if (jacobian != nullptr) {
     jacobian->row(0) = dvy_gradient.transpose();
     jacobian->row(1) = dyaw_rate_gradient.transpose();
   }
   return {dvy, dyaw_rate};
 }
-
-}  // namespace
 
 GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
                                 const SeArdHyperparameters& hyper, double output_mean, int t_nn) {
@@ -142,16 +96,25 @@ GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_
   return out;
 }
 
-GpModelFile loadGpModel(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "", "cannot open file");
-  nlohmann::json document;
-  try {
-    document = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, 0, "", std::string("not valid JSON: ") + e.what());
+GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
+                               const GpTrainingSettings& settings, double sod_threshold, int t_nn,
+                               GpTrainingResult* training) {
+  const GpTrainingResult fit = trainGaussianProcess(inputs, targets, settings);
+  if (training != nullptr) *training = fit;
+  const std::vector<int> kept = selectSubsetOfData(inputs, fit.hyper, sod_threshold);
+  Eigen::MatrixXd sod_inputs(static_cast<Eigen::Index>(kept.size()), inputs.cols());
+  Eigen::VectorXd sod_targets(static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    sod_inputs.row(static_cast<Eigen::Index>(i)) = inputs.row(kept[i]);
+    sod_targets(static_cast<Eigen::Index>(i)) = targets(kept[i]);
   }
-  const FieldReader r(path);
+  return makeGpOutputModel(std::move(sod_inputs), std::move(sod_targets), fit.hyper,
+                           fit.output_mean, t_nn);
+}
+
+GpModelFile loadGpModel(const std::string& path) {
+  const nlohmann::json document = readJsonFile(path);
+  const JsonFieldReader r(path);
   const nlohmann::json& format = r.member(document, "format", "");
   if (!format.is_string() || format.get<std::string>() != "kart-gp/1") {
     r.fail("format", "must be \"kart-gp/1\"");
@@ -199,7 +162,7 @@ AccelerationOutput SodGpModel::evaluate(const AccelerationInput& input,
   Eigen::VectorXd g0, g1;
   const double dvy = dvy_.mean(x, jacobian ? &g0 : nullptr);
   const double dyaw_rate = dyaw_rate_.mean(x, jacobian ? &g1 : nullptr);
-  return stackOutputs(dvy, dyaw_rate, g0, g1, jacobian);
+  return stackGpOutputs(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 AccelerationOutput SodGpModel::standardDeviation(const AccelerationInput& input) const {
@@ -219,7 +182,7 @@ AccelerationOutput NearestNeighbourGpModel::evaluate(const AccelerationInput& in
   Eigen::VectorXd g0, g1;
   const double dvy = dvy_.mean(x, dvy_workspace_, jacobian ? &g0 : nullptr);
   const double dyaw_rate = dyaw_rate_.mean(x, dyaw_rate_workspace_, jacobian ? &g1 : nullptr);
-  return stackOutputs(dvy, dyaw_rate, g0, g1, jacobian);
+  return stackGpOutputs(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 AccelerationOutput NearestNeighbourGpModel::standardDeviation(

@@ -41,9 +41,22 @@ struct GpModelFile {
 /// The input names, in the order of AccelerationInput.
 inline const char* const kGpInputNames[6] = {"vx", "vy", "yaw_rate", "acc_cmd", "steer", "tv"};
 
+/// The two outputs' means as an AccelerationOutput, and with `jacobian` non-null their
+/// gradients as its rows.
+AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
+                                  const Eigen::VectorXd& dyaw_rate_gradient,
+                                  AccelerationJacobian* jacobian);
+
 /// Makes the stored model of an output from its SoD set (alpha computed here).
 GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
                                 const SeArdHyperparameters& hyper, double output_mean, int t_nn);
+
+/// One output's whole offline pipeline: hyperparameters by marginal likelihood on
+/// (inputs, targets), the Subset of Data at `sod_threshold` sigma_n^2, the stored model.
+/// With `training` non-null also what the fit gave.
+GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
+                               const GpTrainingSettings& settings, double sod_threshold, int t_nn,
+                               GpTrainingResult* training = nullptr);
 
 /// Reads a model file. Throws InputError naming the file and the field at fault (e.g.
 /// "outputs.dvy.lengthscales[2]: must be positive"): wrong format tag, missing keys, wrong

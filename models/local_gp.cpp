@@ -38,14 +38,14 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
 
 NearestNeighbourGp::~NearestNeighbourGp() = default;
 
-void NearestNeighbourGp::prepare(const Eigen::VectorXd& x, LocalGpWorkspace& w) const {
+bool NearestNeighbourGp::select(const Eigen::VectorXd& x, LocalGpWorkspace& w) const {
   const Eigen::VectorXd scaled = x.cwiseQuotient(hyper_.lengthscales);
   const auto k = static_cast<std::size_t>(t_nn_);
   w.search_indices.resize(k);
   w.search_distances.resize(k);
   tree_->index.query(scaled.data(), k, w.search_indices.data(), w.search_distances.data());
   std::sort(w.search_indices.begin(), w.search_indices.end());
-  if (w.local && w.search_indices == w.neighbours) return;
+  if (w.local && w.search_indices == w.neighbours) return false;
   w.neighbours = w.search_indices;
   Eigen::MatrixXd inputs(t_nn_, inputs_.cols());
   Eigen::VectorXd targets(t_nn_);
@@ -55,16 +55,17 @@ void NearestNeighbourGp::prepare(const Eigen::VectorXd& x, LocalGpWorkspace& w) 
   }
   w.local.emplace(std::move(inputs), targets, hyper_, output_mean_);
   ++w.factorisations;
+  return true;
 }
 
 double NearestNeighbourGp::mean(const Eigen::VectorXd& x, LocalGpWorkspace& workspace,
                                 Eigen::VectorXd* gradient) const {
-  prepare(x, workspace);
+  select(x, workspace);
   return workspace.local->mean(x, gradient);
 }
 
 double NearestNeighbourGp::variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const {
-  prepare(x, workspace);
+  select(x, workspace);
   return workspace.local->variance(x);
 }
 

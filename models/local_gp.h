@@ -40,13 +40,15 @@ class NearestNeighbourGp {
   /// The local posterior variance at x.
   double variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
 
+  /// Finds x's neighbours and makes workspace.local the GP on them (factorised only if the
+  /// set changed). Returns whether it changed. The LbNMPC selects each node's set this way
+  /// once per solve and then evaluates workspace.local wherever the iterate goes.
+  bool select(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
+
   int neighbourCount() const { return t_nn_; }
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }
 
  private:
-  /// Finds x's neighbours and makes sure workspace.local is the GP on them.
-  void prepare(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
-
   Eigen::MatrixXd inputs_;
   Eigen::VectorXd targets_;
   SeArdHyperparameters hyper_;

@@ -86,6 +86,10 @@ void validateSimConfig(const SimConfig& c, const std::string& source) {
   requirePositive(c.mismatch.tyre_front_peak_scale, source, "mismatch.tyre_front_peak_scale");
   requirePositive(c.mismatch.tyre_rear_peak_scale, source, "mismatch.tyre_rear_peak_scale");
   requirePositive(c.mismatch.tyre_stiffness_scale, source, "mismatch.tyre_stiffness_scale");
+  if (!(std::abs(c.mismatch.cog_forward_shift_m) < 0.4)) {
+    throw InputError(source, 0, "mismatch.cog_forward_shift_m",
+                     "must be within +-0.4 m (the CoG stays between the axles)");
+  }
   if (!(c.mismatch.tyre_curvature_e <= 1.0)) {
     throw InputError(source, 0, "mismatch.tyre_curvature_e", "must be <= 1");
   }
@@ -112,6 +116,10 @@ KartParams plantParams(const KartParams& nominal, const MismatchConfig& m) {
   plant.tyre_rear.b *= m.tyre_stiffness_scale;
   plant.tyre_front.e = m.tyre_curvature_e;
   plant.tyre_rear.e = m.tyre_curvature_e;
+  plant.chassis.cog_to_front_m -= m.cog_forward_shift_m;
+  plant.chassis.cog_to_rear_m += m.cog_forward_shift_m;
+  plant.chassis.footprint_front_m -= m.cog_forward_shift_m;
+  plant.chassis.footprint_rear_m += m.cog_forward_shift_m;
   return plant;
 }
 

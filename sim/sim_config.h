@@ -177,6 +177,9 @@ struct MismatchConfig {
   double tyre_rear_peak_scale = 1.03;   ///< on D of the rear axle
   double tyre_stiffness_scale = 0.95;   ///< on B of both axles
   double tyre_curvature_e = 0.1;        ///< the plant's E (the nominal model has none)
+  /// The plant's CoG this far ahead of the nominal one [m] (l_f shorter, l_r longer; the
+  /// body and its footprint stay where they are).
+  double cog_forward_shift_m = 0.0;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -186,6 +189,7 @@ struct MismatchConfig {
     v("tyre_rear_peak_scale", tyre_rear_peak_scale, "plant D / nominal D, rear [-]");
     v("tyre_stiffness_scale", tyre_stiffness_scale, "plant B / nominal B, both axles [-]");
     v("tyre_curvature_e", tyre_curvature_e, "the plant's curvature factor E, both axles [-]");
+    v("cog_forward_shift_m", cog_forward_shift_m, "plant CoG ahead of the nominal one [m]");
   }
 };
 

@@ -40,6 +40,8 @@ kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_tes
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)
 kart_add_test(controller_nmpc_test controller/nmpc_test.cpp DEPS kart_controller)
+kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
+              DEPS kart_controller)
 
 if(KART_HAVE_BULLET)
   kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)

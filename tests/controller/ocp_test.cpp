@@ -181,6 +181,41 @@ TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
   EXPECT_GT(most_left, 0.05);
 }
 
+TEST(Ocp, PredictionFromTheMeasurementLandsOnThePlansNodes) {
+  // At a converged plan the shooting gaps are closed, so integrating the plan's inputs from
+  // x0 reaches each node's state when the clock reaches that node's time; between nodes
+  // it matches a fine integration of the interval cut at that time.
+  const Fixture f(stadium());
+  IpoptOcpSolver solver(untimed());
+  const double s0 = 110.0;
+  const StateVector x0 = stateAt(9.0);
+  const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(result.status, SolveStatus::kSolved);
+  const OcpTrajectory& plan = result.solution.primal;
+  for (const int j : {1, 2, 7, 20}) {
+    const StateVector predicted = f.ocp.predict(s0, x0, plan, plan.x[j](kTime));
+    EXPECT_NEAR(predicted(kTime), plan.x[j](kTime), 1e-7);  // Ipopt's constraint tolerance
+    EXPECT_TRUE(test::compareMatrices(predicted, plan.x[j], 1e-5)) << "node " << j;
+  }
+  // 50 ms on: node 1 is 0.3 m (~33 ms) in, so the cut falls inside interval 1.
+  const StateVector at_period = f.ocp.predict(s0, x0, plan, 0.05);
+  ASSERT_GT(at_period(kTime), plan.x[1](kTime));
+  ASSERT_LT(0.05, plan.x[2](kTime));
+  EXPECT_NEAR(at_period(kTime), 0.05, 1e-8);  // the cut is linear in time over one 7.5 cm step
+  double length = 0.0;  // bisect the length into interval 1 at which t = 50 ms, finely
+  for (double lo = 0.0, hi = f.ocp.intervalLength(1); hi - lo > 1e-12;) {
+    length = 0.5 * (lo + hi);
+    const StateVector x =
+        integrateRk4(f.dynamics, s0 + f.ocp.nodeOffset(1), length, 200, plan.x[1], plan.u[1]);
+    (x(kTime) < 0.05 ? lo : hi) = length;
+  }
+  const StateVector fine =
+      integrateRk4(f.dynamics, s0 + f.ocp.nodeOffset(1), length, 200, plan.x[1], plan.u[1]);
+  EXPECT_TRUE(test::compareMatrices(at_period, fine, 1e-5));
+  // Past the horizon: the last state.
+  EXPECT_TRUE(test::compareMatrices(f.ocp.predict(s0, x0, plan, 100.0), plan.x.back(), 1e-5));
+}
+
 TEST(IpoptOcpSolver, WarmStartNeedsFewerIterationsThanCold) {
   const Fixture f(stadium());
   IpoptOcpSolver solver(untimed());

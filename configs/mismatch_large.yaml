@@ -1,0 +1,11 @@
+# A large mismatch (issue 6's study): the default's inertia, stiffness and E, with 15 %
+# less grip on both axles than the nominal model believes in and the centre of mass 10 cm
+# further forward (l_f 0.63 m, l_r 0.56 m instead of 0.73 / 0.46), as with a heavier
+# driver sitting forward. Use with `kart race|collect --mismatch configs/mismatch_large.yaml`.
+mass_scale: 1.0
+yaw_inertia_scale: 1.05
+tyre_front_peak_scale: 0.85
+tyre_rear_peak_scale: 0.85
+tyre_stiffness_scale: 0.95
+tyre_curvature_e: 0.1
+cog_forward_shift_m: 0.10

@@ -1,0 +1,94 @@
+#include "controller/gp_interval_models.h"
+
+#include <stdexcept>
+
+#include "common/input_error.h"
+
+namespace kart {
+
+void validateGpControllerSettings(const GpControllerSettings& s, const std::string& source) {
+  if (s.mode != "nn" && s.mode != "sod") {
+    throw InputError(source, 0, "mode", "must be nn or sod, not '" + s.mode + "'");
+  }
+  if (s.t_nn_dvy < 0) throw InputError(source, 0, "t_nn_dvy", "must be >= 0 (0: the file's)");
+  if (s.t_nn_dyaw_rate < 0) {
+    throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
+  }
+}
+
+/// The local GPs of one node: fixed neighbour sets between two selections.
+class GpIntervalModels::NodeModel final : public AccelerationModel {
+ public:
+  AccelerationOutput evaluate(const AccelerationInput& input,
+                              AccelerationJacobian* jacobian) const override {
+    if (!dvy.local || !dyaw_rate.local) {
+      throw std::logic_error("GP interval model evaluated before its neighbours were selected");
+    }
+    const Eigen::VectorXd x = input;
+    Eigen::VectorXd g0, g1;
+    const double a = dvy.local->mean(x, jacobian ? &g0 : nullptr);
+    const double b = dyaw_rate.local->mean(x, jacobian ? &g1 : nullptr);
+    return stackGpOutputs(a, b, g0, g1, jacobian);
+  }
+  std::string name() const override { return "gp-nn-node"; }
+
+  LocalGpWorkspace dvy, dyaw_rate;
+};
+
+namespace {
+
+int neighboursOf(const GpOutputModel& output, int setting) {
+  return setting > 0 ? setting : output.t_nn;
+}
+
+}  // namespace
+
+GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
+                                   int intervals)
+    : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
+      sod_(model),
+      dvy_(model.dvy.sod_inputs, model.dvy.sod_targets, model.dvy.hyper, model.dvy.output_mean,
+           neighboursOf(model.dvy, settings.t_nn_dvy)),
+      dyaw_rate_(model.dyaw_rate.sod_inputs, model.dyaw_rate.sod_targets, model.dyaw_rate.hyper,
+                 model.dyaw_rate.output_mean,
+                 neighboursOf(model.dyaw_rate, settings.t_nn_dyaw_rate)) {
+  if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
+  nodes_.reserve(static_cast<std::size_t>(intervals));
+  for (int j = 0; j < intervals; ++j) nodes_.push_back(std::make_unique<NodeModel>());
+}
+
+GpIntervalModels::~GpIntervalModels() = default;
+
+const AccelerationModel& GpIntervalModels::intervalModel(int j) const {
+  if (settings_.mode == "sod") return sod_;
+  return *nodes_.at(static_cast<std::size_t>(j));
+}
+
+void GpIntervalModels::prepare(const OcpTrajectory& guess) {
+  const std::size_t n = nodes_.size();
+  if (guess.x.size() < n) {
+    throw std::invalid_argument("GP interval models: the guess has fewer nodes than intervals");
+  }
+  sites_.resize(n);
+  for (std::size_t j = 0; j < n; ++j) sites_[j] = accelerationInputOf(guess.x[j]);
+  if (settings_.mode == "sod") return;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Eigen::VectorXd site = sites_[j];
+    dvy_.select(site, nodes_[j]->dvy);
+    dyaw_rate_.select(site, nodes_[j]->dyaw_rate);
+  }
+}
+
+const std::vector<Eigen::Index>& GpIntervalModels::neighbours(int j, int output) const {
+  const NodeModel& node = *nodes_.at(static_cast<std::size_t>(j));
+  return output == 0 ? node.dvy.neighbours : node.dyaw_rate.neighbours;
+}
+
+long GpIntervalModels::factorisations() const {
+  long total = 0;
+  for (const auto& node : nodes_)
+    total += node->dvy.factorisations + node->dyaw_rate.factorisations;
+  return total;
+}
+
+}  // namespace kart

@@ -1,0 +1,68 @@
+#pragma once
+// The LbNMPC's prediction model (MISSION.md steps 4 and 5): the GP model file inside the
+// OCP. In "nn" mode every shooting node j has its own local GPs: before each solve, node
+// j's x_gp is taken from the initial guess (the previous plan shifted, or the cold start),
+// its T_NN nearest SoD points are selected per output and the local GPs on them are
+// factorised (only if the set changed); the solver then evaluates those GPs wherever its
+// iterate goes along interval j. In "sod" mode every interval uses the GP on the whole SoD
+// set (for comparison). dvx/dt = acc_cmd in both (the spatial dynamics).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "controller/ocp.h"
+#include "models/gp_model_file.h"
+
+namespace kart {
+
+/// How the LbNMPC uses the GP model file.
+struct GpControllerSettings {
+  std::string mode = "nn";  ///< "nn": local GPs per node; "sod": the SoD GP everywhere
+  int t_nn_dvy = 0;         ///< neighbours of the dvy GP; 0: the model file's (30 by default)
+  int t_nn_dyaw_rate = 0;   ///< same for d yaw_rate/dt; 0: the file's (50 by default)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("mode", mode, "nn (local GPs per shooting node, the paper's) or sod (the SoD GP)");
+    v("t_nn_dvy", t_nn_dvy, "T_NN of dvy/dt; 0: the model file's");
+    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "T_NN of d yaw_rate/dt; 0: the model file's");
+  }
+};
+
+/// Throws InputError naming `source` and the field for settings that make no GP controller.
+void validateGpControllerSettings(const GpControllerSettings& settings, const std::string& source);
+
+/// The GP models of an OCP's intervals. Not thread-safe across prepare(); the models it
+/// hands out are immutable between prepare() calls.
+class GpIntervalModels final : public IntervalModels {
+ public:
+  /// Models for `intervals` shooting intervals. Throws InputError for invalid settings.
+  GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings, int intervals);
+  ~GpIntervalModels() override;
+  GpIntervalModels(const GpIntervalModels&) = delete;
+  GpIntervalModels& operator=(const GpIntervalModels&) = delete;
+
+  const AccelerationModel& intervalModel(int j) const override;
+  /// nn mode: selects node j's neighbour sets at accelerationInputOf(guess.x[j]).
+  void prepare(const OcpTrajectory& guess) override;
+
+  /// Node j's current neighbour set (SoD row indices, sorted) of output 0 (dvy) or 1
+  /// (d yaw_rate); empty in sod mode or before the first prepare().
+  const std::vector<Eigen::Index>& neighbours(int j, int output) const;
+  /// Local GPs factorised so far (a node whose set did not change costs none).
+  long factorisations() const;
+  /// The sites of the last prepare(), one per interval.
+  const std::vector<AccelerationInput>& sites() const { return sites_; }
+  const GpControllerSettings& settings() const { return settings_; }
+
+ private:
+  class NodeModel;
+  GpControllerSettings settings_;
+  SodGpModel sod_;
+  NearestNeighbourGp dvy_, dyaw_rate_;
+  std::vector<std::unique_ptr<NodeModel>> nodes_;
+  std::vector<AccelerationInput> sites_;
+};
+
+}  // namespace kart
