@@ -69,6 +69,7 @@ if(KART_BUILD_CLI)
     kart_add_cli_test(cli_race_command race_command_test.sh)
     kart_add_cli_test(cli_collect_command collect_command_test.sh)
     kart_add_cli_test(cli_gp_commands gp_commands_test.sh)
+    kart_add_cli_test(cli_lbnmpc lbnmpc_test.sh)
   endif()
 endif()
 

@@ -4,7 +4,7 @@
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
-expect 0 "race: indoor180, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
+expect 0 "race: indoor180, nominal, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
 for file in log.csv horizon.csv sim_log.csv summary.json; do
   [ -s "$work/r/$file" ] || fail "missing $work/r/$file"
 done
@@ -20,7 +20,7 @@ head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y" || fail "horizon header"
 
 # Bad input: exit 2, one line.
-expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller gp --out "$work/x"
+expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller physics --out "$work/x"
 expect 2 "laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 0 --out "$work/x"
 expect 2 "cannot open" -- "$kart" race --track "$work/none.csv" --out "$work/x"
 printf 'ocp:\n  horizon: 3\n' >"$work/bad.yaml"
