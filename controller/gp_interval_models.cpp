@@ -86,8 +86,9 @@ const std::vector<Eigen::Index>& GpIntervalModels::neighbours(int j, int output)
 
 long GpIntervalModels::factorisations() const {
   long total = 0;
-  for (const auto& node : nodes_)
+  for (const auto& node : nodes_) {
     total += node->dvy.factorisations + node->dyaw_rate.factorisations;
+  }
   return total;
 }
 

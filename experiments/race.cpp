@@ -69,10 +69,11 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
           << r.command.steer << ',' << r.command.tv << ',' << toString(r.source) << ','
           << r.solve_status << ',' << r.iterations << ',' << r.solve_ms << ',' << r.max_slack_m
           << ',' << r.footprint_violation_m << ',';
-      if (r.one_step_error)
+      if (r.one_step_error) {
         out << (*r.one_step_error)(0) << ',' << (*r.one_step_error)(1);
-      else
+      } else {
         out << ',';
+      }
       out << '\n';
     }
   });
@@ -233,7 +234,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       ++outcome.one_step_predictions;
     }
     NmpcStep step = lap->controller.step(observation);
-    if (hooks.perturb) hooks.perturb(now, step.command);
+    // A safe stop is never perturbed: it is what keeps a failing run from harm.
+    if (hooks.perturb && step.source != CommandSource::kSafeStop) hooks.perturb(now, step.command);
     vehicle.send(step.command);
     have_prediction = step.predicted_velocity.has_value();
     if (have_prediction) prediction = step.predicted_velocity->tail<2>();

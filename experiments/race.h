@@ -117,7 +117,7 @@ struct RaceHooks {
   /// Called as lap `lap` (1-based) begins, from the second lap on: may change the NMPC,
   /// OCP, Ipopt and line settings of that lap (the controller is rebuilt with them).
   std::function<void(int lap, RaceConfig& config)> before_lap;
-  /// Called on every command before it is sent, with the time [s].
+  /// Called on every command but a safe stop before it is sent, with the time [s].
   std::function<void(double time, Command& command)> perturb;
   /// Called after every control step with its log row and the plant's true state.
   std::function<void(const RaceLogRow& row, const sim::PlantState& truth)> after_step;

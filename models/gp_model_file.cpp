@@ -25,8 +25,9 @@ GpOutputModel readOutput(const JsonFieldReader& r, const nlohmann::json& node,
   out.hyper.noise_std = r.number(r.member(node, "noise_std", path), field("noise_std"), true);
   out.output_mean = r.number(r.member(node, "output_mean", path), field("output_mean"), false);
   const nlohmann::json& inputs = r.member(node, "sod_inputs", path);
-  if (!inputs.is_array() || inputs.empty())
+  if (!inputs.is_array() || inputs.empty()) {
     r.fail(field("sod_inputs"), "must be a non-empty array");
+  }
   out.sod_inputs.resize(static_cast<Eigen::Index>(inputs.size()), 6);
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     out.sod_inputs.row(static_cast<Eigen::Index>(i)) =

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, and runs the main job (the README's first
-# command). Today the main job describes the default track, computes its minimum-curvature
-# reference line and runs the simulator's open-loop manoeuvres (straight-line acceleration,
-# step steer, ramp steer), races three laps with the nominal NMPC, collects GP data and
-# trains the GP (the paper's Tab. sim_comp_err) into results/; the full simulation study
-# (collect, train, race both controllers, report, render) joins it as those parts land.
+# command): the paper's simulation study on the default track. It describes the track,
+# computes its minimum-curvature reference line, runs the simulator's open-loop manoeuvres
+# (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
+# NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
+# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), then repeats collect,
+# train, race and compare under a large model mismatch; all into results/ (about 35 min).
+# Rendering and the matplotlib report join it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -22,4 +24,24 @@ done
 "$kart" collect --track tracks/indoor180.csv --laps 3 --seed 2 --out results/data_validation
 "$kart" train --data results/data_train/dataset.csv --validation results/data_validation/dataset.csv \
   --out results/gp/model.json
+"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --laps 3 \
+  --out results/race_gp_indoor180
+"$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
+  --out results/compare_indoor180.md
+
+# The mismatch study: a plant with 15 % less grip and its CoG 5 cm back. The collecting
+# driver believes in less grip so that it survives (configs/collect_large_mismatch.yaml).
+large=(--mismatch configs/mismatch_large.yaml)
+collect_large=(--config configs/collect_large_mismatch.yaml "${large[@]}")
+"$kart" collect --track tracks/indoor180.csv --laps 10 --seed 1 "${collect_large[@]}" \
+  --out results/mismatch_large/data_train
+"$kart" collect --track tracks/indoor180.csv --laps 3 --seed 2 "${collect_large[@]}" \
+  --out results/mismatch_large/data_validation
+"$kart" train --data results/mismatch_large/data_train/dataset.csv \
+  --validation results/mismatch_large/data_validation/dataset.csv --out results/mismatch_large/gp/model.json
+"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --out results/mismatch_large/race_nominal
+"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --controller gp \
+  --gp results/mismatch_large/gp/model.json --out results/mismatch_large/race_gp
+"$kart" compare --runs results/mismatch_large/race_nominal results/mismatch_large/race_gp \
+  --out results/mismatch_large/compare.md
 echo "results are in $(pwd)/results"
