@@ -33,9 +33,25 @@ TEST(SimConfig, DefaultMismatchIsSmallButReal) {
   // Everything the mismatch does not name is the nominal kart's.
   EXPECT_EQ(plant.chassis.cog_to_front_m, nominal.chassis.cog_to_front_m);
   EXPECT_EQ(plant.steering.map_cubic, nominal.steering.map_cubic);
-  const KartParams same = plantParams(nominal, MismatchConfig{1.0, 1.0, 1.0, 1.0, 1.0, 0.0});
+  const KartParams same = plantParams(nominal, MismatchConfig{1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0});
   EXPECT_EQ(same.tyre_front.d, nominal.tyre_front.d);
   EXPECT_EQ(same.chassis.yaw_inertia_kgm2, nominal.chassis.yaw_inertia_kgm2);
+}
+
+TEST(SimConfig, ShiftedCentreOfMassMovesTheAxlesNotTheBody) {
+  const KartParams nominal;
+  MismatchConfig mismatch;
+  mismatch.cog_forward_shift_m = -0.05;  // 5 cm back
+  const KartParams plant = plantParams(nominal, mismatch);
+  EXPECT_NEAR(plant.chassis.cog_to_front_m, nominal.chassis.cog_to_front_m + 0.05, 1e-15);
+  EXPECT_NEAR(plant.chassis.cog_to_rear_m, nominal.chassis.cog_to_rear_m - 0.05, 1e-15);
+  EXPECT_NEAR(plant.wheelbase(), nominal.wheelbase(), 1e-15);
+  EXPECT_NEAR(plant.chassis.footprint_front_m, nominal.chassis.footprint_front_m + 0.05, 1e-15);
+  EXPECT_NEAR(plant.chassis.footprint_rear_m, nominal.chassis.footprint_rear_m - 0.05, 1e-15);
+  SimConfig config;
+  config.mismatch.cog_forward_shift_m = 0.5;
+  test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
+                         {"sim.yaml", 0, "mismatch.cog_forward_shift_m", "0.4"});
 }
 
 TEST(SimConfig, RejectsRatesThatDoNotDivideThePhysicsRate) {
