@@ -40,6 +40,11 @@ kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_tes
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)
 kart_add_test(controller_nmpc_test controller/nmpc_test.cpp DEPS kart_controller)
+# Counts the program's heap allocations (replaces malloc): for the real-time path's tests.
+add_library(kart_allocation_counter STATIC test_util/allocation_counter.cpp)
+target_include_directories(kart_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
+kart_add_test(controller_riccati_test controller/riccati_test.cpp
+              DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
               DEPS kart_controller)
 

@@ -1,0 +1,125 @@
+#pragma once
+// The Riccati recursion for linear-quadratic OCPs: the kernel of the structured QP solver
+// (issue 7). Every Newton step of an interior-point method on an OCP-structured QP is an
+// equality-constrained LQ problem (the barrier adds diagonal terms to Q and R), and the
+// recursion solves it in O(N (nx + nu)^3) with fixed-size matrices and memory sized once:
+//
+//   min  sum_k 1/2 [x_k; u_k]' [Q_k S_k'; S_k R_k] [x_k; u_k] + q_k' x_k + r_k' u_k
+//        + 1/2 x_N' Q_N x_N + q_N' x_N
+//   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k  (k = 0..N-1),  x_0 given.
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <stdexcept>
+#include <vector>
+
+namespace kart {
+
+/// One stage of an LQ problem with nx states and nu inputs (the comment above: Q, R, S,
+/// q, r, A, B, b).
+template <int Nx, int Nu>
+struct LqStage {
+  Eigen::Matrix<double, Nx, Nx> q_xx = Eigen::Matrix<double, Nx, Nx>::Zero();  ///< Q
+  Eigen::Matrix<double, Nu, Nu> r_uu = Eigen::Matrix<double, Nu, Nu>::Zero();  ///< R
+  Eigen::Matrix<double, Nu, Nx> s_ux = Eigen::Matrix<double, Nu, Nx>::Zero();  ///< S
+  Eigen::Matrix<double, Nx, 1> q_x = Eigen::Matrix<double, Nx, 1>::Zero();     ///< q
+  Eigen::Matrix<double, Nu, 1> r_u = Eigen::Matrix<double, Nu, 1>::Zero();     ///< r
+  Eigen::Matrix<double, Nx, Nx> a = Eigen::Matrix<double, Nx, Nx>::Zero();     ///< A
+  Eigen::Matrix<double, Nx, Nu> b = Eigen::Matrix<double, Nx, Nu>::Zero();     ///< B
+  Eigen::Matrix<double, Nx, 1> offset = Eigen::Matrix<double, Nx, 1>::Zero();  ///< b
+};
+
+/// An LQ problem over N stages, its solution and the recursion's workspace, all sized at
+/// construction: solve() allocates nothing.
+template <int Nx, int Nu>
+class RiccatiSolver {
+ public:
+  using StateVector = Eigen::Matrix<double, Nx, 1>;
+  using InputVector = Eigen::Matrix<double, Nu, 1>;
+  using StateMatrix = Eigen::Matrix<double, Nx, Nx>;
+
+  /// A problem of `stages` stages (N >= 1), all terms zero.
+  explicit RiccatiSolver(int stages)
+      : stages_(checked(stages)),
+        terminal_hessian_(StateMatrix::Zero()),
+        terminal_gradient_(StateVector::Zero()),
+        value_hessian_(stages + 1),
+        value_gradient_(stages + 1),
+        feedback_(stages),
+        feedforward_(stages),
+        x_(stages + 1),
+        u_(stages),
+        lambda_(stages + 1) {}
+
+  int stages() const { return static_cast<int>(stages_.size()); }
+  /// Stage k's terms (k = 0..N-1), to be filled before solve().
+  LqStage<Nx, Nu>& stage(int k) { return stages_[static_cast<std::size_t>(k)]; }
+  const LqStage<Nx, Nu>& stage(int k) const { return stages_[static_cast<std::size_t>(k)]; }
+  /// The terminal cost 1/2 x_N' Q_N x_N + q_N' x_N: Q_N and q_N.
+  StateMatrix& terminalHessian() { return terminal_hessian_; }
+  const StateMatrix& terminalHessian() const { return terminal_hessian_; }
+  StateVector& terminalGradient() { return terminal_gradient_; }
+  const StateVector& terminalGradient() const { return terminal_gradient_; }
+
+  /// Solves from x_0 = x0. Returns false (and leaves the solution unspecified) if a
+  /// reduced input Hessian R_k + B_k' P_{k+1} B_k is not positive definite, i.e. the
+  /// problem is not strictly convex in the inputs.
+  bool solve(const StateVector& x0) {
+    const int n = stages();
+    value_hessian_[n] = terminal_hessian_;
+    value_gradient_[n] = terminal_gradient_;
+    for (int k = n - 1; k >= 0; --k) {
+      const LqStage<Nx, Nu>& s = stages_[k];
+      const StateMatrix& p_next = value_hessian_[k + 1];
+      const Eigen::Matrix<double, Nx, Nx> pa = p_next * s.a;
+      const Eigen::Matrix<double, Nx, Nu> pb = p_next * s.b;
+      const StateVector carried = p_next * s.offset + value_gradient_[k + 1];
+      const Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu + s.b.transpose() * pb;
+      const Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux + s.b.transpose() * pa;
+      const InputVector r_u_bar = s.r_u + s.b.transpose() * carried;
+      llt_.compute(r_bar);
+      if (llt_.info() != Eigen::Success) return false;
+      feedback_[k] = -llt_.solve(s_bar);
+      feedforward_[k] = -llt_.solve(r_u_bar);
+      StateMatrix& p = value_hessian_[k];
+      p = s.q_xx + s.a.transpose() * pa + s_bar.transpose() * feedback_[k];
+      p = 0.5 * (p + p.transpose()).eval();  // keep it symmetric
+      value_gradient_[k] = s.q_x + s.a.transpose() * carried + s_bar.transpose() * feedforward_[k];
+    }
+    x_[0] = x0;
+    for (int k = 0; k < n; ++k) {
+      const LqStage<Nx, Nu>& s = stages_[k];
+      u_[k] = feedback_[k] * x_[k] + feedforward_[k];
+      x_[k + 1] = s.a * x_[k] + s.b * u_[k] + s.offset;
+    }
+    for (int k = 0; k <= n; ++k) lambda_[k] = value_hessian_[k] * x_[k] + value_gradient_[k];
+    return true;
+  }
+
+  /// The solution: states x_0..x_N, inputs u_0..u_{N-1}.
+  const StateVector& x(int k) const { return x_[static_cast<std::size_t>(k)]; }
+  const InputVector& u(int k) const { return u_[static_cast<std::size_t>(k)]; }
+  /// The multiplier of the dynamics constraint that defines x_k (k >= 1), i.e. the
+  /// derivative of the optimal cost-to-go at x_k; lambda(0) is that of x_0 = x0.
+  const StateVector& lambda(int k) const { return lambda_[static_cast<std::size_t>(k)]; }
+
+ private:
+  static int checked(int stages) {
+    if (stages < 1) throw std::invalid_argument("Riccati solver: need at least one stage");
+    return stages;
+  }
+
+  std::vector<LqStage<Nx, Nu>> stages_;
+  StateMatrix terminal_hessian_;
+  StateVector terminal_gradient_;
+  std::vector<StateMatrix> value_hessian_;               ///< P_k: the cost-to-go's Hessian
+  std::vector<StateVector> value_gradient_;              ///< p_k: its gradient at x = 0
+  std::vector<Eigen::Matrix<double, Nu, Nx>> feedback_;  ///< K_k: u_k = K_k x_k + k_k
+  std::vector<InputVector> feedforward_;                 ///< k_k
+  std::vector<StateVector> x_;
+  std::vector<InputVector> u_;
+  std::vector<StateVector> lambda_;
+  Eigen::LLT<Eigen::Matrix<double, Nu, Nu>> llt_;
+};
+
+}  // namespace kart
