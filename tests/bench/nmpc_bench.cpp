@@ -1,10 +1,13 @@
 // Ipopt solve times of the nominal NMPC: per control step over one closed-loop lap of
-// indoor180 (the baseline of the real-time issue), and one cold vs one warm solve.
+// indoor180 (the baseline of the real-time issue), and one cold vs one warm solve; and the
+// pieces of a solve with either model side by side: one shooting pass over the horizon
+// with sensitivities (what every iteration pays), and the GP's neighbour update.
 
 #include <benchmark/benchmark.h>
 
 #include <string>
 
+#include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
 #include "experiments/race.h"
 #include "models/nominal_model.h"
@@ -62,6 +65,81 @@ void BM_IpoptColdSolve(benchmark::State& state) { solveEnteringATurn(state, fals
 void BM_IpoptWarmSolve(benchmark::State& state) { solveEnteringATurn(state, true); }
 BENCHMARK(BM_IpoptColdSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IpoptWarmSolve)->Unit(benchmark::kMillisecond);
+
+/// The nominal OCP and the GP OCP (the shipped model, nn mode) of indoor180, and a plan
+/// entering the first U-turn to evaluate them along.
+struct BothOcps {
+  BothOcps()
+      : track(kart::loadTrack(kTrack)),
+        line(kart::computeMinCurvatureLine(track, {}).line),
+        nominal(params),
+        nominal_dynamics(nominal, track),
+        nominal_ocp(kart::OcpSettings{}, nominal_dynamics, line, params),
+        gp_file(kart::loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json")),
+        sod(gp_file),
+        gp_dynamics(sod, track),
+        nodes(gp_file, kart::GpControllerSettings{}, nominal_ocp.intervals()),
+        gp_ocp(kart::OcpSettings{}, gp_dynamics, line, params, &nodes) {
+    kart::StateVector x0 = kart::StateVector::Zero();
+    x0(kart::kVx) = 8.0;
+    kart::IpoptOcpSolver solver;
+    plan = solver.solve(nominal_ocp, s0, x0, nullptr).solution.primal;
+    nodes.prepare(plan);
+  }
+  /// One pass over every interval with sensitivities; returns a checksum.
+  static double shootingPass(const kart::Ocp& ocp, const kart::OcpTrajectory& plan, double s0) {
+    double sum = 0.0;
+    kart::StateJacobian a;
+    kart::InputJacobian b;
+    for (int j = 0; j < ocp.intervals(); ++j) {
+      sum += ocp.shoot(s0, j, plan.x[j], plan.u[j], &a, &b).sum() + a(0, 0) + b(0, 0);
+    }
+    return sum;
+  }
+  kart::KartParams params;
+  kart::Track track;
+  kart::ReferenceLine line;
+  kart::NominalModel nominal;
+  kart::SpatialDynamics nominal_dynamics;
+  kart::Ocp nominal_ocp;
+  kart::GpModelFile gp_file;
+  kart::SodGpModel sod;
+  kart::SpatialDynamics gp_dynamics;
+  kart::GpIntervalModels nodes;
+  kart::Ocp gp_ocp;
+  kart::OcpTrajectory plan;
+  double s0 = 20.0;
+};
+
+void BM_ShootingPassNominal(benchmark::State& state) {
+  const BothOcps f;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(BothOcps::shootingPass(f.nominal_ocp, f.plan, f.s0));
+}
+void BM_ShootingPassGpNearestNeighbour(benchmark::State& state) {
+  const BothOcps f;
+  for (auto _ : state) benchmark::DoNotOptimize(BothOcps::shootingPass(f.gp_ocp, f.plan, f.s0));
+}
+BENCHMARK(BM_ShootingPassNominal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShootingPassGpNearestNeighbour)->Unit(benchmark::kMillisecond);
+
+/// The NN update of one control step: every node's sets re-selected along a plan moved on
+/// by 0.5 m (alternating with the unshifted plan, so the sets change every call).
+void BM_GpNeighbourUpdate(benchmark::State& state) {
+  BothOcps f;
+  kart::OcpSolution previous;
+  previous.primal = f.plan;
+  const kart::OcpTrajectory moved = kart::shiftedSolution(f.gp_ocp, previous, 0.5).primal;
+  const long before = f.nodes.factorisations();
+  bool flip = false;
+  for (auto _ : state) {
+    f.nodes.prepare(flip ? f.plan : moved);
+    flip = !flip;
+  }
+  state.counters["factorisations_per_update"] = benchmark::Counter(
+      static_cast<double>(f.nodes.factorisations() - before), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_GpNeighbourUpdate)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
