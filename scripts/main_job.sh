@@ -5,7 +5,7 @@
 # (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
 # NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
 # LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), then repeats collect,
-# train, race and compare under a large model mismatch; all into results/ (about 35 min).
+# train, race and compare under a large model mismatch; all into results/ (about 45 min).
 # Rendering and the matplotlib report join it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
