@@ -45,6 +45,8 @@ add_library(kart_allocation_counter STATIC test_util/allocation_counter.cpp)
 target_include_directories(kart_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})
 kart_add_test(controller_riccati_test controller/riccati_test.cpp
               DEPS kart_controller kart_allocation_counter)
+kart_add_test(controller_structured_qp_test controller/structured_qp_test.cpp
+              DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
               DEPS kart_controller)
 
