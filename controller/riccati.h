@@ -49,7 +49,11 @@ class RiccatiSolver {
         feedforward_(stages),
         x_(stages + 1),
         u_(stages),
-        lambda_(stages + 1) {}
+        lambda_(stages + 1) {
+    // Eigen's LLT leaves its status unset until a first factorisation; set it so that a
+    // copy of a solver that never solved is well defined.
+    llt_.compute(Eigen::Matrix<double, Nu, Nu>::Identity());
+  }
 
   int stages() const { return static_cast<int>(stages_.size()); }
   /// Stage k's terms (k = 0..N-1), to be filled before solve().

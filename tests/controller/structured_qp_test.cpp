@@ -171,7 +171,7 @@ TEST(StructuredQpSolver, WithoutBoundsItIsTheRiccatiSolution) {
   for (int k = 0; k < kStages; ++k) EXPECT_LT((qp.u(k) - lq.u(k)).norm(), 1e-8);
 }
 
-TEST(StructuredQpSolver, SolvesWithoutAllocatingAndReportsAnInfeasibleQp) {
+TEST(StructuredQpSolver, SolvesWithoutAllocating) {
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   Qp qp(kStages);
   fillRandom(qp, 9);
@@ -179,8 +179,12 @@ TEST(StructuredQpSolver, SolvesWithoutAllocatingAndReportsAnInfeasibleQp) {
   const QpStatus status = qp.solve(Vx::Constant(0.3));
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_EQ(status, QpStatus::kSolved);
-  // Bounds that cross: no point satisfies them; a status, not a solution.
-  qp.setInputBounds(Vu::Constant(0.5), Vu::Constant(-0.5));
+}
+
+TEST(StructuredQpSolver, CrossingBoundsGiveAStatusNotASolution) {
+  Qp qp(kStages);
+  fillRandom(qp, 9);
+  qp.setInputBounds(Vu::Constant(0.5), Vu::Constant(-0.5));  // no point satisfies them
   EXPECT_NE(qp.solve(Vx::Constant(0.3)), QpStatus::kSolved);
 }
 
