@@ -98,13 +98,13 @@ std::pair<double, double> Ocp::trackBounds(double s) const {
   return {lower, upper};
 }
 
+SpatialDynamics Ocp::intervalDynamics(int j) const {
+  return {interval_models_ ? interval_models_->intervalModel(j) : dynamics_.model(), track()};
+}
+
 StateVector Ocp::shoot(double s0, int j, const StateVector& x, const InputVector& u,
                        StateJacobian* a, InputJacobian* b) const {
-  if (interval_models_ == nullptr) {
-    return integrateRk4(dynamics_, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
-  }
-  const SpatialDynamics interval(interval_models_->intervalModel(j), track());
-  return integrateRk4(interval, s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+  return integrateRk4(intervalDynamics(j), s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
 }
 
 StateVector Ocp::predict(double s0, const StateVector& x0, const OcpTrajectory& plan,
@@ -112,8 +112,7 @@ StateVector Ocp::predict(double s0, const StateVector& x0, const OcpTrajectory& 
   const double until = x0(kTime) + t;
   StateVector x = x0;
   for (int j = 0; j < intervals() && j < static_cast<int>(plan.u.size()); ++j) {
-    const SpatialDynamics interval(
-        interval_models_ ? interval_models_->intervalModel(j) : dynamics_.model(), track());
+    const SpatialDynamics interval = intervalDynamics(j);
     const double h = lengths_[j] / steps_[j];
     for (int i = 0; i < steps_[j]; ++i) {
       const double s = s0 + offsets_[j] + i * h;

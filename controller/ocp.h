@@ -217,6 +217,9 @@ class Ocp {
   StateVector stateAtTime(const OcpTrajectory& trajectory, double t) const;
 
  private:
+  /// The dynamics interval j is shot with: its own model, or dynamics().model().
+  SpatialDynamics intervalDynamics(int j) const;
+
   OcpSettings settings_;
   const SpatialDynamics& dynamics_;
   const ReferenceLine& reference_;

@@ -151,33 +151,12 @@ class StructuredQpSolver {
       r_lower = has_lower.cwiseProduct(z - lower - t_lower);
       r_upper = has_upper.cwiseProduct(upper - z - t_upper);
     }
-    /// Given the variable's step dz and the complementarity target (t lambda -> target,
-    /// with the corrector's second-order term if `correct`), the slack and multiplier steps.
-    void recover(const Vector& dz, double target, bool correct) {
-      dt_lower = has_lower.cwiseProduct(dz + r_lower);
-      dt_upper = has_upper.cwiseProduct(-dz + r_upper);
-      Vector c_lower = t_lower.cwiseProduct(lambda_lower).array() - target;
-      Vector c_upper = t_upper.cwiseProduct(lambda_upper).array() - target;
-      if (correct) {
-        c_lower += affine_dt_lower.cwiseProduct(affine_dlambda_lower);
-        c_upper += affine_dt_upper.cwiseProduct(affine_dlambda_upper);
-      }
-      dlambda_lower = -has_lower.cwiseProduct(
-          (c_lower + lambda_lower.cwiseProduct(dt_lower)).cwiseQuotient(t_lower));
-      dlambda_upper = -has_upper.cwiseProduct(
-          (c_upper + lambda_upper.cwiseProduct(dt_upper)).cwiseQuotient(t_upper));
-      if (!correct) {
-        affine_dt_lower = dt_lower;
-        affine_dt_upper = dt_upper;
-        affine_dlambda_lower = dlambda_lower;
-        affine_dlambda_upper = dlambda_upper;
-      }
-    }
     /// The Hessian diagonal lambda / t and the gradient the eliminated bounds add, for the
-    /// complementarity target (and corrector) of recover().
-    void condense(double target, bool correct, Vector& diagonal, Vector& gradient) const {
-      Vector c_lower = t_lower.cwiseProduct(lambda_lower).array() - target;
-      Vector c_upper = t_upper.cwiseProduct(lambda_upper).array() - target;
+    /// complementarity target t lambda -> target (with the corrector's second-order term if
+    /// `correct`); keeps the complementarity residuals for recover().
+    void condense(double target, bool correct, Vector& diagonal, Vector& gradient) {
+      c_lower = t_lower.cwiseProduct(lambda_lower).array() - target;
+      c_upper = t_upper.cwiseProduct(lambda_upper).array() - target;
       if (correct) {
         c_lower += affine_dt_lower.cwiseProduct(affine_dlambda_lower);
         c_upper += affine_dt_upper.cwiseProduct(affine_dlambda_upper);
@@ -190,6 +169,22 @@ class StructuredQpSolver {
           -lambda_lower + lambda_upper + has_lower.cwiseProduct(c_lower.cwiseQuotient(t_lower)) +
           w_lower.cwiseProduct(r_lower) - has_upper.cwiseProduct(c_upper.cwiseQuotient(t_upper)) -
           w_upper.cwiseProduct(r_upper);
+    }
+    /// Given the variable's step dz, the slack and multiplier steps for the target of the
+    /// last condense(); the predictor's (not `correct`) are kept for the corrector.
+    void recover(const Vector& dz, bool correct) {
+      dt_lower = has_lower.cwiseProduct(dz + r_lower);
+      dt_upper = has_upper.cwiseProduct(-dz + r_upper);
+      dlambda_lower = -has_lower.cwiseProduct(
+          (c_lower + lambda_lower.cwiseProduct(dt_lower)).cwiseQuotient(t_lower));
+      dlambda_upper = -has_upper.cwiseProduct(
+          (c_upper + lambda_upper.cwiseProduct(dt_upper)).cwiseQuotient(t_upper));
+      if (!correct) {
+        affine_dt_lower = dt_lower;
+        affine_dt_upper = dt_upper;
+        affine_dlambda_lower = dlambda_lower;
+        affine_dlambda_upper = dlambda_upper;
+      }
     }
     /// The largest step in (0, cap] keeping slacks and multipliers positive (times cap).
     double maxStep(double fraction) const {
@@ -235,6 +230,7 @@ class StructuredQpSolver {
       lambda_lower += alpha * dlambda_lower;
       lambda_upper += alpha * dlambda_upper;
     }
+    Vector c_lower = Vector::Zero(), c_upper = Vector::Zero();  ///< t lambda - target (+ corr.)
     Vector affine_dt_lower = Vector::Zero(), affine_dt_upper = Vector::Zero();
     Vector affine_dlambda_lower = Vector::Zero(), affine_dlambda_upper = Vector::Zero();
   };
@@ -336,8 +332,8 @@ class StructuredQpSolver {
         qp_.terminalHessian() * x_[n] + qp_.terminalGradient() + gradient_x;
     if (!newton_.solve(StateVector::Zero())) return false;
     for (int k = 0; k <= n; ++k) {
-      x_bounds_[k].recover(newton_.x(k), target, correct);
-      if (k < n) u_bounds_[k].recover(newton_.u(k), target, correct);
+      x_bounds_[k].recover(newton_.x(k), correct);
+      if (k < n) u_bounds_[k].recover(newton_.u(k), correct);
     }
     return true;
   }

@@ -13,17 +13,12 @@
 #include "controller/ipopt_solver.h"
 #include "controller/nmpc.h"
 #include "models/nominal_model.h"
+#include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
 namespace kart {
 namespace {
-
-IpoptSolverSettings untimed() {
-  IpoptSolverSettings settings;
-  settings.max_seconds = 600.0;
-  return settings;
-}
 
 /// A stadium, its centre line and the nominal model: the truth of these tests.
 struct World {
@@ -104,7 +99,7 @@ AccelerationOutput modelErrorAlong(const IntervalModels& models, const Accelerat
 
 TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
   World w;
-  IpoptOcpSolver solver(untimed());
+  IpoptOcpSolver solver(test::untimedIpopt());
   const double s0 = 110.0;  // a 12 m half circle ahead
   StateVector x0 = StateVector::Zero();
   x0(kVx) = 9.0;
@@ -176,7 +171,7 @@ std::vector<Eigen::Index> bruteForceNeighbours(const GpOutputModel& output,
 
 TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   World w;
-  IpoptOcpSolver ipopt(untimed());
+  IpoptOcpSolver ipopt(test::untimedIpopt());
   StateVector x0 = StateVector::Zero();
   x0(kVx) = 9.0;
   const SolveResult nominal = ipopt.solve(w.ocp, 5.0, x0, nullptr);

@@ -10,6 +10,7 @@
 
 #include "controller/ipopt_solver.h"
 #include "models/nominal_model.h"
+#include "tests/controller/controller_fixtures.h"
 #include "tests/tracks/track_fixtures.h"
 
 namespace kart {
@@ -30,13 +31,7 @@ class FailingSolver final : public OcpSolver {
     return result;
   }
   std::string name() const override { return "failing"; }
-  /// A time cap too long to bind: the test depends on iterations, never on the clock.
-  static IpoptSolverSettings untimed() {
-    IpoptSolverSettings settings;
-    settings.max_seconds = 600.0;
-    return settings;
-  }
-  IpoptOcpSolver ipopt{untimed()};
+  IpoptOcpSolver ipopt{test::untimedIpopt()};
   bool failing = false;
   double capped_violation = -1.0;  ///< >= 0: report kIterationLimit with this violation
   int calls = 0;

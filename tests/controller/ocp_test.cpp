@@ -12,6 +12,7 @@
 #include "controller/ipopt_solver.h"
 #include "controller/rk4.h"
 #include "models/nominal_model.h"
+#include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/numeric_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
@@ -32,13 +33,6 @@ struct Fixture {
   SpatialDynamics dynamics;
   Ocp ocp;
 };
-
-/// Ipopt with a time cap too long to bind: tests depend on iterations, never on the clock.
-IpoptSolverSettings untimed() {
-  IpoptSolverSettings settings;
-  settings.max_seconds = 600.0;
-  return settings;
-}
 
 Track stadium() { return Track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)); }
 
@@ -140,7 +134,7 @@ TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
   // Receding horizon on a 300 m straight, each new state taken from the last plan 50 ms on:
   // the commanded acceleration ramps up and the kart reaches vx_max, and never passes it.
   const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
-  IpoptOcpSolver solver(untimed());
+  IpoptOcpSolver solver(test::untimedIpopt());
   double s = 5.0;
   StateVector x = stateAt(10.0);
   std::optional<OcpSolution> warm;
@@ -167,7 +161,7 @@ TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
 
 TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
   const Fixture f(stadium());
-  IpoptOcpSolver solver(untimed());
+  IpoptOcpSolver solver(test::untimedIpopt());
   const double s0 = 110.0;  // the end of the straight, a 12 m half circle ahead
   StateVector x0 = stateAt(9.0);
   x0(kEy) = -0.5;
@@ -186,7 +180,7 @@ TEST(Ocp, PredictionFromTheMeasurementLandsOnThePlansNodes) {
   // x0 reaches each node's state when the clock reaches that node's time; between nodes
   // it matches a fine integration of the interval cut at that time.
   const Fixture f(stadium());
-  IpoptOcpSolver solver(untimed());
+  IpoptOcpSolver solver(test::untimedIpopt());
   const double s0 = 110.0;
   const StateVector x0 = stateAt(9.0);
   const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
@@ -218,7 +212,7 @@ TEST(Ocp, PredictionFromTheMeasurementLandsOnThePlansNodes) {
 
 TEST(IpoptOcpSolver, WarmStartNeedsFewerIterationsThanCold) {
   const Fixture f(stadium());
-  IpoptOcpSolver solver(untimed());
+  IpoptOcpSolver solver(test::untimedIpopt());
   const double s0 = 105.0;
   const StateVector x0 = stateAt(10.0);
   const SolveResult first = solver.solve(f.ocp, s0, x0, nullptr);

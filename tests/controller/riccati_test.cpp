@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-#include <random>
 
+#include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/allocation_counter.h"
 
 namespace kart {
@@ -19,32 +19,11 @@ using Solver = RiccatiSolver<kNx, kNu>;
 
 /// A random strictly convex LQ problem with stable-ish dynamics.
 void fillRandom(Solver& solver, unsigned seed) {
-  std::mt19937_64 random(seed);
-  std::normal_distribution<double> normal;
-  auto matrix = [&](int rows, int cols) {
-    Eigen::MatrixXd m(rows, cols);
-    for (int i = 0; i < rows; ++i) {
-      for (int j = 0; j < cols; ++j) m(i, j) = normal(random);
-    }
-    return m;
-  };
-  for (int k = 0; k < solver.stages(); ++k) {
-    LqStage<kNx, kNu>& s = solver.stage(k);
-    const Eigen::MatrixXd root = matrix(kNx + kNu, kNx + kNu);
-    Eigen::MatrixXd h = 0.1 * root * root.transpose();
-    h.bottomRightCorner(kNu, kNu) += 0.5 * Eigen::MatrixXd::Identity(kNu, kNu);
-    s.q_xx = h.topLeftCorner(kNx, kNx);
-    s.s_ux = h.bottomLeftCorner(kNu, kNx);
-    s.r_uu = h.bottomRightCorner(kNu, kNu);
-    s.q_x = matrix(kNx, 1);
-    s.r_u = matrix(kNu, 1);
-    s.a = Eigen::MatrixXd::Identity(kNx, kNx) + 0.1 * matrix(kNx, kNx);
-    s.b = 0.3 * matrix(kNx, kNu);
-    s.offset = 0.1 * matrix(kNx, 1);
-  }
-  const Eigen::MatrixXd root = matrix(kNx, kNx);
+  test::GaussianMatrices draw(seed);
+  test::fillRandomStages(solver, draw, {0.5, 0.0, 1.0, 0.1});
+  const Eigen::MatrixXd root = draw(kNx, kNx);
   solver.terminalHessian() = root * root.transpose();
-  solver.terminalGradient() = matrix(kNx, 1);
+  solver.terminalGradient() = draw(kNx, 1);
 }
 
 /// The same problem as one dense KKT system over w = [x_0..x_N, u_0..u_{N-1}] with the

@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
-#include <random>
 
+#include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/allocation_counter.h"
 
 namespace kart {
@@ -23,31 +23,10 @@ using Vu = Eigen::Matrix<double, kNu, 1>;
 
 /// Random convex stage terms; bounds tight enough that many are active.
 void fillRandom(Qp& solver, unsigned seed) {
-  std::mt19937_64 random(seed);
-  std::normal_distribution<double> normal;
-  auto matrix = [&](int rows, int cols) {
-    Eigen::MatrixXd m(rows, cols);
-    for (int i = 0; i < rows; ++i) {
-      for (int j = 0; j < cols; ++j) m(i, j) = normal(random);
-    }
-    return m;
-  };
-  for (int k = 0; k < solver.stages(); ++k) {
-    LqStage<kNx, kNu>& s = solver.qp().stage(k);
-    const Eigen::MatrixXd root = matrix(kNx + kNu, kNx + kNu);
-    Eigen::MatrixXd h = 0.1 * root * root.transpose();
-    h.diagonal().array() += 0.1;
-    s.q_xx = h.topLeftCorner(kNx, kNx);
-    s.s_ux = h.bottomLeftCorner(kNu, kNx);
-    s.r_uu = h.bottomRightCorner(kNu, kNu);
-    s.q_x = 3.0 * matrix(kNx, 1);
-    s.r_u = 3.0 * matrix(kNu, 1);
-    s.a = Eigen::MatrixXd::Identity(kNx, kNx) + 0.05 * matrix(kNx, kNx);
-    s.b = 0.3 * matrix(kNx, kNu);
-    s.offset = 0.1 * matrix(kNx, 1);
-  }
+  test::GaussianMatrices draw(seed);
+  test::fillRandomStages(solver.qp(), draw, {0.0, 0.1, 3.0, 0.05});
   solver.qp().terminalHessian() = Eigen::Matrix<double, kNx, kNx>::Identity();
-  solver.qp().terminalGradient() = matrix(kNx, 1);
+  solver.qp().terminalGradient() = draw(kNx, 1);
   Vx x_lb = Vx::Constant(-1.0), x_ub = Vx::Constant(1.0);
   x_lb(8) = -Qp::kInfinity;  // one free state, as the OCP's time
   x_ub(8) = Qp::kInfinity;
