@@ -1,32 +1,42 @@
 #pragma once
-// An interior-point solver for OCP-structured QPs (issue 7, first part: box bounds):
+// An interior-point solver for OCP-structured QPs (issue 7):
 //
 //   min  sum_k 1/2 [x_k; u_k]' [Q_k S_k'; S_k R_k] [x_k; u_k] + q_k' x_k + r_k' u_k
 //        + 1/2 x_N' Q_N x_N + q_N' x_N
 //   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k,   x_0 = x0,
-//        x_lb <= x_k <= x_ub (k = 1..N),   u_lb <= u_k <= u_ub (k = 0..N-1).
+//        x_lb <= x_k <= x_ub (k = 1..N),   u_lb <= u_k <= u_ub (k = 0..N-1),
+//        g_lb_k <= C_k x_k + D_k u_k <= g_ub_k (k = 0..N-1),  g_lb_N <= C_N x_N <= g_ub_N,
 //
-// Primal-dual, infeasible start, Mehrotra predictor-corrector. Each bound i of a variable
-// z has a slack t_i = z - lb (or ub - z) > 0 and a multiplier lambda_i > 0; eliminating
-// them leaves, per Newton step, an equality-constrained LQ problem whose Hessian has the
-// diagonal lambda / t added, solved by the Riccati recursion (controller/riccati.h). At
-// convergence a polish re-solves the active set exactly (active bounds pinned by a
-// penalty), since an interior point is only sqrt(mu)-accurate along weakly active bounds.
-// All memory is sized at construction; solve() allocates nothing. Bounds beyond +-1e19
-// are absent. Still to come (issue 7): general linear constraints, soft constraints.
+// with Ng general rows per stage (rows with both bounds beyond +-1e19 are absent). Soft
+// constraints are slack inputs with their own cost and bounds, as the OCP's eta.
+//
+// Primal-dual, infeasible start, Mehrotra predictor-corrector. Each bound i of a quantity
+// z (a variable or a general row) has a slack t_i = z - lb (or ub - z) > 0 and a
+// multiplier lambda_i > 0; eliminating them leaves, per Newton step, an
+// equality-constrained LQ problem whose Hessian has lambda / t added (on the diagonal for
+// box bounds, as C' W C for general rows), solved by the Riccati recursion
+// (controller/riccati.h). At convergence a polish re-solves the active set exactly (active
+// constraints pinned by a penalty), since an interior point is only sqrt(mu)-accurate along
+// weakly active constraints. All memory is sized at construction; solve() allocates nothing.
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "controller/riccati.h"
 
 namespace kart {
 
-/// How a structured QP solve ended: solved, out of iterations, or failed (a Newton step
-/// could not be factorised, or the iterate is no longer finite).
-enum class QpStatus { kSolved, kIterationLimit, kFailed };
+/// How a structured QP solve ended.
+enum class QpStatus {
+  kSolved,          ///< every residual and the complementarity below the tolerance
+  kIterationLimit,  ///< out of iterations with a (nearly) feasible iterate
+  kInfeasible,      ///< bounds that cross, or out of iterations with the constraints violated
+  kNonConvex,       ///< a Newton step's reduced Hessian is not positive definite
+  kFailed,          ///< the iterate is no longer finite
+};
 
 /// Settings of the interior-point iterations.
 struct StructuredQpSettings {
@@ -37,15 +47,32 @@ struct StructuredQpSettings {
   /// and the others dropped (0: no polish). An interior point is only sqrt(mu)-accurate
   /// along weakly active bounds; the polish gives the active set's exact solution up to
   /// multiplier / penalty.
-  double polish_penalty = 1e10;
+  double polish_penalty = 1e8;
+  /// Active-set corrections of the polish at most (each one LQ solve).
+  int polish_rounds = 4;
+  /// Augmented-Lagrangian refinements after them (each one LQ solve): each shrinks the
+  /// penalty's error multiplier / penalty by about the ratio of curvature to penalty.
+  int polish_refinements = 2;
 };
 
-/// The solver of one QP shape (nx states, nu inputs, N stages). Not thread-safe.
-template <int Nx, int Nu>
+/// Ng general rows lb <= C x_k + D u_k <= ub of one stage (D unused at the terminal node).
+template <int Nx, int Nu, int Ng>
+struct GeneralConstraints {
+  Eigen::Matrix<double, Ng, Nx> c = Eigen::Matrix<double, Ng, Nx>::Zero();
+  Eigen::Matrix<double, Ng, Nu> d = Eigen::Matrix<double, Ng, Nu>::Zero();
+  Eigen::Matrix<double, Ng, 1> lower = Eigen::Matrix<double, Ng, 1>::Constant(-1e20);
+  Eigen::Matrix<double, Ng, 1> upper = Eigen::Matrix<double, Ng, 1>::Constant(1e20);
+};
+
+/// The solver of one QP shape (nx states, nu inputs, ng general rows per stage, N stages).
+/// Not thread-safe.
+template <int Nx, int Nu, int Ng = 1>
 class StructuredQpSolver {
  public:
   using StateVector = Eigen::Matrix<double, Nx, 1>;
   using InputVector = Eigen::Matrix<double, Nu, 1>;
+  using RowVector = Eigen::Matrix<double, Ng, 1>;
+  using Constraints = GeneralConstraints<Nx, Nu, Ng>;
   static constexpr double kInfinity = 1e19;
 
   /// A QP of `stages` stages; its terms are those of an LQ problem (qp()) plus the bounds.
@@ -57,7 +84,10 @@ class StructuredQpSolver {
         u_(stages, InputVector::Zero()),
         nu_(stages + 1, StateVector::Zero()),
         x_bounds_(stages + 1),
-        u_bounds_(stages) {
+        u_bounds_(stages),
+        general_(stages + 1),
+        g_bounds_(stages + 1),
+        g_(stages + 1, RowVector::Zero()) {
     x_lb_.setConstant(-kInfinity);
     x_ub_.setConstant(kInfinity);
     u_lb_.setConstant(-kInfinity);
@@ -76,30 +106,35 @@ class StructuredQpSolver {
     u_lb_ = lower;
     u_ub_ = upper;
   }
+  /// Stage k's general rows (k = 0..N; at k = N only C is used). All absent by default.
+  Constraints& constraints(int k) { return general_[static_cast<std::size_t>(k)]; }
+  const Constraints& constraints(int k) const { return general_[static_cast<std::size_t>(k)]; }
 
   /// Solves from x_0 = x0. Returns the status; the iterate is the solution if kSolved.
   QpStatus solve(const StateVector& x0) {
     const int n = stages();
     polished_ = false;
-    initialise(x0);
-    for (iterations_ = 0; iterations_ < settings_.max_iterations; ++iterations_) {
+    iterations_ = 0;
+    if (!initialise(x0)) return QpStatus::kInfeasible;
+    for (; iterations_ < settings_.max_iterations; ++iterations_) {
       const double mu = meanComplementarity();
       if (residualNorm() <= settings_.tolerance && mu <= settings_.tolerance) {
         if (settings_.polish_penalty > 0.0) polished_ = polish();
         return QpStatus::kSolved;
       }
       // Predictor (affine scaling): the Newton step for t lambda = 0.
-      if (!newtonStep(0.0, false)) return QpStatus::kFailed;
+      if (!newtonStep(0.0, false)) return nearlyDone(mu);
       const double alpha_affine = stepLength(1.0);
       const double mu_affine = complementarityAfter(alpha_affine);
       const double sigma = std::pow(std::clamp(mu_affine / std::max(mu, 1e-300), 0.0, 1.0), 3);
       // Corrector: centring sigma mu and the predictor's second-order term.
-      if (!newtonStep(sigma * mu, true)) return QpStatus::kFailed;
+      if (!newtonStep(sigma * mu, true)) return nearlyDone(mu);
       const double alpha = stepLength(settings_.fraction_to_boundary);
       for (int k = 0; k <= n; ++k) {
         if (k > 0) x_[k] += alpha * newton_.x(k);
         nu_[k] = (1.0 - alpha) * nu_[k] + alpha * newton_.lambda(k);
         x_bounds_[k].step(alpha);
+        g_bounds_[k].step(alpha);
         if (k < n) {
           u_[k] += alpha * newton_.u(k);
           u_bounds_[k].step(alpha);
@@ -107,9 +142,12 @@ class StructuredQpSolver {
       }
       if (!std::isfinite(residualNorm())) return QpStatus::kFailed;
     }
-    return residualNorm() <= settings_.tolerance && meanComplementarity() <= settings_.tolerance
-               ? QpStatus::kSolved
-               : QpStatus::kIterationLimit;
+    if (residualNorm() <= settings_.tolerance && meanComplementarity() <= settings_.tolerance) {
+      return QpStatus::kSolved;
+    }
+    // Out of iterations: still infeasible means (most likely) no feasible point exists.
+    return primal_residual_ > std::sqrt(settings_.tolerance) ? QpStatus::kInfeasible
+                                                             : QpStatus::kIterationLimit;
   }
 
   const StateVector& x(int k) const { return x_[static_cast<std::size_t>(k)]; }
@@ -121,6 +159,11 @@ class StructuredQpSolver {
   const StateVector& stateUpperMultiplier(int k) const { return x_bounds_[k].lambda_upper; }
   const InputVector& inputLowerMultiplier(int k) const { return u_bounds_[k].lambda_lower; }
   const InputVector& inputUpperMultiplier(int k) const { return u_bounds_[k].lambda_upper; }
+  /// Multipliers of stage k's general rows (lower, upper); 0 where a bound is absent.
+  const RowVector& generalLowerMultiplier(int k) const { return g_bounds_[k].lambda_lower; }
+  const RowVector& generalUpperMultiplier(int k) const { return g_bounds_[k].lambda_upper; }
+  /// Stage k's general rows C x_k + D u_k at the iterate.
+  const RowVector& generalRows(int k) const { return g_[static_cast<std::size_t>(k)]; }
   int iterations() const { return iterations_; }
   /// Whether the last solve's solution is the polished one.
   bool polished() const { return polished_; }
@@ -212,14 +255,60 @@ class StructuredQpSolver {
                  .dot(lambda_upper + alpha * dlambda_upper);
     }
     int count() const { return static_cast<int>(has_lower.sum() + has_upper.sum()); }
-    /// After a polish: multipliers rho (bound - z) on the active bounds, 0 on the others,
-    /// slacks the distances.
-    void pinned(const Vector& z, const Vector& lower, const Vector& upper, double rho) {
+    /// The polish's guess of the active set: +1 on the lower bound, -1 on the upper, 0 not
+    /// active, by multiplier above slack.
+    void guessActive() {
       for (int i = 0; i < Size; ++i) {
-        const bool low = has_lower(i) > 0.0 && lambda_lower(i) > t_lower(i);
-        const bool up = !low && has_upper(i) > 0.0 && lambda_upper(i) > t_upper(i);
-        lambda_lower(i) = low ? std::max(0.0, rho * (lower(i) - z(i))) : 0.0;
-        lambda_upper(i) = up ? std::max(0.0, rho * (z(i) - upper(i))) : 0.0;
+        side(i) = has_lower(i) > 0.0 && lambda_lower(i) > t_lower(i)   ? 1.0
+                  : has_upper(i) > 0.0 && lambda_upper(i) > t_upper(i) ? -1.0
+                                                                       : 0.0;
+      }
+      shift.setZero();
+    }
+    /// The bound each side pins to (0 where none), moved by the refinement's shift.
+    Vector pinTarget(const Vector& lower, const Vector& upper) const {
+      return (side.array() > 0.0)
+          .select(lower + shift, (side.array() < 0.0).select(upper + shift, Vector::Zero()));
+    }
+    /// The penalty forces of the pinned bounds (>= 0 when they push the right way).
+    Vector forces(const Vector& z, const Vector& lower, const Vector& upper, double rho) const {
+      return rho * side.cwiseProduct(pinTarget(lower, upper) - z);
+    }
+    /// Moves each pinned target by the distance z missed its bound by, so that the next
+    /// solve (an augmented-Lagrangian step) lands on the bound itself.
+    void refine(const Vector& z, const Vector& lower, const Vector& upper) {
+      const Vector bound = (side.array() > 0.0).select(lower, upper);
+      shift += side.cwiseAbs().cwiseProduct(bound - z);
+    }
+    /// One active-set correction after a polish solve gave z: a pinned bound whose penalty
+    /// force rho (bound - z) pulls the wrong way by more than `force_slack` is released, a
+    /// free bound violated by more than `slack` is pinned. Returns whether anything changed.
+    bool review(const Vector& z, const Vector& lower, const Vector& upper, double rho,
+                double force_slack, double slack) {
+      const Vector force = forces(z, lower, upper, rho);
+      bool changed = false;
+      for (int i = 0; i < Size; ++i) {
+        const double bound = side(i) > 0.0 ? lower(i) : upper(i);
+        if (side(i) != 0.0 && force(i) < -force_slack * (1.0 + std::abs(bound))) {
+          side(i) = 0.0;
+          changed = true;
+        } else if (side(i) == 0.0 && has_lower(i) > 0.0 && z(i) < lower(i) - slack) {
+          side(i) = 1.0;
+          changed = true;
+        } else if (side(i) == 0.0 && has_upper(i) > 0.0 && z(i) > upper(i) + slack) {
+          side(i) = -1.0;
+          changed = true;
+        }
+      }
+      return changed;
+    }
+    /// After an accepted polish: multipliers the penalty forces on the pinned bounds, 0 on
+    /// the others; slacks the distances.
+    void pinned(const Vector& z, const Vector& lower, const Vector& upper, double rho) {
+      const Vector force = forces(z, lower, upper, rho).cwiseMax(0.0);
+      for (int i = 0; i < Size; ++i) {
+        lambda_lower(i) = side(i) > 0.0 ? force(i) : 0.0;
+        lambda_upper(i) = side(i) < 0.0 ? force(i) : 0.0;
         t_lower(i) = has_lower(i) > 0.0 ? std::max(0.0, z(i) - lower(i)) : 1.0;
         t_upper(i) = has_upper(i) > 0.0 ? std::max(0.0, upper(i) - z(i)) : 1.0;
       }
@@ -231,87 +320,142 @@ class StructuredQpSolver {
       lambda_upper += alpha * dlambda_upper;
     }
     Vector c_lower = Vector::Zero(), c_upper = Vector::Zero();  ///< t lambda - target (+ corr.)
+    Vector side = Vector::Zero();   ///< the polish's active set (see guessActive())
+    Vector shift = Vector::Zero();  ///< the pinned targets' refinement (see refine())
     Vector affine_dt_lower = Vector::Zero(), affine_dt_upper = Vector::Zero();
     Vector affine_dlambda_lower = Vector::Zero(), affine_dlambda_upper = Vector::Zero();
   };
 
-  void initialise(const StateVector& x0) {
+  /// When a Newton step cannot be factorised: far from the solution the QP is not convex;
+  /// close to it (residuals and mu below sqrt(tolerance)) the barrier terms have outgrown
+  /// the recursion's precision, and the polish finishes the solve.
+  QpStatus nearlyDone(double mu) {
+    const double close = std::sqrt(settings_.tolerance);
+    if (residualNorm() <= close && mu <= close && settings_.polish_penalty > 0.0 && polish()) {
+      polished_ = true;
+      return QpStatus::kSolved;
+    }
+    return QpStatus::kNonConvex;
+  }
+
+  /// Resets the iterate; false if some bound pair crosses.
+  bool initialise(const StateVector& x0) {
     const int n = stages();
+    if (!((x_lb_.array() <= x_ub_.array()).all() && (u_lb_.array() <= u_ub_.array()).all())) {
+      return false;
+    }
     x_[0] = x0;
+    bound_count_ = 0;
     for (int k = 0; k <= n; ++k) {
+      const Constraints& g = general_[k];
+      if (!(g.lower.array() <= g.upper.array()).all()) return false;
       if (k > 0) {
         x_bounds_[k].reset(x_lb_, x_ub_);
       } else {
         x_bounds_[k].reset(StateVector::Constant(-kInfinity), StateVector::Constant(kInfinity));
       }
-      if (k < n) u_bounds_[k].reset(u_lb_, u_ub_);
+      g_bounds_[k].reset(g.lower, g.upper);
+      bound_count_ += x_bounds_[k].count() + g_bounds_[k].count();
+      if (k < n) {
+        u_bounds_[k].reset(u_lb_, u_ub_);
+        bound_count_ += u_bounds_[k].count();
+      }
     }
-    bound_count_ = 0;
-    for (int k = 0; k <= n; ++k) {
-      bound_count_ += x_bounds_[k].count() + (k < n ? u_bounds_[k].count() : 0);
-    }
+    return true;
   }
 
-  double meanComplementarity() const {
-    if (bound_count_ == 0) return 0.0;
-    return complementarityAfter(0.0);
-  }
+  double meanComplementarity() const { return complementarityAfter(0.0); }
 
   double complementarityAfter(double alpha) const {
     if (bound_count_ == 0) return 0.0;
     double total = 0.0;
     for (int k = 0; k <= stages(); ++k) {
-      total += x_bounds_[k].complementarity(alpha);
+      total += x_bounds_[k].complementarity(alpha) + g_bounds_[k].complementarity(alpha);
       if (k < stages()) total += u_bounds_[k].complementarity(alpha);
     }
     return total / bound_count_;
   }
 
-  /// Stationarity, dynamics and bound residuals (inf norm); also refreshes the bounds'
-  /// primal residuals.
+  /// C x_k + D u_k of stage k (C x_N at the terminal node) for the given x and u.
+  RowVector rows(int k, const StateVector& x, const InputVector& u) const {
+    const Constraints& g = general_[k];
+    return k < stages() ? RowVector(g.c * x + g.d * u) : RowVector(g.c * x);
+  }
+
+  /// Stationarity, dynamics and constraint residuals (inf norm); keeps the primal part in
+  /// primal_residual_ and refreshes the constraints' residuals.
   double residualNorm() {
     const int n = stages();
-    double worst = 0.0;
+    double primal = 0.0, dual = 0.0;
+    auto worst = [](double& into, const auto& v) {
+      into = std::max(into, v.template lpNorm<Eigen::Infinity>());
+    };
     for (int k = 0; k <= n; ++k) {
+      const Constraints& g = general_[k];
+      g_[k] = rows(k, x_[k], k < n ? u_[k] : InputVector::Zero());
+      g_bounds_[k].residuals(g_[k], g.lower, g.upper);
+      worst(primal, g_bounds_[k].r_lower);
+      worst(primal, g_bounds_[k].r_upper);
       x_bounds_[k].residuals(x_[k], k > 0 ? x_lb_ : StateVector::Zero(),
                              k > 0 ? x_ub_ : StateVector::Zero());
-      worst = std::max({worst, x_bounds_[k].r_lower.template lpNorm<Eigen::Infinity>(),
-                        x_bounds_[k].r_upper.template lpNorm<Eigen::Infinity>()});
+      worst(primal, x_bounds_[k].r_lower);
+      worst(primal, x_bounds_[k].r_upper);
+      const RowVector g_force = g_bounds_[k].lambda_upper - g_bounds_[k].lambda_lower;
       StateVector gx;
       if (k < n) {
         const LqStage<Nx, Nu>& s = qp_.stage(k);
         u_bounds_[k].residuals(u_[k], u_lb_, u_ub_);
-        worst = std::max({worst, u_bounds_[k].r_lower.template lpNorm<Eigen::Infinity>(),
-                          u_bounds_[k].r_upper.template lpNorm<Eigen::Infinity>()});
+        worst(primal, u_bounds_[k].r_lower);
+        worst(primal, u_bounds_[k].r_upper);
         const InputVector gu = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u +
                                s.b.transpose() * nu_[k + 1] - u_bounds_[k].lambda_lower +
-                               u_bounds_[k].lambda_upper;
-        worst = std::max(worst, gu.template lpNorm<Eigen::Infinity>());
+                               u_bounds_[k].lambda_upper + g.d.transpose() * g_force;
+        worst(dual, gu);
         const StateVector defect = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
-        worst = std::max(worst, defect.template lpNorm<Eigen::Infinity>());
+        worst(primal, defect);
         gx = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x + s.a.transpose() * nu_[k + 1];
       } else {
         gx = qp_.terminalHessian() * x_[k] + qp_.terminalGradient();
       }
       if (k > 0) {
-        gx += -nu_[k] - x_bounds_[k].lambda_lower + x_bounds_[k].lambda_upper;
-        worst = std::max(worst, gx.template lpNorm<Eigen::Infinity>());
+        gx += -nu_[k] - x_bounds_[k].lambda_lower + x_bounds_[k].lambda_upper +
+              g.c.transpose() * g_force;
+        worst(dual, gx);
       }
     }
-    return worst;
+    primal_residual_ = primal;
+    return std::max(primal, dual);
+  }
+
+  /// Adds stage k's general rows, condensed to the weight `w` and gradient `gradient` in
+  /// row space, to the Newton step's Hessian and gradient (terminal node: x only).
+  template <class Hessian, class Gradient>
+  void addRows(int k, const RowVector& w, const RowVector& gradient, Hessian& q_xx, Gradient& q_x,
+               LqStage<Nx, Nu>* stage) const {
+    const Constraints& g = general_[k];
+    const Eigen::Matrix<double, Ng, Nx> wc = w.asDiagonal() * g.c;
+    q_xx.noalias() += g.c.transpose() * wc;
+    q_x.noalias() += g.c.transpose() * gradient;
+    if (stage != nullptr) {
+      stage->r_uu.noalias() += g.d.transpose() * w.asDiagonal() * g.d;
+      stage->s_ux.noalias() += g.d.transpose() * wc;
+      stage->r_u.noalias() += g.d.transpose() * gradient;
+    }
   }
 
   /// One Newton step towards t lambda = target (the corrector's if `correct`), into
-  /// newton_ (steps of x and u, new dynamics multipliers) and the bounds' steps.
+  /// newton_ (steps of x and u, new dynamics multipliers) and the constraints' steps.
   bool newtonStep(double target, bool correct) {
     const int n = stages();
     StateVector diagonal_x, gradient_x;
     InputVector diagonal_u, gradient_u;
+    RowVector diagonal_g, gradient_g;
     for (int k = 0; k < n; ++k) {
       const LqStage<Nx, Nu>& s = qp_.stage(k);
       LqStage<Nx, Nu>& d = newton_.stage(k);
       x_bounds_[k].condense(target, correct, diagonal_x, gradient_x);
       u_bounds_[k].condense(target, correct, diagonal_u, gradient_u);
+      g_bounds_[k].condense(target, correct, diagonal_g, gradient_g);
       d.q_xx = s.q_xx;
       d.q_xx.diagonal() += diagonal_x;
       d.r_uu = s.r_uu;
@@ -320,20 +464,26 @@ class StructuredQpSolver {
       d.a = s.a;
       d.b = s.b;
       // The gradient at the iterate without the dynamics multipliers (the LQ step returns
-      // the new ones), plus what the bounds add.
+      // the new ones), plus what the constraints add.
       d.q_x = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x + gradient_x;
       d.r_u = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u + gradient_u;
+      addRows(k, diagonal_g, gradient_g, d.q_xx, d.q_x, &d);
       d.offset = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
     }
     x_bounds_[n].condense(target, correct, diagonal_x, gradient_x);
+    g_bounds_[n].condense(target, correct, diagonal_g, gradient_g);
     newton_.terminalHessian() = qp_.terminalHessian();
     newton_.terminalHessian().diagonal() += diagonal_x;
     newton_.terminalGradient() =
         qp_.terminalHessian() * x_[n] + qp_.terminalGradient() + gradient_x;
+    addRows(n, diagonal_g, gradient_g, newton_.terminalHessian(), newton_.terminalGradient(),
+            nullptr);
     if (!newton_.solve(StateVector::Zero())) return false;
     for (int k = 0; k <= n; ++k) {
       x_bounds_[k].recover(newton_.x(k), correct);
-      if (k < n) u_bounds_[k].recover(newton_.u(k), correct);
+      const InputVector du = k < n ? InputVector(newton_.u(k)) : InputVector::Zero();
+      g_bounds_[k].recover(rows(k, newton_.x(k), du), correct);
+      if (k < n) u_bounds_[k].recover(du, correct);
     }
     return true;
   }
@@ -341,58 +491,90 @@ class StructuredQpSolver {
   double stepLength(double fraction) const {
     double alpha = 1.0;
     for (int k = 0; k <= stages(); ++k) {
-      alpha = std::min(alpha, x_bounds_[k].maxStep(fraction));
+      alpha = std::min({alpha, x_bounds_[k].maxStep(fraction), g_bounds_[k].maxStep(fraction)});
       if (k < stages()) alpha = std::min(alpha, u_bounds_[k].maxStep(fraction));
     }
     return alpha;
   }
 
-  /// Pins the active bounds (multiplier above the slack) of `bounds` by the penalty rho in
-  /// the diagonal `hessian` and the gradient; others are dropped.
+  /// Pins the active bounds of a variable by the penalty rho in the diagonal `hessian` and
+  /// the gradient.
   template <int Size, class Hessian, class Gradient>
   static void pin(const Bounds<Size>& bounds, const Eigen::Matrix<double, Size, 1>& lower,
                   const Eigen::Matrix<double, Size, 1>& upper, double rho, Hessian&& hessian,
                   Gradient&& gradient) {
-    for (int i = 0; i < Size; ++i) {
-      if (bounds.has_lower(i) > 0.0 && bounds.lambda_lower(i) > bounds.t_lower(i)) {
-        hessian(i, i) += rho;
-        gradient(i) -= rho * lower(i);
-      } else if (bounds.has_upper(i) > 0.0 && bounds.lambda_upper(i) > bounds.t_upper(i)) {
-        hessian(i, i) += rho;
-        gradient(i) -= rho * upper(i);
-      }
-    }
+    const Eigen::Matrix<double, Size, 1> pinned = bounds.side.cwiseAbs();
+    hessian.diagonal() += rho * pinned;
+    gradient -= rho * pinned.cwiseProduct(bounds.pinTarget(lower, upper));
   }
 
-  /// The penalty-pinned solution of the active set; kept (with multipliers recomputed) if
-  /// it satisfies every bound and its bound multipliers are non-negative.
+  /// The LQ problem of the polish's active set (pinned by the penalty rho), solved.
+  bool solvePinned(double rho) {
+    const int n = stages();
+    for (int k = 0; k <= n; ++k) {
+      const bool terminal = k == n;
+      LqStage<Nx, Nu>* d = terminal ? nullptr : &newton_.stage(k);
+      if (!terminal) {
+        *d = qp_.stage(k);
+        pin(u_bounds_[k], u_lb_, u_ub_, rho, d->r_uu, d->r_u);
+      } else {
+        newton_.terminalHessian() = qp_.terminalHessian();
+        newton_.terminalGradient() = qp_.terminalGradient();
+      }
+      auto& q_xx = terminal ? newton_.terminalHessian() : d->q_xx;
+      auto& q_x = terminal ? newton_.terminalGradient() : d->q_x;
+      if (k > 0) pin(x_bounds_[k], x_lb_, x_ub_, rho, q_xx, q_x);
+      const Bounds<Ng>& g = g_bounds_[k];
+      const RowVector w = rho * g.side.cwiseAbs();
+      addRows(k, w, RowVector(-w.cwiseProduct(g.pinTarget(general_[k].lower, general_[k].upper))),
+              q_xx, q_x, d);
+    }
+    return newton_.solve(x_[0]);
+  }
+
+  /// The active set's exact solution up to multiplier / penalty: guessed from the interior
+  /// point, then corrected (wrongly pinned bounds released, violated ones pinned) until
+  /// consistent, in at most a few rounds. Kept, with its multipliers, if consistent.
   bool polish() {
     const int n = stages();
     const double rho = settings_.polish_penalty;
-    for (int k = 0; k < n; ++k) {
-      LqStage<Nx, Nu>& d = newton_.stage(k);
-      d = qp_.stage(k);
-      if (k > 0) pin(x_bounds_[k], x_lb_, x_ub_, rho, d.q_xx, d.q_x);
-      pin(u_bounds_[k], u_lb_, u_ub_, rho, d.r_uu, d.r_u);
-    }
-    newton_.terminalHessian() = qp_.terminalHessian();
-    newton_.terminalGradient() = qp_.terminalGradient();
-    pin(x_bounds_[n], x_lb_, x_ub_, rho, newton_.terminalHessian(), newton_.terminalGradient());
-    if (!newton_.solve(x_[0])) return false;
+    // A penalty force is resolved to about rho * eps * |bound|; below a few times that its
+    // sign means nothing.
+    const double force_slack = 16.0 * rho * std::numeric_limits<double>::epsilon();
     const double slack = 10.0 * settings_.tolerance;
     for (int k = 0; k <= n; ++k) {
-      if (k > 0 && !(((newton_.x(k) - x_lb_).array() >= -slack) &&
-                     ((x_ub_ - newton_.x(k)).array() >= -slack))
-                        .all()) {
-        return false;
-      }
-      if (k < n && !(((newton_.u(k) - u_lb_).array() >= -slack) &&
-                     ((u_ub_ - newton_.u(k)).array() >= -slack))
-                        .all()) {
-        return false;
-      }
+      x_bounds_[k].guessActive();
+      g_bounds_[k].guessActive();
+      if (k < n) u_bounds_[k].guessActive();
     }
-    // Accept: the active bounds' multipliers are the penalty forces rho * (bound - z).
+    bool consistent = false;
+    for (int round = 0; round < settings_.polish_rounds && !consistent; ++round) {
+      if (!solvePinned(rho)) return false;
+      bool changed = false;
+      for (int k = 0; k <= n; ++k) {
+        const InputVector u = k < n ? InputVector(newton_.u(k)) : InputVector::Zero();
+        if (k > 0) {
+          changed |= x_bounds_[k].review(newton_.x(k), x_lb_, x_ub_, rho, force_slack, slack);
+        }
+        if (k < n) changed |= u_bounds_[k].review(u, u_lb_, u_ub_, rho, force_slack, slack);
+        changed |= g_bounds_[k].review(rows(k, newton_.x(k), u), general_[k].lower,
+                                       general_[k].upper, rho, force_slack, slack);
+      }
+      consistent = !changed;
+    }
+    if (!consistent) return false;
+    // Augmented-Lagrangian refinement: the penalty leaves each pinned bound missed by its
+    // multiplier / rho; aiming past it by that much lands on it.
+    for (int round = 0; round < settings_.polish_refinements; ++round) {
+      for (int k = 0; k <= n; ++k) {
+        const InputVector u = k < n ? InputVector(newton_.u(k)) : InputVector::Zero();
+        if (k > 0) x_bounds_[k].refine(newton_.x(k), x_lb_, x_ub_);
+        if (k < n) u_bounds_[k].refine(u, u_lb_, u_ub_);
+        g_bounds_[k].refine(rows(k, newton_.x(k), u), general_[k].lower, general_[k].upper);
+      }
+      if (!solvePinned(rho)) return false;
+    }
+    // Accept: the active constraints' multipliers are the penalty forces.
     for (int k = 0; k <= n; ++k) {
       x_[k] = newton_.x(k);
       nu_[k] = newton_.lambda(k);
@@ -401,6 +583,8 @@ class StructuredQpSolver {
         u_[k] = newton_.u(k);
         u_bounds_[k].pinned(u_[k], u_lb_, u_ub_, rho);
       }
+      g_[k] = rows(k, x_[k], k < n ? u_[k] : InputVector::Zero());
+      g_bounds_[k].pinned(g_[k], general_[k].lower, general_[k].upper, rho);
     }
     return true;
   }
@@ -414,10 +598,14 @@ class StructuredQpSolver {
   std::vector<StateVector> nu_;
   std::vector<Bounds<Nx>> x_bounds_;
   std::vector<Bounds<Nu>> u_bounds_;
+  std::vector<Constraints> general_;
+  std::vector<Bounds<Ng>> g_bounds_;
+  std::vector<RowVector> g_;  ///< the general rows at the iterate
   StateVector x_lb_, x_ub_;
   InputVector u_lb_, u_ub_;
   int bound_count_ = 0;
   int iterations_ = 0;
+  double primal_residual_ = 0.0;
 };
 
 }  // namespace kart

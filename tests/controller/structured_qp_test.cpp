@@ -1,8 +1,10 @@
 // The structured interior-point QP solver on random strictly convex QPs of the OCP's shape
 // (9 states, 4 inputs, 33 stages) with many active bounds: its (polished) solution
 // satisfies the KKT conditions, equals the dense solve of the equality problem on its
-// active set to 1e-6, and is found without a heap allocation; crossing bounds give a
-// status, not a solution.
+// active set to 1e-6, equals Ipopt's solution with general rows (a track-like e_y + eta
+// row and a random one) to 1e-6 with the same active set, and is found without a heap
+// allocation; crossing bounds, unreachable bounds and a non-convex cost give a status, not
+// a solution.
 
 #include "controller/structured_qp.h"
 
@@ -11,6 +13,7 @@
 #include <Eigen/LU>
 
 #include "tests/controller/controller_fixtures.h"
+#include "tests/controller/ipopt_qp_reference.h"
 #include "tests/test_util/allocation_counter.h"
 
 namespace kart {
@@ -120,7 +123,7 @@ TEST(StructuredQpSolver, SolutionSatisfiesKktAndMatchesTheDenseSolveOnItsActiveS
     for (int k = 0; k < n; ++k) {
       worst = std::max(worst, (qp.u(k) - dense.segment(ui(k), kNu)).cwiseAbs().maxCoeff());
     }
-    EXPECT_LT(worst, 1e-6);  // measured 1.7e-7 to 3.8e-7: the polish's multiplier / penalty
+    EXPECT_LT(worst, 1e-6);
 
     // KKT by hand: bounds hold, multipliers are non-negative and complementary.
     for (int k = 1; k <= n; ++k) {
@@ -164,7 +167,122 @@ TEST(StructuredQpSolver, CrossingBoundsGiveAStatusNotASolution) {
   Qp qp(kStages);
   fillRandom(qp, 9);
   qp.setInputBounds(Vu::Constant(0.5), Vu::Constant(-0.5));  // no point satisfies them
-  EXPECT_NE(qp.solve(Vx::Constant(0.3)), QpStatus::kSolved);
+  EXPECT_EQ(qp.solve(Vx::Constant(0.3)), QpStatus::kInfeasible);
+}
+
+using GeneralQp = StructuredQpSolver<kNx, kNu, 2>;
+
+/// Random convex stages, box bounds, and two general rows per stage: x(4) + u(3) in
+/// [-0.6, 0.6] (as the OCP's e_y + eta) and a random row in [-0.4, 0.4]; at the terminal
+/// node x(4) in [-0.6, 0.6] as a general row.
+void fillRandom(GeneralQp& solver, unsigned seed) {
+  test::GaussianMatrices draw(seed);
+  test::fillRandomStages(solver.qp(), draw, {0.0, 0.1, 3.0, 0.05});
+  solver.qp().terminalHessian() = Eigen::Matrix<double, kNx, kNx>::Identity();
+  solver.qp().terminalGradient() = draw(kNx, 1);
+  Vx x_lb = Vx::Constant(-1.0), x_ub = Vx::Constant(1.0);
+  x_lb(8) = -GeneralQp::kInfinity;
+  x_ub(8) = GeneralQp::kInfinity;
+  solver.setStateBounds(x_lb, x_ub);
+  solver.setInputBounds(Vu::Constant(-0.5), Vu::Constant(0.5));
+  for (int k = 0; k <= kStages; ++k) {
+    GeneralConstraints<kNx, kNu, 2>& g = solver.constraints(k);
+    g.c.setZero();
+    g.d.setZero();
+    g.c(0, 4) = 1.0;
+    if (k < kStages) {
+      g.d(0, 3) = 1.0;
+      g.c.row(1) = 0.5 * draw(1, kNx);
+      g.d.row(1) = 0.5 * draw(1, kNu);
+      g.lower << -0.6, -0.4;
+      g.upper << 0.6, 0.4;
+    } else {
+      g.lower << -0.6, -1e20;
+      g.upper << 0.6, 1e20;
+    }
+  }
+}
+
+/// -1 / +1 / 0 for z at its lower bound, upper bound or neither (within 1e-7).
+int sideOf(double z, double lower, double upper) {
+  return z <= lower + 1e-7 ? -1 : z >= upper - 1e-7 ? 1 : 0;
+}
+
+TEST(StructuredQpSolver, GeneralRowsMatchIpoptWithTheSameActiveSet) {
+  for (unsigned seed = 11; seed < 31; ++seed) {  // measured: worst 2.2e-7 over 60 seeds
+    SCOPED_TRACE(seed);
+    GeneralQp qp(kStages);
+    fillRandom(qp, seed);
+    const Vx x0 = Vx::Constant(0.3);
+    ASSERT_EQ(qp.solve(x0), QpStatus::kSolved) << qp.iterations() << " iterations";
+    EXPECT_TRUE(qp.polished());
+    Vx x_lb = Vx::Constant(-1.0), x_ub = Vx::Constant(1.0);
+    x_lb(8) = -1e20;
+    x_ub(8) = 1e20;
+    const auto ipopt =
+        test::solveWithIpopt(qp, x0, x_lb, x_ub, Vu(Vu::Constant(-0.5)), Vu(Vu::Constant(0.5)));
+    ASSERT_TRUE(ipopt.solved);
+    double worst = 0.0;
+    int active = 0, general_active = 0, disagreements = 0;
+    for (int k = 0; k <= kStages; ++k) {
+      worst = std::max(worst, (qp.x(k) - ipopt.x[k]).cwiseAbs().maxCoeff());
+      for (int i = 0; i < 8 && k > 0; ++i) {
+        const int ours = sideOf(qp.x(k)(i), -1.0, 1.0);
+        disagreements += ours != sideOf(ipopt.x[k](i), -1.0, 1.0);
+        active += ours != 0;
+      }
+      const GeneralConstraints<kNx, kNu, 2>& g = qp.constraints(k);
+      const Vu u_ours = k < kStages ? qp.u(k) : Vu::Zero();
+      const Vu u_ipopt = k < kStages ? ipopt.u[k] : Vu::Zero();
+      const Eigen::Vector2d ours = g.c * qp.x(k) + g.d * u_ours;
+      const Eigen::Vector2d theirs = g.c * ipopt.x[k] + g.d * u_ipopt;
+      for (int i = 0; i < 2; ++i) {
+        const int side = sideOf(ours(i), g.lower(i), g.upper(i));
+        disagreements += side != sideOf(theirs(i), g.lower(i), g.upper(i));
+        general_active += side != 0;
+        EXPECT_GE(ours(i), g.lower(i) - 1e-8);
+        EXPECT_LE(ours(i), g.upper(i) + 1e-8);
+      }
+      if (k < kStages) {
+        worst = std::max(worst, (qp.u(k) - ipopt.u[k]).cwiseAbs().maxCoeff());
+        for (int i = 0; i < kNu; ++i) {
+          const int side = sideOf(qp.u(k)(i), -0.5, 0.5);
+          disagreements += side != sideOf(ipopt.u[k](i), -0.5, 0.5);
+          active += side != 0;
+        }
+      }
+    }
+    EXPECT_LT(worst, 1e-6);
+    EXPECT_EQ(disagreements, 0);
+    EXPECT_GT(active, 20) << "the QP should have many active bounds";
+    EXPECT_GT(general_active, 5) << "and many active general rows";
+  }
+}
+
+TEST(StructuredQpSolver, GeneralRowsSolveWithoutAllocating) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  GeneralQp qp(kStages);
+  fillRandom(qp, 21);
+  const long before = test::heapAllocations();
+  const QpStatus status = qp.solve(Vx::Constant(0.3));
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_EQ(status, QpStatus::kSolved);
+}
+
+TEST(StructuredQpSolver, BoundsTheDynamicsCannotReachGiveInfeasible) {
+  Qp qp(kStages);
+  fillRandom(qp, 9);
+  // x_1 = A x0 + B u0 + b with |u0| <= 0.5 cannot get from x0 = 20 into [-1, 1].
+  EXPECT_EQ(qp.solve(Vx::Constant(20.0)), QpStatus::kInfeasible);
+}
+
+TEST(StructuredQpSolver, AnUnboundedCostGivesNonConvex) {
+  Qp qp(kStages);
+  fillRandom(qp, 9);
+  qp.setStateBounds(Vx::Constant(-Qp::kInfinity), Vx::Constant(Qp::kInfinity));
+  qp.setInputBounds(Vu::Constant(-Qp::kInfinity), Vu::Constant(Qp::kInfinity));
+  qp.qp().stage(5).r_uu = -Eigen::Matrix<double, kNu, kNu>::Identity();  // unbounded below
+  EXPECT_EQ(qp.solve(Vx::Constant(0.3)), QpStatus::kNonConvex);
 }
 
 }  // namespace
