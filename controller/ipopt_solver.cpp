@@ -20,8 +20,7 @@ using Ipopt::Number;
 
 constexpr int kNodeSize = kStateSize + kInputSize;  // x_j then u_j
 constexpr int kRowsPerInterval = kStateSize + 1;    // continuity, then the track row
-/// The states the time of an interval depends on, and the pairs of them below the diagonal.
-constexpr int kTimeCurvatureStates[4] = {kVx, kVy, kEpsi, kEy};
+/// The pairs of Ocp::kTimeStates below the diagonal.
 constexpr int kTimeCurvaturePairs = 6;
 constexpr std::pair<int, int> kTimeCurvaturePairIndex[kTimeCurvaturePairs] = {
     {1, 0}, {2, 0}, {2, 1}, {3, 0}, {3, 1}, {3, 2}};
@@ -240,9 +239,10 @@ class OcpNlp final : public Ipopt::TNLP {
       Index k = n;
       for (int j = 0; j < n_intervals_; ++j) {
         const double multiplier = lambda[row(j) + kTime];
-        const Eigen::Matrix4d h = timeCurvature(j, z);
+        const Eigen::Matrix4d h =
+            ocp_.timeCurvature(s0_, j, Eigen::Map<const StateVector>(z + stateIndex(j)));
         for (int a = 0; a < 4; ++a) {
-          values[stateIndex(j) + kTimeCurvatureStates[a]] += multiplier * h(a, a);
+          values[stateIndex(j) + Ocp::kTimeStates[a]] += multiplier * h(a, a);
         }
         for (const auto& [a, b] : kTimeCurvaturePairIndex) values[k++] = multiplier * h(a, b);
       }
@@ -350,35 +350,6 @@ class OcpNlp final : public Ipopt::TNLP {
       cached_ = true;
     }
     return true;
-  }
-
-  /// d^2 / dx^2 of the time interval j takes, h_j / s_dot(x_j) at its start, over the states
-  /// it depends on (kTimeCurvatureStates), by central differences.
-  Eigen::Matrix4d timeCurvature(int j, const Number* z) const {
-    const double s = s0_ + ocp_.nodeOffset(j);
-    const double kappa = ocp_.track().curvature(s);
-    const double length = ocp_.intervalLength(j);
-    Eigen::Vector4d p;
-    for (int a = 0; a < 4; ++a) p(a) = z[stateIndex(j) + kTimeCurvatureStates[a]];
-    auto time = [&](const Eigen::Vector4d& q) {  // q = [vx, vy, e_psi, e_y]
-      return length * (1.0 - kappa * q(3)) / (q(0) * std::cos(q(2)) - q(1) * std::sin(q(2)));
-    };
-    Eigen::Matrix4d h;
-    const double step = 1e-4;
-    const double centre = time(p);
-    for (int a = 0; a < 4; ++a) {
-      for (int b = 0; b <= a; ++b) {
-        Eigen::Vector4d pp = p, pm = p, mp = p, mm = p;
-        pp(a) += step, pp(b) += step;
-        pm(a) += step, pm(b) -= step;
-        mp(a) -= step, mp(b) += step;
-        mm(a) -= step, mm(b) -= step;
-        h(a, b) = a == b ? (time(pp) - 2.0 * centre + time(mm)) / (4.0 * step * step)
-                         : (time(pp) - time(pm) - time(mp) + time(mm)) / (4.0 * step * step);
-        h(b, a) = h(a, b);
-      }
-    }
-    return h;
   }
 
   /// d^2 (lambda^T F_j) / d(x_j, u_j)^2 by central differences of the analytic Jacobians.

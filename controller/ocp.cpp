@@ -128,6 +128,25 @@ StateVector Ocp::predict(double s0, const StateVector& x0, const OcpTrajectory& 
   return x;
 }
 
+Eigen::Matrix4d Ocp::timeCurvature(double s0, int j, const StateVector& x) const {
+  // T = h n / d with n = 1 - kappa e_y and d = vx cos e_psi - vy sin e_psi; n is linear, so
+  // T_ab = h (-(n_a d_b + n_b d_a) / d^2 - n d_ab / d^2 + 2 n d_a d_b / d^3).
+  const double kappa = track().curvature(s0 + offsets_[j]);
+  const double h = lengths_[j];
+  const double c = std::cos(x(kEpsi)), s = std::sin(x(kEpsi));
+  const double d = x(kVx) * c - x(kVy) * s;
+  const double n = 1.0 - kappa * x(kEy);
+  const Eigen::Vector4d d_a(c, -s, -x(kVx) * s - x(kVy) * c, 0.0);
+  const Eigen::Vector4d n_a(0.0, 0.0, 0.0, -kappa);
+  Eigen::Matrix4d d_ab = Eigen::Matrix4d::Zero();
+  d_ab(0, 2) = d_ab(2, 0) = -s;
+  d_ab(1, 2) = d_ab(2, 1) = -c;
+  d_ab(2, 2) = -d;
+  const Eigen::Matrix4d cross = n_a * d_a.transpose();
+  return h * (-(cross + cross.transpose()) / (d * d) - n * d_ab / (d * d) +
+              2.0 * n * d_a * d_a.transpose() / (d * d * d));
+}
+
 InputVector Ocp::inputWeights() const {
   const OcpWeights& w = settings_.weights;
   InputVector weights;

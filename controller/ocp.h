@@ -193,6 +193,14 @@ class Ocp {
   /// ends sooner. The one-step-ahead prediction of MISSION.md's RMSE_simulation.
   StateVector predict(double s0, const StateVector& x0, const OcpTrajectory& plan, double t) const;
 
+  /// The states the time of an interval depends on, in the order of timeCurvature()'s rows.
+  static constexpr int kTimeStates[4] = {kVx, kVy, kEpsi, kEy};
+  /// The Hessian over (vx, vy, e_psi, e_y) of the time interval j takes at the rate of its
+  /// start, h_j (1 - kappa e_y) / (vx cos e_psi - vy sin e_psi) [s per unit^2], for a horizon
+  /// from s0. Gauss-Newton keeps this curvature, times the time row's multiplier: it is
+  /// what makes speed cost something, convex in vx.
+  Eigen::Matrix4d timeCurvature(double s0, int j, const StateVector& x) const;
+
   /// The cost of a trajectory whose horizon starts at s0.
   double cost(double s0, const OcpTrajectory& trajectory) const;
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.

@@ -46,8 +46,14 @@ struct SolveResult {
   double solve_seconds = 0.0;  ///< wall time of the solve
   double cost = 0.0;
   bool rescued = false;  ///< a first attempt failed and a more robust second one made this
-  /// Largest violation of any constraint (dynamics, track, bounds) at the returned point.
+  /// Largest violation of any constraint (dynamics, track, bounds) at the returned point;
+  /// RTI: of the linearised constraints its last QP solved (the nonlinear defects of the
+  /// returned point are known at the next linearisation).
   double constraint_violation = 0.0;
+  int qp_iterations = 0;  ///< RTI: interior-point iterations of its QPs
+  /// RTI: the feedback phase alone (measurement to plan); the rest of solve_seconds is
+  /// preparation (linearisation) that needs no measurement.
+  double feedback_seconds = 0.0;
 };
 
 /// A solver of the OCP for a horizon starting at arc length `s0` from the fixed state `x0`.

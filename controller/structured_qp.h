@@ -43,16 +43,17 @@ struct StructuredQpSettings {
   int max_iterations = 50;  ///< interior-point iterations at most
   double tolerance = 1e-9;  ///< on every residual (inf norm) and the mean complementarity
   double fraction_to_boundary = 0.995;
-  /// After convergence, re-solve with the active bounds pinned by this quadratic penalty
-  /// and the others dropped (0: no polish). An interior point is only sqrt(mu)-accurate
-  /// along weakly active bounds; the polish gives the active set's exact solution up to
-  /// multiplier / penalty.
-  double polish_penalty = 1e8;
+  /// After convergence, re-solve with the active constraints pinned by this quadratic
+  /// penalty and the others dropped (0: no polish). An interior point is only
+  /// sqrt(mu)-accurate along weakly active constraints; the polish gives the active set's
+  /// solution. A larger penalty costs precision in the recursion (1e8 left errors of 1e-6
+  /// on the OCP's QPs, 1e6 with refinements 1e-8).
+  double polish_penalty = 1e6;
   /// Active-set corrections of the polish at most (each one LQ solve).
   int polish_rounds = 4;
   /// Augmented-Lagrangian refinements after them (each one LQ solve): each shrinks the
   /// penalty's error multiplier / penalty by about the ratio of curvature to penalty.
-  int polish_refinements = 2;
+  int polish_refinements = 3;
 };
 
 /// Ng general rows lb <= C x_k + D u_k <= ub of one stage (D unused at the terminal node).
@@ -106,6 +107,10 @@ class StructuredQpSolver {
     u_lb_ = lower;
     u_ub_ = upper;
   }
+  /// The primal point the next solve starts from (by default the last solution): x_k for
+  /// k >= 1 and u_k.
+  void setStartState(int k, const StateVector& x) { x_[static_cast<std::size_t>(k)] = x; }
+  void setStartInput(int k, const InputVector& u) { u_[static_cast<std::size_t>(k)] = u; }
   /// Stage k's general rows (k = 0..N; at k = N only C is used). All absent by default.
   Constraints& constraints(int k) { return general_[static_cast<std::size_t>(k)]; }
   const Constraints& constraints(int k) const { return general_[static_cast<std::size_t>(k)]; }
@@ -165,6 +170,8 @@ class StructuredQpSolver {
   /// Stage k's general rows C x_k + D u_k at the iterate.
   const RowVector& generalRows(int k) const { return g_[static_cast<std::size_t>(k)]; }
   int iterations() const { return iterations_; }
+  /// The largest violation of the dynamics, bounds and rows at the last residual check.
+  double primalResidual() const { return primal_residual_; }
   /// Whether the last solve's solution is the polished one.
   bool polished() const { return polished_; }
 
@@ -180,15 +187,17 @@ class StructuredQpSolver {
     Vector dlambda_lower = Vector::Zero(), dlambda_upper = Vector::Zero();
     Vector r_lower = Vector::Zero(), r_upper = Vector::Zero();  ///< z - lb - t, ub - z - t
 
-    void reset(const Vector& lower, const Vector& upper) {
+    /// Starts from z: each slack its distance to the bound where that is more than 1 (a
+    /// far bound starts nearly satisfied), else 1; each multiplier 1 / slack (t lambda = 1).
+    void reset(const Vector& lower, const Vector& upper, const Vector& z) {
       for (int i = 0; i < Size; ++i) {
         has_lower(i) = lower(i) > -kInfinity ? 1.0 : 0.0;
         has_upper(i) = upper(i) < kInfinity ? 1.0 : 0.0;
+        t_lower(i) = has_lower(i) > 0.0 ? std::max(1.0, z(i) - lower(i)) : 1.0;
+        t_upper(i) = has_upper(i) > 0.0 ? std::max(1.0, upper(i) - z(i)) : 1.0;
       }
-      t_lower = Vector::Ones();
-      t_upper = Vector::Ones();
-      lambda_lower = has_lower;
-      lambda_upper = has_upper;
+      lambda_lower = has_lower.cwiseQuotient(t_lower);
+      lambda_upper = has_upper.cwiseQuotient(t_upper);
     }
     void residuals(const Vector& z, const Vector& lower, const Vector& upper) {
       r_lower = has_lower.cwiseProduct(z - lower - t_lower);
@@ -350,14 +359,15 @@ class StructuredQpSolver {
       const Constraints& g = general_[k];
       if (!(g.lower.array() <= g.upper.array()).all()) return false;
       if (k > 0) {
-        x_bounds_[k].reset(x_lb_, x_ub_);
+        x_bounds_[k].reset(x_lb_, x_ub_, x_[k]);
       } else {
-        x_bounds_[k].reset(StateVector::Constant(-kInfinity), StateVector::Constant(kInfinity));
+        x_bounds_[k].reset(StateVector::Constant(-kInfinity), StateVector::Constant(kInfinity),
+                           x_[k]);
       }
-      g_bounds_[k].reset(g.lower, g.upper);
+      g_bounds_[k].reset(g.lower, g.upper, rows(k, x_[k], k < n ? u_[k] : InputVector::Zero()));
       bound_count_ += x_bounds_[k].count() + g_bounds_[k].count();
       if (k < n) {
-        u_bounds_[k].reset(u_lb_, u_ub_);
+        u_bounds_[k].reset(u_lb_, u_ub_, u_[k]);
         bound_count_ += u_bounds_[k].count();
       }
     }

@@ -1,6 +1,6 @@
 #pragma once
 // Math that works on double and on Eigen::AutoDiffScalar alike (Eigen 3.4's AutoDiff has no
-// atan: it goes through atan2).
+// atan, and its atan2 allocates a dynamic temporary: the chain rule by hand instead).
 
 #include <cmath>
 #include <type_traits>
@@ -14,8 +14,8 @@ Scalar arcTangent(const Scalar& x) {
   if constexpr (std::is_same_v<Scalar, double>) {
     return std::atan(x);
   } else {
-    using std::atan2;
-    return atan2(x, Scalar(1.0));
+    const double v = x.value();
+    return Scalar(std::atan(v), x.derivatives() / (1.0 + v * v));
   }
 }
 

@@ -47,6 +47,8 @@ kart_add_test(controller_riccati_test controller/riccati_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_structured_qp_test controller/structured_qp_test.cpp
               DEPS kart_controller kart_allocation_counter)
+kart_add_test(controller_rti_solver_test controller/rti_solver_test.cpp
+              DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
               DEPS kart_controller)
 

@@ -1,12 +1,16 @@
 #pragma once
-// Shared by the controller tests: Ipopt settings that never depend on the clock, and random
-// LQ problems of the OCP's shape for the Riccati and QP solvers.
+// Shared by the controller tests: Ipopt settings that never depend on the clock, random LQ
+// problems of the OCP's shape for the Riccati and QP solvers, and the paper's OCP on a
+// stadium track with a check of every constraint.
 
 #include <Eigen/Core>
 #include <random>
 
 #include "controller/ipopt_solver.h"
+#include "controller/ocp.h"
 #include "controller/riccati.h"
+#include "models/nominal_model.h"
+#include "tests/tracks/track_fixtures.h"
 
 namespace kart::test {
 
@@ -63,6 +67,55 @@ void fillRandomStages(RiccatiSolver<Nx, Nu>& lq, GaussianMatrices& draw,
     s.b = 0.3 * draw(Nx, Nu);
     s.offset = 0.1 * draw(Nx, 1);
   }
+}
+
+/// A 120 m straight closed by 12 m half circles.
+inline Track stadium() { return Track("stadium", stadiumPoints(120.0, 12.0, 0.5)); }
+
+/// A track, its reference line, the nominal model and the paper's OCP.
+struct OcpFixture {
+  explicit OcpFixture(Track t = stadium(), OcpSettings settings = {})
+      : track(std::move(t)),
+        reference(ReferenceLine::centreLine(track)),
+        model(params),
+        dynamics(model, track),
+        ocp(settings, dynamics, reference, params) {}
+  KartParams params;
+  Track track;
+  ReferenceLine reference;
+  NominalModel model;
+  SpatialDynamics dynamics;
+  Ocp ocp;
+};
+
+/// At rest on the centre line but for the speed vx [m/s].
+inline StateVector stateAt(double vx) {
+  StateVector x = StateVector::Zero();
+  x(kVx) = vx;
+  return x;
+}
+
+/// The largest violation of any constraint of the OCP at a trajectory.
+inline double worstViolation(const OcpFixture& f, double s0, const StateVector& x0,
+                             const OcpTrajectory& t) {
+  double worst = (t.x[0] - x0).lpNorm<Eigen::Infinity>();
+  const Box<kStateSize>& sb = f.ocp.stateBounds();
+  const Box<kInputSize>& ib = f.ocp.inputBounds();
+  for (int j = 0; j <= f.ocp.intervals(); ++j) {
+    if (j > 0) {
+      worst = std::max(worst, (sb.lower - t.x[j]).maxCoeff());
+      worst = std::max(worst, (t.x[j] - sb.upper).maxCoeff());
+    }
+    const double slack = t.u[std::min(j, f.ocp.intervals() - 1)](kSlack);
+    const auto [lower, upper] = f.ocp.trackBounds(s0 + f.ocp.nodeOffset(j));
+    worst = std::max({worst, lower - (t.x[j](kEy) + slack), t.x[j](kEy) + slack - upper});
+    if (j == f.ocp.intervals()) break;
+    worst = std::max(worst, (ib.lower - t.u[j]).maxCoeff());
+    worst = std::max(worst, (t.u[j] - ib.upper).maxCoeff());
+    const StateVector next = f.ocp.shoot(s0, j, t.x[j], t.u[j]);
+    worst = std::max(worst, (next - t.x[j + 1]).lpNorm<Eigen::Infinity>());
+  }
+  return worst;
 }
 
 }  // namespace kart::test

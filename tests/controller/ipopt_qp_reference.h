@@ -228,6 +228,8 @@ IpoptQpSolution<Nx, Nu> solveWithIpopt(StructuredQpSolver<Nx, Nu, Ng>& qp,
   app->Options()->SetNumericValue("tol", 1e-12);
   app->Options()->SetNumericValue("constr_viol_tol", 1e-12);
   app->Options()->SetIntegerValue("max_iter", 500);
+  app->Options()->SetNumericValue("bound_relax_factor",
+                                  0.0);  // its default moves bounds by 1e-8|b|
   app->Options()->SetStringValue("hessian_constant", "yes");
   app->Options()->SetStringValue("jac_c_constant", "yes");
   app->Options()->SetStringValue("jac_d_constant", "yes");

@@ -37,20 +37,7 @@ class FailingSolver final : public OcpSolver {
   int calls = 0;
 };
 
-struct Fixture {
-  Fixture()
-      : track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)),
-        reference(ReferenceLine::centreLine(track)),
-        model(params),
-        dynamics(model, track),
-        ocp(OcpSettings{}, dynamics, reference, params) {}
-  KartParams params;
-  Track track;
-  ReferenceLine reference;
-  NominalModel model;
-  SpatialDynamics dynamics;
-  Ocp ocp;
-};
+using Fixture = test::OcpFixture;
 
 /// On the bottom straight (y = -12), heading +x, at `vx`, at time `t`.
 Observation onStraight(double x, double vx, double t) {

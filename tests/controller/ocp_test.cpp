@@ -19,28 +19,10 @@
 namespace kart {
 namespace {
 
-/// A track, its reference line, the nominal model and the paper's OCP.
-struct Fixture {
-  explicit Fixture(Track t, OcpSettings settings = {})
-      : track(std::move(t)),
-        reference(ReferenceLine::centreLine(track)),
-        model(KartParams{}),
-        dynamics(model, track),
-        ocp(settings, dynamics, reference, KartParams{}) {}
-  Track track;
-  ReferenceLine reference;
-  NominalModel model;
-  SpatialDynamics dynamics;
-  Ocp ocp;
-};
-
-Track stadium() { return Track("stadium", test::stadiumPoints(120.0, 12.0, 0.5)); }
-
-StateVector stateAt(double vx) {
-  StateVector x = StateVector::Zero();
-  x(kVx) = vx;
-  return x;
-}
+using test::stadium;
+using test::stateAt;
+using test::worstViolation;
+using Fixture = test::OcpFixture;
 
 TEST(Rk4, SensitivitiesMatchFiniteDifferences) {
   const Fixture f(Track("circle", test::circlePoints(15.0, 300, 3.0, 3.0)));
@@ -96,6 +78,36 @@ TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {
   EXPECT_NEAR(g.ocp.intervalLength(40), 0.3, 1e-12);
 }
 
+TEST(Ocp, TimeCurvatureMatchesSecondDifferences) {
+  const Fixture f(stadium());
+  StateVector x = stateAt(9.0);
+  x(kVy) = 0.4;
+  x(kEpsi) = 0.2;
+  x(kEy) = 0.7;
+  for (const double s0 : {10.0, 125.0}) {  // on the straight, and into the turn
+    const int j = 12;
+    const double kappa = f.track.curvature(s0 + f.ocp.nodeOffset(j));
+    const auto time = [&](const Eigen::Vector4d& q) {
+      return f.ocp.intervalLength(j) * (1.0 - kappa * q(3)) /
+             (q(0) * std::cos(q(2)) - q(1) * std::sin(q(2)));
+    };
+    Eigen::Vector4d q;
+    for (int a = 0; a < 4; ++a) q(a) = x(Ocp::kTimeStates[a]);
+    const Eigen::Matrix4d analytic = f.ocp.timeCurvature(s0, j, x);
+    const double h = 1e-4;
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b) {
+        const Eigen::Vector4d ea = h * Eigen::Vector4d::Unit(a), eb = h * Eigen::Vector4d::Unit(b);
+        const double fd =
+            (time(q + ea + eb) - time(q + ea - eb) - time(q - ea + eb) + time(q - ea - eb)) /
+            (4.0 * h * h);
+        EXPECT_NEAR(analytic(a, b), fd, 1e-6) << a << ", " << b << " at s0 " << s0;
+      }
+    }
+    EXPECT_GT(analytic(0, 0), 0.0);  // convex in vx: going faster costs ever less time
+  }
+}
+
 TEST(Ocp, ShiftingByNothingKeepsTheTrajectoryAndRebasesTime) {
   const Fixture f(stadium());
   OcpTrajectory trajectory = f.ocp.coldStart(stateAt(8.0));
@@ -106,28 +118,6 @@ TEST(Ocp, ShiftingByNothingKeepsTheTrajectoryAndRebasesTime) {
   const OcpTrajectory moved = f.ocp.shifted(trajectory, 1.2);
   EXPECT_EQ(moved.x[0](kTime), 0.0);
   EXPECT_NEAR(moved.x[5](kTime), f.ocp.nodeOffset(5) / 8.0, 1e-12);
-}
-
-/// The largest violation of any constraint of the OCP at a solution.
-double worstViolation(const Fixture& f, double s0, const StateVector& x0, const OcpTrajectory& t) {
-  double worst = (t.x[0] - x0).lpNorm<Eigen::Infinity>();
-  const Box<kStateSize>& sb = f.ocp.stateBounds();
-  const Box<kInputSize>& ib = f.ocp.inputBounds();
-  for (int j = 0; j <= f.ocp.intervals(); ++j) {
-    if (j > 0) {
-      worst = std::max(worst, (sb.lower - t.x[j]).maxCoeff());
-      worst = std::max(worst, (t.x[j] - sb.upper).maxCoeff());
-    }
-    const double slack = t.u[std::min(j, f.ocp.intervals() - 1)](kSlack);
-    const auto [lower, upper] = f.ocp.trackBounds(s0 + f.ocp.nodeOffset(j));
-    worst = std::max({worst, lower - (t.x[j](kEy) + slack), t.x[j](kEy) + slack - upper});
-    if (j == f.ocp.intervals()) break;
-    worst = std::max(worst, (ib.lower - t.u[j]).maxCoeff());
-    worst = std::max(worst, (t.u[j] - ib.upper).maxCoeff());
-    const StateVector next = f.ocp.shoot(s0, j, t.x[j], t.u[j]);
-    worst = std::max(worst, (next - t.x[j + 1]).lpNorm<Eigen::Infinity>());
-  }
-  return worst;
 }
 
 TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {

@@ -1,0 +1,338 @@
+#include "controller/rti_solver.h"
+
+#include <Eigen/Eigenvalues>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/input_error.h"
+
+namespace kart {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point begin) {
+  return std::chrono::duration<double>(Clock::now() - begin).count();
+}
+
+SolveStatus statusOf(QpStatus status) {
+  switch (status) {
+    case QpStatus::kSolved:
+      return SolveStatus::kSolved;
+    case QpStatus::kIterationLimit:
+      return SolveStatus::kIterationLimit;
+    case QpStatus::kInfeasible:
+      return SolveStatus::kInfeasible;
+    case QpStatus::kNonConvex:
+    case QpStatus::kFailed:
+      return SolveStatus::kFailed;
+  }
+  return SolveStatus::kFailed;
+}
+
+/// The nearest positive semidefinite matrix (negative eigenvalues set to 0).
+Eigen::Matrix4d positivePart(const Eigen::Matrix4d& m) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(m);
+  return eigen.eigenvectors() * eigen.eigenvalues().cwiseMax(0.0).asDiagonal() *
+         eigen.eigenvectors().transpose();
+}
+
+}  // namespace
+
+void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& source) {
+  if (s.iterations < 1) throw InputError(source, 0, "iterations", "must be at least 1");
+  if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
+  requireNonNegative(s.step_tolerance, source, "step_tolerance");
+  requireNonNegative(s.regularisation, source, "regularisation");
+  if (s.qp_max_iterations < 1) {
+    throw InputError(source, 0, "qp_max_iterations", "must be at least 1");
+  }
+  requirePositive(s.qp_tolerance, source, "qp_tolerance");
+}
+
+struct RtiOcpSolver::Impl {
+  explicit Impl(const RtiSolverSettings& s) : settings(s) {
+    validateRtiSolverSettings(settings, "RTI settings");
+  }
+
+  /// Sizes every buffer for N intervals (allocates only when N changes).
+  void size(int n) {
+    if (qp && qp->stages() == n) return;
+    StructuredQpSettings qp_settings;
+    qp_settings.max_iterations = settings.qp_max_iterations;
+    qp_settings.tolerance = settings.qp_tolerance;
+    qp = std::make_unique<OcpQpSolver>(n, qp_settings);
+    for (OcpTrajectory* t : {&point, &trial, &result.solution.primal}) {
+      t->x.assign(static_cast<std::size_t>(n + 1), StateVector::Zero());
+      t->u.assign(static_cast<std::size_t>(n), InputVector::Zero());
+    }
+    defects.assign(static_cast<std::size_t>(n), StateVector::Zero());
+  }
+
+  /// The QP of the OCP linearised at `point`.
+  bool linearise();
+  /// f(z) + mu sum |F_j(x_j, u_j) - x_{j+1}|_1 of a trajectory; NaN if shooting fails.
+  double merit(const OcpTrajectory& z, double mu) const;
+  /// The step from `point` to the QP's solution taken with an l1-merit line search; false
+  /// if no step length decreases the merit.
+  bool lineSearchStep();
+  /// The QP's solution as the new point.
+  void takeFullStep();
+  /// The largest component of the QP's step.
+  double stepNorm() const;
+
+  RtiSolverSettings settings;
+  std::unique_ptr<OcpQpSolver> qp;
+  const Ocp* ocp = nullptr;
+  double s0 = 0.0;
+  OcpTrajectory point;  ///< the linearisation point
+  OcpTrajectory trial;  ///< line-search trials
+  std::vector<StateVector> defects;
+  double merit_penalty = 1.0;
+  SolveResult result;
+};
+
+bool RtiOcpSolver::Impl::linearise() {
+  const Ocp& o = *ocp;
+  const int n = o.intervals();
+  const double rho = settings.regularisation;
+  const InputVector input_weights = o.inputWeights();
+  const StateVector state_weights = o.stateWeights();
+  const OcpWeights& w = o.settings().weights;
+  // The time row's multiplier at a stationary point: d(w_t t_N^2 / 2) / d t_N, the same on
+  // every interval (time only adds up).
+  const double time_multiplier = w.terminal_time * std::max(0.0, point.x.back()(kTime));
+  const Box<kStateSize>& xb = o.stateBounds();
+  const Box<kInputSize>& ub = o.inputBounds();
+  qp->setStateBounds(xb.lower, xb.upper);
+  qp->setInputBounds(ub.lower, ub.upper);
+  double worst_defect = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const StateVector& x = point.x[j];
+    const InputVector& u = point.u[j];
+    LqStage<kStateSize, kInputSize>& stage = qp->qp().stage(j);
+    const StateVector shot = o.shoot(s0, j, x, u, &stage.a, &stage.b);
+    if (!shot.allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
+    defects[j] = shot - point.x[j + 1];
+    worst_defect = std::max(worst_defect, defects[j].lpNorm<Eigen::Infinity>());
+    stage.offset = shot - stage.a * x - stage.b * u;
+    qp->setStartState(j + 1, point.x[j + 1]);
+    qp->setStartInput(j, u);
+    stage.q_xx.setZero();
+    stage.q_xx.diagonal() = state_weights.array() + rho;
+    const Eigen::Matrix4d time = positivePart(time_multiplier * o.timeCurvature(s0, j, x));
+    for (int a = 0; a < 4; ++a) {
+      for (int b = 0; b < 4; ++b)
+        stage.q_xx(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
+    }
+    stage.r_uu.setZero();
+    stage.r_uu.diagonal() = input_weights.array() + rho;
+    stage.s_ux.setZero();
+    // q = grad f(point) - H point: the QP in absolute variables.
+    stage.q_x = state_weights.cwiseProduct(x) - stage.q_xx * x;
+    stage.r_u = input_weights.cwiseProduct(u) - stage.r_uu * u;
+    // The track row e_y_j + eta_j; the terminal one e_y_N + eta_{N-1} through x_N's
+    // linearised dynamics.
+    OcpQpSolver::Constraints& rows = qp->constraints(j);
+    rows.c.setZero();
+    rows.d.setZero();
+    rows.c(0, kEy) = 1.0;
+    rows.d(0, kSlack) = 1.0;
+    const auto [lower, upper] = o.trackBounds(s0 + o.nodeOffset(j));
+    rows.lower(0) = lower;
+    rows.upper(0) = upper;
+    if (j == n - 1) {
+      const auto [end_lower, end_upper] = o.trackBounds(s0 + o.nodeOffset(n));
+      rows.c.row(1) = stage.a.row(kEy);
+      rows.d.row(1) = stage.b.row(kEy);
+      rows.d(1, kSlack) += 1.0;
+      rows.lower(1) = end_lower - stage.offset(kEy);
+      rows.upper(1) = end_upper - stage.offset(kEy);
+    } else {
+      rows.lower(1) = -1e20;
+      rows.upper(1) = 1e20;
+    }
+  }
+  OcpQpSolver::Constraints& terminal_rows = qp->constraints(n);
+  terminal_rows.lower.setConstant(-1e20);
+  terminal_rows.upper.setConstant(1e20);
+  const StateVector& x_end = point.x[n];
+  const auto [heading_ref, offset_ref] = o.terminalReference(s0);
+  Eigen::Matrix<double, kStateSize, kStateSize>& h = qp->qp().terminalHessian();
+  h.setZero();
+  h.diagonal().setConstant(rho);
+  h(kTime, kTime) += w.terminal_time;
+  h(kEpsi, kEpsi) += w.terminal_heading;
+  h(kEy, kEy) += w.terminal_offset;
+  StateVector gradient = StateVector::Zero();
+  gradient(kTime) = w.terminal_time * x_end(kTime);
+  gradient(kEpsi) = w.terminal_heading * (x_end(kEpsi) - heading_ref);
+  gradient(kEy) = w.terminal_offset * (x_end(kEy) - offset_ref);
+  qp->qp().terminalGradient() = gradient - h * x_end;
+  result.constraint_violation = worst_defect;
+  return true;
+}
+
+double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu) const {
+  double infeasibility = 0.0;
+  for (int j = 0; j < ocp->intervals(); ++j) {
+    const StateVector shot = ocp->shoot(s0, j, z.x[j], z.u[j]);
+    infeasibility += (shot - z.x[j + 1]).lpNorm<1>();
+  }
+  return ocp->cost(s0, z) + mu * infeasibility;
+}
+
+void RtiOcpSolver::Impl::takeFullStep() {
+  for (int j = 0; j <= ocp->intervals(); ++j) {
+    point.x[j] = qp->x(j);
+    if (j < ocp->intervals()) point.u[j] = qp->u(j);
+  }
+}
+
+double RtiOcpSolver::Impl::stepNorm() const {
+  double worst = 0.0;
+  for (int j = 0; j <= ocp->intervals(); ++j) {
+    worst = std::max(worst, (qp->x(j) - point.x[j]).lpNorm<Eigen::Infinity>());
+    if (j < ocp->intervals()) {
+      worst = std::max(worst, (qp->u(j) - point.u[j]).lpNorm<Eigen::Infinity>());
+    }
+  }
+  return worst;
+}
+
+bool RtiOcpSolver::Impl::lineSearchStep() {
+  const int n = ocp->intervals();
+  double largest_multiplier = 0.0;
+  for (int j = 1; j <= n; ++j) {
+    largest_multiplier =
+        std::max(largest_multiplier, qp->dynamicsMultiplier(j).lpNorm<Eigen::Infinity>());
+  }
+  merit_penalty = std::max(merit_penalty, 1.1 * largest_multiplier);
+  // The merit's directional derivative along the step: the cost's, minus the penalty times
+  // the defects the linearised dynamics remove.
+  const InputVector input_weights = ocp->inputWeights();
+  const StateVector state_weights = ocp->stateWeights();
+  const OcpWeights& w = ocp->settings().weights;
+  const auto [heading_ref, offset_ref] = ocp->terminalReference(s0);
+  double slope = 0.0, infeasibility = 0.0;
+  for (int j = 0; j < n; ++j) {
+    slope += input_weights.cwiseProduct(point.u[j]).dot(qp->u(j) - point.u[j]);
+    slope += state_weights.cwiseProduct(point.x[j]).dot(qp->x(j) - point.x[j]);
+    infeasibility += defects[j].lpNorm<1>();
+  }
+  const StateVector& x_end = point.x[n];
+  const StateVector dx_end = qp->x(n) - x_end;
+  slope += w.terminal_time * x_end(kTime) * dx_end(kTime) +
+           w.terminal_heading * (x_end(kEpsi) - heading_ref) * dx_end(kEpsi) +
+           w.terminal_offset * (x_end(kEy) - offset_ref) * dx_end(kEy);
+  slope -= merit_penalty * infeasibility;
+  const double start = ocp->cost(s0, point) + merit_penalty * infeasibility;
+  for (double alpha = 1.0; alpha > 1e-3; alpha *= 0.5) {
+    for (int j = 0; j <= n; ++j) {
+      trial.x[j] = point.x[j] + alpha * (qp->x(j) - point.x[j]);
+      if (j < n) trial.u[j] = point.u[j] + alpha * (qp->u(j) - point.u[j]);
+    }
+    const double value = merit(trial, merit_penalty);
+    if (std::isfinite(value) && (slope >= 0.0 || value <= start + 1e-4 * alpha * slope)) {
+      std::swap(point, trial);
+      return true;
+    }
+  }
+  return false;
+}
+
+RtiOcpSolver::RtiOcpSolver(const RtiSolverSettings& settings)
+    : impl_(std::make_unique<Impl>(settings)) {}
+
+RtiOcpSolver::~RtiOcpSolver() = default;
+
+OcpQpSolver& RtiOcpSolver::qp() {
+  if (!impl_->qp) throw std::logic_error("RTI: no QP prepared yet");
+  return *impl_->qp;
+}
+
+const RtiSolverSettings& RtiOcpSolver::settings() const { return impl_->settings; }
+
+bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess) {
+  const int n = ocp.intervals();
+  if (static_cast<int>(guess.x.size()) != n + 1 || static_cast<int>(guess.u.size()) != n) {
+    throw std::invalid_argument("RTI: the guess does not have the OCP's node count");
+  }
+  Impl& m = *impl_;
+  m.size(n);
+  m.ocp = &ocp;
+  m.s0 = s0;
+  for (int j = 0; j <= n; ++j) {
+    m.point.x[j] = guess.x[j];
+    if (j < n) m.point.u[j] = guess.u[j];
+  }
+  return m.linearise();
+}
+
+const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
+  Impl& m = *impl_;
+  if (m.ocp == nullptr) throw std::logic_error("RTI: feedback() before prepare()");
+  const Clock::time_point begin = Clock::now();
+  SolveResult& r = m.result;
+  const QpStatus status = m.qp->solve(x0);
+  r.status = statusOf(status);
+  r.iterations = 1;
+  r.qp_iterations = m.qp->iterations();
+  const int n = m.ocp->intervals();
+  for (int j = 0; j <= n; ++j) {
+    r.solution.primal.x[j] = m.qp->x(j);
+    if (j < n) r.solution.primal.u[j] = m.qp->u(j);
+  }
+  r.solution.has_duals = false;
+  r.constraint_violation = m.qp->primalResidual();
+  r.cost = m.ocp->cost(m.s0, r.solution.primal);
+  r.rescued = false;
+  r.feedback_seconds = secondsSince(begin);
+  r.solve_seconds = r.feedback_seconds;
+  return r;
+}
+
+SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
+                                const OcpSolution* warm_start) {
+  const Clock::time_point begin = Clock::now();
+  Impl& m = *impl_;
+  const bool warm = warm_start != nullptr;
+  OcpTrajectory cold;
+  if (!warm) cold = ocp.coldStart(x0);
+  const OcpTrajectory& guess = warm ? warm_start->primal : cold;
+  if (!prepare(ocp, s0, guess)) {
+    SolveResult failed;
+    failed.status = SolveStatus::kFailed;
+    failed.solve_seconds = secondsSince(begin);
+    return failed;
+  }
+  m.merit_penalty = 1.0;
+  double feedback_seconds = feedback(x0).feedback_seconds;
+  int iterations = 1, qp_iterations = m.result.qp_iterations;
+  const int cap = warm ? m.settings.iterations : m.settings.cold_iterations;
+  // Further SQP iterations: a full step from a warm start's first QP (its node 0 is not
+  // the measurement), a merit line search from then on.
+  bool first = true;
+  while (iterations < cap && m.result.status == SolveStatus::kSolved &&
+         m.stepNorm() > m.settings.step_tolerance) {
+    if (first && warm) {
+      m.takeFullStep();
+    } else if (!m.lineSearchStep()) {
+      break;
+    }
+    first = false;
+    if (!m.linearise()) break;
+    const SolveResult& next = feedback(x0);
+    ++iterations;
+    qp_iterations += next.qp_iterations;
+  }
+  SolveResult out = m.result;
+  out.iterations = iterations;
+  out.qp_iterations = qp_iterations;
+  out.feedback_seconds = feedback_seconds;
+  out.solve_seconds = secondsSince(begin);
+  return out;
+}
+
+}  // namespace kart

@@ -1,0 +1,84 @@
+#pragma once
+// The Real-Time Iteration SQP back-end of the OCP solver interface (issue 7; Diehl et al.,
+// "Real-time optimization and nonlinear model predictive control of processes governed by
+// differential-algebraic equations", J. Process Control 2002): one QP per control step.
+//
+// Preparation (no measurement needed): shoot every interval from the initial guess (the
+// last plan shifted) with sensitivities and build the QP in the absolute variables,
+//   x_{j+1} = A_j x_j + B_j u_j + (F_j - A_j xbar_j - B_j ubar_j),
+// with a Gauss-Newton Hessian: the cost's own (diagonal) Hessian, the curvature of each
+// interval's time times the time row's multiplier w_t t_N (Ocp::timeCurvature, projected
+// onto the positive semidefinite cone), and a proximal term. Bounds are the OCP's; the
+// track rows e_y_j + eta_j are general rows, the terminal one e_y_N + eta_{N-1} written
+// through the last interval's linearised dynamics.
+// Feedback: x_0 := the measurement, solve the QP (StructuredQpSolver, Riccati interior
+// point), the QP's solution is the plan. Optional further SQP iterations take an l1-merit
+// line search. prepare() and feedback() allocate nothing once sized.
+
+#include <memory>
+#include <string>
+
+#include "controller/ocp_solver.h"
+#include "controller/structured_qp.h"
+
+namespace kart {
+
+/// Settings of the RTI SQP.
+struct RtiSolverSettings {
+  /// SQP iterations (one QP each) per solve from a warm start: 1 is the real-time iteration.
+  int iterations = 1;
+  /// SQP iterations per solve without a warm start (the first of a run), with line search.
+  int cold_iterations = 30;
+  /// Extra iterations stop when the step's largest component is below this.
+  double step_tolerance = 1e-6;
+  /// Added to the Gauss-Newton Hessian's diagonal on every variable (as Ipopt's).
+  double regularisation = 1e-3;
+  int qp_max_iterations = 50;  ///< interior-point iterations per QP at most
+  double qp_tolerance = 1e-8;  ///< the QP's residual and complementarity tolerance
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("iterations", iterations, "SQP iterations per warm-started solve (1: RTI)");
+    v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
+    v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
+    v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian");
+    v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most");
+    v("qp_tolerance", qp_tolerance, "QP residual / complementarity tolerance");
+  }
+};
+
+/// Throws InputError naming `source` and the field for settings that make no solver.
+void validateRtiSolverSettings(const RtiSolverSettings& settings, const std::string& source);
+
+/// The OCP's QP shape: 9 states, 4 inputs, 2 general rows (the track rows).
+using OcpQpSolver = StructuredQpSolver<kStateSize, kInputSize, 2>;
+
+/// The RTI SQP. One instance per controller; not thread-safe.
+class RtiOcpSolver final : public OcpSolver {
+ public:
+  explicit RtiOcpSolver(const RtiSolverSettings& settings = {});
+  ~RtiOcpSolver() override;
+
+  /// Preparation, then feedback, then (if set) more SQP iterations.
+  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+                    const OcpSolution* warm_start) override;
+  std::string name() const override { return "rti"; }
+
+  /// The preparation phase: linearises `ocp` for a horizon from s0 around `guess` (same node
+  /// count) and builds the QP. False if the shooting was not finite. `ocp` must outlive
+  /// the following feedback().
+  bool prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess);
+  /// The feedback phase: the prepared QP solved from x_0 = x0. The result lives until the
+  /// next prepare().
+  const SolveResult& feedback(const StateVector& x0);
+
+  /// The last prepared QP (for tests: the same QP handed to an independent solver).
+  OcpQpSolver& qp();
+  const RtiSolverSettings& settings() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kart

@@ -1,0 +1,148 @@
+// The RTI SQP: iterated from a cold start it reaches Ipopt's (Gauss-Newton) solution of the
+// OCP; in a receding-horizon loop each step's QP equals Ipopt's solution of that QP to
+// 1e-6 with the same active set; its preparation and feedback allocate nothing; a QP that
+// cannot be met is a status, not a plan.
+
+#include "controller/rti_solver.h"
+
+#include <gtest/gtest.h>
+
+#include <optional>
+
+#include "tests/controller/controller_fixtures.h"
+#include "tests/controller/ipopt_qp_reference.h"
+#include "tests/test_util/allocation_counter.h"
+
+namespace kart {
+namespace {
+
+using test::stateAt;
+using test::worstViolation;
+
+/// Converged SQP: a cold solve given many iterations.
+RtiSolverSettings converging() {
+  RtiSolverSettings settings;
+  settings.cold_iterations = 60;
+  settings.iterations = 60;
+  settings.step_tolerance = 1e-9;
+  return settings;
+}
+
+TEST(RtiOcpSolver, IteratedToConvergenceItReachesIpoptsSolution) {
+  const test::OcpFixture f;
+  const double s0 = 110.0;  // the end of the straight, a 12 m half circle ahead
+  StateVector x0 = stateAt(9.0);
+  x0(kEy) = -0.5;
+  IpoptSolverSettings tight = test::untimedIpopt();
+  tight.tolerance = 1e-9;
+  tight.max_iterations = 200;
+  IpoptOcpSolver ipopt(tight);
+  const SolveResult reference = ipopt.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(reference.status, SolveStatus::kSolved);
+
+  RtiOcpSolver rti(converging());
+  const SolveResult result = rti.solve(f.ocp, s0, x0, nullptr);
+  ASSERT_EQ(result.status, SolveStatus::kSolved);
+  EXPECT_GT(result.iterations, 1);
+  EXPECT_LT(result.iterations, 60) << "the SQP should converge, not hit its cap";
+  EXPECT_LT(worstViolation(f, s0, x0, result.solution.primal), 1e-6);
+  EXPECT_NEAR(result.cost, reference.cost, 1e-5 * std::abs(reference.cost));
+  double worst = 0.0;
+  for (int j = 0; j <= f.ocp.intervals(); ++j) {
+    worst = std::max(
+        worst,
+        (result.solution.primal.x[j] - reference.solution.primal.x[j]).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(RtiOcpSolver, ClosedLoopQpsMatchIpoptWithTheSameActiveSet) {
+  // Receding horizon through the turn, the model as the plant: every step's QP (one per
+  // step, warm-started from the last plan) handed to Ipopt as it stands.
+  const test::OcpFixture f;
+  RtiOcpSolver rti;
+  double s = 100.0;
+  StateVector x = stateAt(14.0);  // too fast for the 12 m turn ahead: it must brake
+  x(kEy) = 0.3;
+  std::optional<OcpSolution> warm;
+  int active_total = 0;
+  for (int k = 0; k < 30; ++k) {
+    SCOPED_TRACE(k);
+    const SolveResult result = rti.solve(f.ocp, s, x, warm ? &*warm : nullptr);
+    ASSERT_EQ(result.status, SolveStatus::kSolved);
+    if (k % 5 == 4) {  // a sample of the QPs, warm ones only
+      OcpQpSolver& qp = rti.qp();
+      const Box<kStateSize>& sb = f.ocp.stateBounds();
+      const Box<kInputSize>& ib = f.ocp.inputBounds();
+      const auto ipopt = test::solveWithIpopt(qp, x, sb.lower, sb.upper, ib.lower, ib.upper);
+      ASSERT_TRUE(ipopt.solved);
+      double worst = 0.0;
+      int disagreements = 0;
+      const auto side = [](double z, double lower, double upper) {
+        return z <= lower + 1e-7 ? -1 : z >= upper - 1e-7 ? 1 : 0;
+      };
+      for (int j = 0; j <= f.ocp.intervals(); ++j) {
+        worst = std::max(worst, (qp.x(j) - ipopt.x[j]).lpNorm<Eigen::Infinity>());
+        for (int i = 0; i < kStateSize && j > 0; ++i) {
+          const int ours = side(qp.x(j)(i), sb.lower(i), sb.upper(i));
+          disagreements += ours != side(ipopt.x[j](i), sb.lower(i), sb.upper(i));
+          active_total += ours != 0;
+        }
+        if (j == f.ocp.intervals()) break;
+        worst = std::max(worst, (qp.u(j) - ipopt.u[j]).lpNorm<Eigen::Infinity>());
+        for (int i = 0; i < kInputSize; ++i) {
+          const int ours = side(qp.u(j)(i), ib.lower(i), ib.upper(i));
+          disagreements += ours != side(ipopt.u[j](i), ib.lower(i), ib.upper(i));
+          active_total += ours != 0;
+        }
+        const auto& rows = qp.constraints(j);
+        const Eigen::Vector2d ours = rows.c * qp.x(j) + rows.d * qp.u(j);
+        const Eigen::Vector2d theirs = rows.c * ipopt.x[j] + rows.d * ipopt.u[j];
+        for (int i = 0; i < 2; ++i) {
+          const int mine = side(ours(i), rows.lower(i), rows.upper(i));
+          disagreements += mine != side(theirs(i), rows.lower(i), rows.upper(i));
+          active_total += mine != 0;
+        }
+      }
+      EXPECT_LT(worst, 1e-6);  // measured 1e-10 to 2e-8
+      EXPECT_EQ(disagreements, 0);
+    }
+    const OcpTrajectory& plan = result.solution.primal;
+    const StateVector next = f.ocp.predict(s, x, plan, 0.05);
+    // The distance along the centre line the model's kart covered in 50 ms, roughly.
+    const double travelled = 0.05 * next(kVx);
+    warm = shiftedSolution(f.ocp, result.solution, travelled);
+    s += travelled;
+    x = next;
+    x(kTime) = 0.0;
+  }
+  EXPECT_GT(active_total, 10) << "the sampled QPs should have active constraints";
+}
+
+TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  const test::OcpFixture f;
+  RtiOcpSolver rti;
+  const StateVector x0 = stateAt(9.0);
+  const SolveResult first = rti.solve(f.ocp, 110.0, x0, nullptr);  // sizes everything
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
+  const long before = test::heapAllocations();
+  const bool prepared = rti.prepare(f.ocp, 110.45, warm.primal);
+  const SolveResult& result = rti.feedback(x0);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_TRUE(prepared);
+  EXPECT_EQ(result.status, SolveStatus::kSolved);
+}
+
+TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
+  const test::OcpFixture f;
+  RtiOcpSolver rti;
+  StateVector x0 = stateAt(9.0);
+  x0(kVy) = 12.0;  // |vy| <= 3 m/s from the first node on: out of reach in 0.3 m
+  const SolveResult result = rti.solve(f.ocp, 20.0, x0, nullptr);
+  EXPECT_EQ(result.status, SolveStatus::kInfeasible);
+}
+
+}  // namespace
+}  // namespace kart
