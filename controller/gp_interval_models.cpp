@@ -21,13 +21,12 @@ class GpIntervalModels::NodeModel final : public AccelerationModel {
  public:
   AccelerationOutput evaluate(const AccelerationInput& input,
                               AccelerationJacobian* jacobian) const override {
-    if (!dvy.local || !dyaw_rate.local) {
+    if (!dvy.ready() || !dyaw_rate.ready()) {
       throw std::logic_error("GP interval model evaluated before its neighbours were selected");
     }
-    const Eigen::VectorXd x = input;
-    Eigen::VectorXd g0, g1;
-    const double a = dvy.local->mean(x, jacobian ? &g0 : nullptr);
-    const double b = dyaw_rate.local->mean(x, jacobian ? &g1 : nullptr);
+    Eigen::Matrix<double, 6, 1> g0, g1;
+    const double a = dvy.mean(input.data(), jacobian ? g0.data() : nullptr);
+    const double b = dyaw_rate.mean(input.data(), jacobian ? g1.data() : nullptr);
     return stackGpOutputs(a, b, g0, g1, jacobian);
   }
   std::string name() const override { return "gp-nn-node"; }

@@ -481,8 +481,10 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
     rescue.iterations += result.iterations;
     rescue.solve_seconds += result.solve_seconds;
     rescue.rescued = true;
+    rescue.feedback_seconds = rescue.solve_seconds;
     return rescue;
   }
+  result.feedback_seconds = result.solve_seconds;  // every part of it needs the measurement
   return result;
 }
 

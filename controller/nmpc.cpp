@@ -1,6 +1,7 @@
 #include "controller/nmpc.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "common/input_error.h"
@@ -34,7 +35,7 @@ std::string_view toString(CommandSource source) {
   return "unknown";
 }
 
-NmpcController::NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
+NmpcController::NmpcController(const NmpcSettings& settings, Ocp& ocp, OcpSolver& solver,
                                const KartParams& params)
     : settings_(settings),
       ocp_(ocp),
@@ -112,13 +113,15 @@ NmpcStep NmpcController::step(const Observation& observation) {
       last_command_.steer, last_command_.tv, 0.0;
   std::optional<OcpSolution> warm;
   if (previous_) warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
-  if (IntervalModels* models = ocp_.intervalModels()) {
-    models->prepare(warm ? warm->primal : ocp_.coldStart(x0));
-  }
+  const auto begin = std::chrono::steady_clock::now();
+  ocp_.prepare(warm ? warm->primal : ocp_.coldStart(x0));
+  const double prepare_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   const SolveResult result = solver_.solve(ocp_, out.frenet.s, x0, warm ? &*warm : nullptr);
   out.solve_status = result.status;
   out.iterations = result.iterations;
-  out.solve_seconds = result.solve_seconds;
+  out.solve_seconds = prepare_seconds + result.solve_seconds;
+  out.feedback_seconds = result.feedback_seconds;
 
   const OcpTrajectory& plan = result.solution.primal;
   const bool converged_enough =

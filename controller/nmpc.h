@@ -67,7 +67,10 @@ struct NmpcStep {
   CommandSource source = CommandSource::kLaunch;
   std::optional<SolveStatus> solve_status;  ///< set when the solver ran
   int iterations = 0;
+  /// The step's optimisation: the OCP's preparation (the GPs' neighbour
+  /// update) and the solve [s].
   double solve_seconds = 0.0;
+  double feedback_seconds = 0.0;  ///< of that, the solver's feedback phase [s]
   FrenetPose frenet;                    ///< of the observation
   double max_slack = 0.0;               ///< largest |eta| of the plan [m]
   const OcpTrajectory* plan = nullptr;  ///< the plan in force (valid until the next step)
@@ -79,8 +82,9 @@ struct NmpcStep {
 /// The NMPC controller of one run. Not thread-safe.
 class NmpcController {
  public:
-  /// Holds references to `ocp` and `solver`, which must outlive it.
-  NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
+  /// Holds references to `ocp` (prepared before every solve) and `solver`, which must
+  /// outlive it.
+  NmpcController(const NmpcSettings& settings, Ocp& ocp, OcpSolver& solver,
                  const KartParams& params);
 
   /// The command for the observation `observation` (made at its time stamp).
@@ -102,7 +106,7 @@ class NmpcController {
   Command planCommand(const OcpTrajectory& plan, double t) const;
 
   NmpcSettings settings_;
-  const Ocp& ocp_;
+  Ocp& ocp_;
   OcpSolver& solver_;
   CommandLimits limits_;
   double wheelbase_;

@@ -14,6 +14,7 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
     throw InputError(source, 0, "rk4_steps_per_interval", "must be >= 0");
   }
   requirePositive(s.rk4_step_m, source, "rk4_step_m");
+  requireNonNegative(s.rk4_step_per_speed_squared, source, "rk4_step_per_speed_squared");
   if (s.uniform_intervals > 0) {
     if (s.horizon_base_steps < 1) {
       throw InputError(source, 0, "horizon_base_steps", "must be at least 1");
@@ -88,6 +89,20 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       b.tv_max, kFree;
   input_bounds_.lower << -b.d_acc_max, -b.d_steer_max, -b.d_tv_max, -b.slack_max;
   input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
+}
+
+void Ocp::prepare(const OcpTrajectory& guess) {
+  if (settings_.rk4_steps_per_interval == 0 && settings_.rk4_step_per_speed_squared > 0.0 &&
+      static_cast<int>(guess.x.size()) == intervals() + 1) {
+    for (int j = 0; j < intervals(); ++j) {
+      const double speed = std::max(settings_.bounds.vx_min,
+                                    std::min(guess.x[j](kVx), guess.x[j + 1](kVx)));
+      const double step =
+          std::max(settings_.rk4_step_m, settings_.rk4_step_per_speed_squared * speed * speed);
+      steps_[j] = static_cast<int>(std::ceil(lengths_[j] / step - 1e-9));
+    }
+  }
+  if (interval_models_ != nullptr) interval_models_->prepare(guess);
 }
 
 std::pair<double, double> Ocp::trackBounds(double s) const {

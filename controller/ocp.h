@@ -97,6 +97,12 @@ struct OcpSettings {
   /// over a 0.9 m interval leaves RK4's stability region below ~8 m/s, 0.075 m keeps it
   /// above vx_min.
   double rk4_step_m = 0.075;
+  /// > 0 (and rk4_steps_per_interval 0): before each solve (Ocp::prepare) every interval's
+  /// step grows to this times the square of the initial guess's slowest speed on it [m per
+  /// (m/s)^2], never below rk4_step_m. The stiff modes scale as 1 / vx^2, so 1/185 keeps
+  /// h |lambda| <= 1, where RK4 damps them within 2 % of the exact decay; at racing speed
+  /// that is 4-6 times fewer steps than rk4_step_m everywhere.
+  double rk4_step_per_speed_squared = 1.0 / 185.0;
   OcpWeights weights;
   OcpBounds bounds;
 
@@ -109,6 +115,8 @@ struct OcpSettings {
     v("rk4_steps_per_interval", rk4_steps_per_interval,
       "RK4 steps per shooting interval (the paper: 1); 0: steps of at most rk4_step_m");
     v("rk4_step_m", rk4_step_m, "longest RK4 step when rk4_steps_per_interval is 0 [m]");
+    v("rk4_step_per_speed_squared", rk4_step_per_speed_squared,
+      "> 0: steps grow with the guess's speed^2 times this before each solve [m s^2/m^2]");
     v("weights", weights, "");
     v("bounds", bounds, "");
   }
@@ -125,7 +133,7 @@ struct OcpTrajectory {
 
 /// Acceleration models that differ from shooting interval to shooting interval and follow
 /// the predicted trajectory: the LbNMPC's local GPs, one neighbour set per node. The OCP
-/// shoots interval j with intervalModel(j); the NMPC calls prepare() before every solve.
+/// shoots interval j with intervalModel(j); Ocp::prepare() (which the NMPC calls before every solve) calls prepare().
 class IntervalModels {
  public:
   virtual ~IntervalModels() = default;
@@ -159,6 +167,12 @@ class Ocp {
   /// The per-interval models, or nullptr when every interval uses dynamics().model().
   IntervalModels* intervalModels() const { return interval_models_; }
 
+  /// Adapts the OCP to `guess`, the initial guess of the coming solve (the previous plan
+  /// shifted, or the cold start): the integration steps to its speeds (see
+  /// rk4_step_per_speed_squared), and the interval models to its states. The NMPC calls it
+  /// before every solve; without it the steps are rk4_step_m's everywhere.
+  void prepare(const OcpTrajectory& guess);
+
   /// Number of shooting intervals N.
   int intervals() const { return static_cast<int>(lengths_.size()); }
   /// The N that `settings` make.
@@ -170,7 +184,7 @@ class Ocp {
   double nodeOffset(int j) const { return offsets_[j]; }
   /// Interval j's length [m].
   double intervalLength(int j) const { return lengths_[j]; }
-  /// RK4 steps in interval j.
+  /// RK4 steps in interval j (as set by the last prepare()).
   int integrationSteps(int j) const { return steps_[j]; }
   /// The horizon's length [m].
   double horizon() const { return offsets_.back(); }

@@ -49,10 +49,11 @@ class RiccatiSolver {
         feedforward_(stages),
         x_(stages + 1),
         u_(stages),
-        lambda_(stages + 1) {
+        lambda_(stages + 1),
+        llts_(stages) {
     // Eigen's LLT leaves its status unset until a first factorisation; set it so that a
     // copy of a solver that never solved is well defined.
-    llt_.compute(Eigen::Matrix<double, Nu, Nu>::Identity());
+    for (auto& llt : llts_) llt.compute(Eigen::Matrix<double, Nu, Nu>::Identity());
   }
 
   int stages() const { return static_cast<int>(stages_.size()); }
@@ -69,26 +70,49 @@ class RiccatiSolver {
   /// reduced input Hessian R_k + B_k' P_{k+1} B_k is not positive definite, i.e. the
   /// problem is not strictly convex in the inputs.
   bool solve(const StateVector& x0) {
+    if (!factorise()) return false;
+    solveFactorised(x0);
+    return true;
+  }
+
+  /// The matrix part of the recursion: P_k, K_k and the factors of the reduced input
+  /// Hessians, from Q, R, S, A, B and Q_N (not the gradients, offsets or x0). False if a
+  /// reduced input Hessian is not positive definite.
+  bool factorise() {
     const int n = stages();
     value_hessian_[n] = terminal_hessian_;
-    value_gradient_[n] = terminal_gradient_;
     for (int k = n - 1; k >= 0; --k) {
       const LqStage<Nx, Nu>& s = stages_[k];
       const StateMatrix& p_next = value_hessian_[k + 1];
-      const Eigen::Matrix<double, Nx, Nx> pa = p_next * s.a;
-      const Eigen::Matrix<double, Nx, Nu> pb = p_next * s.b;
-      const StateVector carried = p_next * s.offset + value_gradient_[k + 1];
-      const Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu + s.b.transpose() * pb;
-      const Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux + s.b.transpose() * pa;
-      const InputVector r_u_bar = s.r_u + s.b.transpose() * carried;
-      llt_.compute(r_bar);
-      if (llt_.info() != Eigen::Success) return false;
-      feedback_[k] = -llt_.solve(s_bar);
-      feedforward_[k] = -llt_.solve(r_u_bar);
+      // Coefficient-based (lazy) products: at these sizes Eigen's blocked GEMM path, which
+      // packs its operands first, costs several times more (perf of an RTI step).
+      const Eigen::Matrix<double, Nx, Nx> pa = p_next.lazyProduct(s.a);
+      const Eigen::Matrix<double, Nx, Nu> pb = p_next.lazyProduct(s.b);
+      const Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu + s.b.transpose().lazyProduct(pb);
+      const Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux + s.b.transpose().lazyProduct(pa);
+      Eigen::LLT<Eigen::Matrix<double, Nu, Nu>>& llt = llts_[k];
+      llt.compute(r_bar);
+      if (llt.info() != Eigen::Success) return false;
+      feedback_[k] = -llt.solve(s_bar);
       StateMatrix& p = value_hessian_[k];
-      p = s.q_xx + s.a.transpose() * pa + s_bar.transpose() * feedback_[k];
+      p = s.q_xx + s.a.transpose().lazyProduct(pa) + s_bar.transpose().lazyProduct(feedback_[k]);
       p = 0.5 * (p + p.transpose()).eval();  // keep it symmetric
-      value_gradient_[k] = s.q_x + s.a.transpose() * carried + s_bar.transpose() * feedforward_[k];
+    }
+    return true;
+  }
+
+  /// The vector part, after factorise() of the same matrices: any gradients, offsets and
+  /// x0 (what changes between an interior-point method's predictor and corrector).
+  void solveFactorised(const StateVector& x0) {
+    const int n = stages();
+    value_gradient_[n] = terminal_gradient_;
+    for (int k = n - 1; k >= 0; --k) {
+      const LqStage<Nx, Nu>& s = stages_[k];
+      const StateVector carried = value_hessian_[k + 1] * s.offset + value_gradient_[k + 1];
+      const InputVector r_u_bar = s.r_u + s.b.transpose() * carried;
+      feedforward_[k] = -llts_[k].solve(r_u_bar);
+      // S_bar' k = K' r_bar, since K = -R_bar^-1 S_bar and k = -R_bar^-1 r_bar.
+      value_gradient_[k] = s.q_x + s.a.transpose() * carried + feedback_[k].transpose() * r_u_bar;
     }
     x_[0] = x0;
     for (int k = 0; k < n; ++k) {
@@ -97,7 +121,6 @@ class RiccatiSolver {
       x_[k + 1] = s.a * x_[k] + s.b * u_[k] + s.offset;
     }
     for (int k = 0; k <= n; ++k) lambda_[k] = value_hessian_[k] * x_[k] + value_gradient_[k];
-    return true;
   }
 
   /// The solution: states x_0..x_N, inputs u_0..u_{N-1}.
@@ -123,7 +146,7 @@ class RiccatiSolver {
   std::vector<StateVector> x_;
   std::vector<InputVector> u_;
   std::vector<StateVector> lambda_;
-  Eigen::LLT<Eigen::Matrix<double, Nu, Nu>> llt_;
+  std::vector<Eigen::LLT<Eigen::Matrix<double, Nu, Nu>>> llts_;  ///< of R_k + B_k' P_k+1 B_k
 };
 
 }  // namespace kart

@@ -2,10 +2,13 @@
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 
 #include "common/input_error.h"
+#include "tests/controller/ipopt_qp_reference.h"
 
 namespace kart {
 namespace {
@@ -115,6 +118,7 @@ bool RtiOcpSolver::Impl::linearise() {
     const StateVector shot = o.shoot(s0, j, x, u, &stage.a, &stage.b);
     if (!shot.allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
     defects[j] = shot - point.x[j + 1];
+    if (getenv("RTI_DEBUG3") && defects[j].lpNorm<Eigen::Infinity>() > worst_defect) { Eigen::Index i; defects[j].cwiseAbs().maxCoeff(&i); std::fprintf(stderr, "   j %d comp %d val %.3g\n", j, (int)i, defects[j](i)); }
     worst_defect = std::max(worst_defect, defects[j].lpNorm<Eigen::Infinity>());
     stage.offset = shot - stage.a * x - stage.b * u;
     qp->setStartState(j + 1, point.x[j + 1]);
@@ -171,6 +175,7 @@ bool RtiOcpSolver::Impl::linearise() {
   gradient(kEy) = w.terminal_offset * (x_end(kEy) - offset_ref);
   qp->qp().terminalGradient() = gradient - h * x_end;
   result.constraint_violation = worst_defect;
+  if (getenv("RTI_DEBUG3")) std::fprintf(stderr, "lin defect %.3g\n", worst_defect);
   return true;
 }
 
@@ -290,6 +295,24 @@ const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
   r.rescued = false;
   r.feedback_seconds = secondsSince(begin);
   r.solve_seconds = r.feedback_seconds;
+  if (getenv("RTI_DEBUG2")) std::fprintf(stderr, "defect %.3g step %.3g qpit %d status %d\n", m.result.constraint_violation, m.stepNorm(), m.qp->iterations(), (int)status);
+  if (getenv("RTI_DEBUG") && status != QpStatus::kSolved) {
+    std::fprintf(stderr, "QP status %d it %d primal %g\n", (int)status, m.qp->iterations(), m.qp->primalResidual());
+    const Box<kStateSize>& sb = m.ocp->stateBounds();
+    const Box<kInputSize>& ib = m.ocp->inputBounds();
+    const auto ref = test::solveWithIpopt(*m.qp, x0, sb.lower, sb.upper, ib.lower, ib.upper);
+    std::fprintf(stderr, "  ipopt solved %d\n", (int)ref.solved);
+    StructuredQpSettings more; more.max_iterations = 500; more.tolerance = 1e-8;
+    OcpQpSolver copy(m.ocp->intervals(), more);
+    copy.qp() = m.qp->qp();
+    for (int j = 0; j <= n; ++j) copy.constraints(j) = m.qp->constraints(j);
+    copy.setStateBounds(sb.lower, sb.upper); copy.setInputBounds(ib.lower, ib.upper);
+    for (int j = 0; j <= n; ++j) copy.setStartState(j, m.point.x[j]);
+    for (int j = 0; j < n; ++j) copy.setStartInput(j, m.point.u[j]);
+    const QpStatus st2 = copy.solve(x0);
+    std::fprintf(stderr, "  500-it status %d it %d primal %g\n", (int)st2, copy.iterations(), copy.primalResidual());
+    if (ref.solved) { double w = 0; for (int j = 0; j <= n; ++j) w = std::max(w, (copy.x(j) - ref.x[j]).lpNorm<Eigen::Infinity>()); std::fprintf(stderr, "  diff %g\n", w); }
+  }
   return r;
 }
 

@@ -53,7 +53,7 @@ struct StructuredQpSettings {
   int polish_rounds = 4;
   /// Augmented-Lagrangian refinements after them (each one LQ solve): each shrinks the
   /// penalty's error multiplier / penalty by about the ratio of curvature to penalty.
-  int polish_refinements = 3;
+  int polish_refinements = 1;
 };
 
 /// Ng general rows lb <= C x_k + D u_k <= ub of one stage (D unused at the terminal node).
@@ -123,7 +123,9 @@ class StructuredQpSolver {
     if (!initialise(x0)) return QpStatus::kInfeasible;
     for (; iterations_ < settings_.max_iterations; ++iterations_) {
       const double mu = meanComplementarity();
-      if (residualNorm() <= settings_.tolerance && mu <= settings_.tolerance) {
+      const double residual = residualNorm();
+      if (!std::isfinite(residual) || !std::isfinite(mu)) return QpStatus::kFailed;
+      if (residual <= settings_.tolerance && mu <= settings_.tolerance) {
         if (settings_.polish_penalty > 0.0) polished_ = polish();
         return QpStatus::kSolved;
       }
@@ -145,7 +147,6 @@ class StructuredQpSolver {
           u_bounds_[k].step(alpha);
         }
       }
-      if (!std::isfinite(residualNorm())) return QpStatus::kFailed;
     }
     if (residualNorm() <= settings_.tolerance && meanComplementarity() <= settings_.tolerance) {
       return QpStatus::kSolved;
@@ -437,20 +438,24 @@ class StructuredQpSolver {
     return std::max(primal, dual);
   }
 
-  /// Adds stage k's general rows, condensed to the weight `w` and gradient `gradient` in
-  /// row space, to the Newton step's Hessian and gradient (terminal node: x only).
-  template <class Hessian, class Gradient>
-  void addRows(int k, const RowVector& w, const RowVector& gradient, Hessian& q_xx, Gradient& q_x,
-               LqStage<Nx, Nu>* stage) const {
+  /// Adds stage k's general rows, condensed to the weight `w` in row space, to the Newton
+  /// step's Hessian (terminal node: x only, `stage` null).
+  void addRowsHessian(int k, const RowVector& w, Eigen::Matrix<double, Nx, Nx>& q_xx,
+                      LqStage<Nx, Nu>* stage) const {
     const Constraints& g = general_[k];
     const Eigen::Matrix<double, Ng, Nx> wc = w.asDiagonal() * g.c;
     q_xx.noalias() += g.c.transpose() * wc;
-    q_x.noalias() += g.c.transpose() * gradient;
     if (stage != nullptr) {
       stage->r_uu.noalias() += g.d.transpose() * w.asDiagonal() * g.d;
       stage->s_ux.noalias() += g.d.transpose() * wc;
-      stage->r_u.noalias() += g.d.transpose() * gradient;
     }
+  }
+  /// The same for the rows' gradient `gradient` in row space.
+  void addRowsGradient(int k, const RowVector& gradient, StateVector& q_x,
+                       LqStage<Nx, Nu>* stage) const {
+    const Constraints& g = general_[k];
+    q_x.noalias() += g.c.transpose() * gradient;
+    if (stage != nullptr) stage->r_u.noalias() += g.d.transpose() * gradient;
   }
 
   /// One Newton step towards t lambda = target (the corrector's if `correct`), into
@@ -460,35 +465,43 @@ class StructuredQpSolver {
     StateVector diagonal_x, gradient_x;
     InputVector diagonal_u, gradient_u;
     RowVector diagonal_g, gradient_g;
+    // The corrector's matrix is the predictor's: only the right-hand side is new.
+    const bool matrices = !correct;
     for (int k = 0; k < n; ++k) {
       const LqStage<Nx, Nu>& s = qp_.stage(k);
       LqStage<Nx, Nu>& d = newton_.stage(k);
       x_bounds_[k].condense(target, correct, diagonal_x, gradient_x);
       u_bounds_[k].condense(target, correct, diagonal_u, gradient_u);
       g_bounds_[k].condense(target, correct, diagonal_g, gradient_g);
-      d.q_xx = s.q_xx;
-      d.q_xx.diagonal() += diagonal_x;
-      d.r_uu = s.r_uu;
-      d.r_uu.diagonal() += diagonal_u;
-      d.s_ux = s.s_ux;
-      d.a = s.a;
-      d.b = s.b;
+      if (matrices) {
+        d.q_xx = s.q_xx;
+        d.q_xx.diagonal() += diagonal_x;
+        d.r_uu = s.r_uu;
+        d.r_uu.diagonal() += diagonal_u;
+        d.s_ux = s.s_ux;
+        d.a = s.a;
+        d.b = s.b;
+        addRowsHessian(k, diagonal_g, d.q_xx, &d);
+      }
       // The gradient at the iterate without the dynamics multipliers (the LQ step returns
       // the new ones), plus what the constraints add.
       d.q_x = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x + gradient_x;
       d.r_u = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u + gradient_u;
-      addRows(k, diagonal_g, gradient_g, d.q_xx, d.q_x, &d);
+      addRowsGradient(k, gradient_g, d.q_x, &d);
       d.offset = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
     }
     x_bounds_[n].condense(target, correct, diagonal_x, gradient_x);
     g_bounds_[n].condense(target, correct, diagonal_g, gradient_g);
-    newton_.terminalHessian() = qp_.terminalHessian();
-    newton_.terminalHessian().diagonal() += diagonal_x;
+    if (matrices) {
+      newton_.terminalHessian() = qp_.terminalHessian();
+      newton_.terminalHessian().diagonal() += diagonal_x;
+      addRowsHessian(n, diagonal_g, newton_.terminalHessian(), nullptr);
+      if (!newton_.factorise()) return false;
+    }
     newton_.terminalGradient() =
         qp_.terminalHessian() * x_[n] + qp_.terminalGradient() + gradient_x;
-    addRows(n, diagonal_g, gradient_g, newton_.terminalHessian(), newton_.terminalGradient(),
-            nullptr);
-    if (!newton_.solve(StateVector::Zero())) return false;
+    addRowsGradient(n, gradient_g, newton_.terminalGradient(), nullptr);
+    newton_.solveFactorised(StateVector::Zero());
     for (int k = 0; k <= n; ++k) {
       x_bounds_[k].recover(newton_.x(k), correct);
       const InputVector du = k < n ? InputVector(newton_.u(k)) : InputVector::Zero();
@@ -507,39 +520,55 @@ class StructuredQpSolver {
     return alpha;
   }
 
-  /// Pins the active bounds of a variable by the penalty rho in the diagonal `hessian` and
-  /// the gradient.
-  template <int Size, class Hessian, class Gradient>
-  static void pin(const Bounds<Size>& bounds, const Eigen::Matrix<double, Size, 1>& lower,
-                  const Eigen::Matrix<double, Size, 1>& upper, double rho, Hessian&& hessian,
-                  Gradient&& gradient) {
-    const Eigen::Matrix<double, Size, 1> pinned = bounds.side.cwiseAbs();
-    hessian.diagonal() += rho * pinned;
-    gradient -= rho * pinned.cwiseProduct(bounds.pinTarget(lower, upper));
+  /// Pins the active bounds of a variable by the penalty rho: its Hessian diagonal, and its
+  /// gradient (to the bounds' targets).
+  template <int Size, class Hessian>
+  static void pinHessian(const Bounds<Size>& bounds, double rho, Hessian& hessian) {
+    hessian.diagonal() += rho * bounds.side.cwiseAbs();
+  }
+  template <int Size, class Gradient>
+  static void pinGradient(const Bounds<Size>& bounds, const Eigen::Matrix<double, Size, 1>& lower,
+                          const Eigen::Matrix<double, Size, 1>& upper, double rho,
+                          Gradient& gradient) {
+    gradient -= rho * bounds.side.cwiseAbs().cwiseProduct(bounds.pinTarget(lower, upper));
   }
 
-  /// The LQ problem of the polish's active set (pinned by the penalty rho), solved.
-  bool solvePinned(double rho) {
+  /// The LQ problem of the polish's active set (pinned by the penalty rho), solved; with
+  /// `gradients_only` only the pinned targets moved since the last call (the refinement),
+  /// so the factorisation is kept.
+  bool solvePinned(double rho, bool gradients_only) {
     const int n = stages();
     for (int k = 0; k <= n; ++k) {
       const bool terminal = k == n;
       LqStage<Nx, Nu>* d = terminal ? nullptr : &newton_.stage(k);
-      if (!terminal) {
-        *d = qp_.stage(k);
-        pin(u_bounds_[k], u_lb_, u_ub_, rho, d->r_uu, d->r_u);
-      } else {
-        newton_.terminalHessian() = qp_.terminalHessian();
-        newton_.terminalGradient() = qp_.terminalGradient();
-      }
       auto& q_xx = terminal ? newton_.terminalHessian() : d->q_xx;
       auto& q_x = terminal ? newton_.terminalGradient() : d->q_x;
-      if (k > 0) pin(x_bounds_[k], x_lb_, x_ub_, rho, q_xx, q_x);
       const Bounds<Ng>& g = g_bounds_[k];
       const RowVector w = rho * g.side.cwiseAbs();
-      addRows(k, w, RowVector(-w.cwiseProduct(g.pinTarget(general_[k].lower, general_[k].upper))),
-              q_xx, q_x, d);
+      const RowVector g_target = g.pinTarget(general_[k].lower, general_[k].upper);
+      if (!terminal) {
+        const LqStage<Nx, Nu>& s = qp_.stage(k);
+        if (!gradients_only) {
+          *d = s;
+          pinHessian(u_bounds_[k], rho, d->r_uu);
+        }
+        d->q_x = s.q_x;
+        d->r_u = s.r_u;
+        pinGradient(u_bounds_[k], u_lb_, u_ub_, rho, d->r_u);
+      } else {
+        if (!gradients_only) newton_.terminalHessian() = qp_.terminalHessian();
+        newton_.terminalGradient() = qp_.terminalGradient();
+      }
+      if (k > 0) {
+        if (!gradients_only) pinHessian(x_bounds_[k], rho, q_xx);
+        pinGradient(x_bounds_[k], x_lb_, x_ub_, rho, q_x);
+      }
+      if (!gradients_only) addRowsHessian(k, w, q_xx, d);
+      addRowsGradient(k, RowVector(-w.cwiseProduct(g_target)), q_x, d);
     }
-    return newton_.solve(x_[0]);
+    if (!gradients_only && !newton_.factorise()) return false;
+    newton_.solveFactorised(x_[0]);
+    return true;
   }
 
   /// The active set's exact solution up to multiplier / penalty: guessed from the interior
@@ -559,7 +588,7 @@ class StructuredQpSolver {
     }
     bool consistent = false;
     for (int round = 0; round < settings_.polish_rounds && !consistent; ++round) {
-      if (!solvePinned(rho)) return false;
+      if (!solvePinned(rho, false)) return false;
       bool changed = false;
       for (int k = 0; k <= n; ++k) {
         const InputVector u = k < n ? InputVector(newton_.u(k)) : InputVector::Zero();
@@ -582,7 +611,7 @@ class StructuredQpSolver {
         if (k < n) u_bounds_[k].refine(u, u_lb_, u_ub_);
         g_bounds_[k].refine(rows(k, newton_.x(k), u), general_[k].lower, general_[k].upper);
       }
-      if (!solvePinned(rho)) return false;
+      if (!solvePinned(rho, true)) return false;
     }
     // Accept: the active constraints' multipliers are the penalty forces.
     for (int k = 0; k <= n; ++k) {

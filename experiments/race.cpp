@@ -31,7 +31,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
   return {{"track", track.name()},
           {"controller", config.controller},
           {"gp_mode", config.controller == "gp" ? config.gp.mode : ""},
-          {"solver", "ipopt"},
+          {"solver", config.solver},
           {"laps_requested", o.laps_requested},
           {"laps_completed", o.lap_times_s.size()},
           {"lap_times_s", o.lap_times_s},
@@ -41,6 +41,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"max_track_violation_m", o.max_track_violation_m},
           {"solve_ms",
            {{"mean", times.mean}, {"p50", times.p50}, {"p99", times.p99}, {"max", times.max}}},
+          {"feedback_ms", {{"mean", times.feedback_mean}, {"max", times.feedback_max}}},
           {"deadline_misses", times.deadline_misses},
           {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
@@ -59,7 +60,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
   writeFileAtomically(path, [&rows](std::ostream& out) {
     out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
            "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m,"
-           "one_step_error_vy,one_step_error_yaw_rate\n";
+           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms\n";
     out.precision(10);
     for (const RaceLogRow& r : rows) {
       const Observation& m = r.measured;
@@ -74,7 +75,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
       } else {
         out << ',';
       }
-      out << '\n';
+      out << ',' << r.feedback_ms << '\n';
     }
   });
 }
@@ -90,12 +91,15 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
     if (row.solve_status.empty()) continue;
     ms.push_back(row.solve_ms);
     iterations += row.iterations;
+    out.feedback_mean += row.feedback_ms;
+    out.feedback_max = std::max(out.feedback_max, row.feedback_ms);
     if (row.solve_ms > 1e3 * control_period_s) ++out.deadline_misses;
   }
   out.solves = static_cast<int>(ms.size());
   if (ms.empty()) return out;
   for (const double m : ms) out.mean += m / static_cast<double>(ms.size());
   out.mean_iterations = iterations / static_cast<double>(ms.size());
+  out.feedback_mean /= static_cast<double>(ms.size());
   out.p50 = percentile(ms, 0.5);
   out.p99 = percentile(ms, 0.99);
   out.max = percentile(ms, 1.0);
@@ -105,7 +109,11 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
 void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateNmpcSettings(config.nmpc, source + " (nmpc)");
   validateOcpSettings(config.ocp, source + " (ocp)");
+  if (config.solver != "ipopt" && config.solver != "rti") {
+    throw InputError(source, 0, "solver", "must be rti or ipopt, not '" + config.solver + "'");
+  }
   validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
+  validateRtiSolverSettings(config.rti, source + " (rti)");
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
   if (config.controller != "nominal" && config.controller != "gp") {
@@ -158,8 +166,13 @@ struct LapController {
                : nullptr),
         dynamics(*model, track),
         ocp(config.ocp, dynamics, line, params, interval_models.get()),
-        solver(config.ipopt),
-        controller(config.nmpc, ocp, solver, params) {}
+        solver(makeSolver(config)),
+        controller(config.nmpc, ocp, *solver, params) {}
+
+  static std::unique_ptr<OcpSolver> makeSolver(const RaceConfig& config) {
+    if (config.solver == "rti") return std::make_unique<RtiOcpSolver>(config.rti);
+    return std::make_unique<IpoptOcpSolver>(config.ipopt);
+  }
 
   static KartParams believedParams(KartParams params, double grip_scale) {
     params.tyre_front.d *= grip_scale;
@@ -179,7 +192,7 @@ struct LapController {
   std::unique_ptr<GpIntervalModels> interval_models;  ///< the gp controller's local GPs
   SpatialDynamics dynamics;
   Ocp ocp;
-  IpoptOcpSolver solver;
+  std::unique_ptr<OcpSolver> solver;
   NmpcController controller;
 };
 
@@ -272,6 +285,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     if (step.solve_status) row.solve_status = std::string(toString(*step.solve_status));
     row.iterations = step.iterations;
     row.solve_ms = 1e3 * step.solve_seconds;
+    row.feedback_ms = 1e3 * step.feedback_seconds;
     row.max_slack_m = step.max_slack;
     row.footprint_violation_m = footprintViolation(track, plant, pose, true_s);
     outcome.log.push_back(row);

@@ -10,6 +10,7 @@
 
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
+#include "controller/rti_solver.h"
 #include "controller/nmpc.h"
 #include "controller/ocp.h"
 #include "models/kart_params.h"
@@ -28,7 +29,10 @@ struct RaceConfig {
   GpControllerSettings gp;
   NmpcSettings nmpc;
   OcpSettings ocp;
+  /// The OCP solver: "rti" (the real-time iteration, one QP per step) or "ipopt".
+  std::string solver = "ipopt";
   IpoptSolverSettings ipopt;
+  RtiSolverSettings rti;
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
   double line_offset_m = 0.0;          ///< a constant lateral shift of that line, left positive
@@ -42,7 +46,9 @@ struct RaceConfig {
     v("gp", gp, "how the gp controller uses the model");
     v("nmpc", nmpc, "");
     v("ocp", ocp, "");
+    v("solver", solver, "OCP solver: rti (one QP per step) or ipopt");
     v("ipopt", ipopt, "");
+    v("rti", rti, "");
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");
     v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]");
@@ -65,7 +71,8 @@ struct RaceLogRow {
   CommandSource source = CommandSource::kLaunch;
   std::string solve_status;  ///< "" when the solver did not run
   int iterations = 0;
-  double solve_ms = 0.0;
+  double solve_ms = 0.0;     ///< the whole control step's optimisation (models, solver) [ms]
+  double feedback_ms = 0.0;  ///< of that, the part that needed the measurement [ms]
   double max_slack_m = 0.0;
   double footprint_violation_m = 0.0;  ///< the footprint's distance past an edge, now
   /// The last step's one-period prediction minus this measurement (vy [m/s], yaw rate
@@ -98,6 +105,7 @@ struct RaceOutcome {
 struct SolveTimeStatistics {
   int solves = 0;
   double mean = 0.0, p50 = 0.0, p99 = 0.0, max = 0.0;
+  double feedback_mean = 0.0, feedback_max = 0.0;  ///< of the feedback phases
   int deadline_misses = 0;  ///< solves longer than the control period
   double mean_iterations = 0.0;
 };
@@ -123,7 +131,7 @@ struct RaceHooks {
   std::function<void(const RaceLogRow& row, const sim::PlantState& truth)> after_step;
 };
 
-/// Races `laps` laps on `track` with the NMPC of config.controller and Ipopt, writing DIR/log.csv,
+/// Races `laps` laps on `track` with the NMPC of config.controller and config.solver, writing DIR/log.csv,
 /// DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not empty).
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
                     int laps, const std::string& out_dir, const RaceHooks& hooks = {});

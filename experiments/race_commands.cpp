@@ -15,7 +15,7 @@ namespace {
 struct RaceOptions {
   std::string track;
   std::string controller;  ///< empty: the config's (nominal by default)
-  std::string solver = "ipopt";
+  std::string solver;  ///< empty: the config's
   std::string gp;
   std::string gp_mode;
   int laps = 3;
@@ -39,6 +39,7 @@ void runRaceCommand(const RaceOptions& options) {
   if (!options.controller.empty()) config.controller = options.controller;
   if (!options.gp.empty()) config.gp_model = options.gp;
   if (!options.gp_mode.empty()) config.gp.mode = options.gp_mode;
+  if (!options.solver.empty()) config.solver = options.solver;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
   if (config.controller == "gp" && config.gp_model.empty()) {
     throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
@@ -47,7 +48,7 @@ void runRaceCommand(const RaceOptions& options) {
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
-            << config.controller << ", " << outcome.lap_times_s.size() << "/" << options.laps
+            << config.controller << ", " << config.solver << ", " << outcome.lap_times_s.size() << "/" << options.laps
             << " laps";
   for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
@@ -74,12 +75,15 @@ void registerRaceCommands(CLI::App& app) {
       ->add_option("--gp-mode", options->gp_mode,
                    "nn: local GPs per shooting node (the paper's); sod: the SoD GP everywhere")
       ->check(CLI::IsMember({"nn", "sod"}));
-  command->add_option("--solver", options->solver, "ipopt (rti: the real-time issue)")
-      ->check(CLI::IsMember({"ipopt"}));
+  command
+      ->add_option("--solver", options->solver,
+                   "rti (real-time iteration: one structured QP per step) or ipopt")
+      ->check(CLI::IsMember({"rti", "ipopt"}));
   command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
   command->add_option("--out", options->out, "output directory")->required();
   command->add_option("--config", options->config,
-                      "race config YAML: nmpc, ocp, ipopt, sim, raceline (docs/formats.md)");
+                      "race config YAML: nmpc, ocp, solver, ipopt, rti, sim, raceline "
+                      "(docs/formats.md)");
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
   command->add_option("--mismatch", options->mismatch,
                       "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");

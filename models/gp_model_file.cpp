@@ -74,8 +74,9 @@ nlohmann::json outputJson(const GpOutputModel& o) {
 
 }  // namespace
 
-AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
-                                  const Eigen::VectorXd& dyaw_rate_gradient,
+AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dvy_gradient,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_gradient,
                                   AccelerationJacobian* jacobian) {
   if (jacobian != nullptr) {
     jacobian->row(0) = dvy_gradient.transpose();

@@ -43,8 +43,9 @@ inline const char* const kGpInputNames[6] = {"vx", "vy", "yaw_rate", "acc_cmd", 
 
 /// The two outputs' means as an AccelerationOutput, and with `jacobian` non-null their
 /// gradients as its rows.
-AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate, const Eigen::VectorXd& dvy_gradient,
-                                  const Eigen::VectorXd& dyaw_rate_gradient,
+AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dvy_gradient,
+                                  const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_gradient,
                                   AccelerationJacobian* jacobian);
 
 /// Makes the stored model of an output from its SoD set (alpha computed here).

@@ -1,23 +1,68 @@
 #include "models/local_gp.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <nanoflann.hpp>
 #include <stdexcept>
 
 namespace kart {
 
 /// The k-d tree over the lengthscale-scaled inputs (plain L2 there is the weighted metric).
-struct NearestNeighbourGp::Tree {
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  using Index = nanoflann::KDTreeEigenMatrixAdaptor<Matrix>;
-  explicit Tree(Matrix points)
-      : scaled(std::move(points)),
-        index(static_cast<Index::Dimension>(scaled.cols()), std::cref(scaled), 10) {
-    index.index->buildIndex();
-  }
-  Matrix scaled;
-  Index index;
+class NearestNeighbourGp::Tree {
+ public:
+  virtual ~Tree() = default;
+  /// The k nearest points to `query` (scaled): indices and squared distances.
+  virtual void query(const double* query, std::size_t k, Eigen::Index* indices,
+                     double* distances) const = 0;
 };
+
+/// The tree for inputs of `Dim` dimensions (-1: any): nanoflann allocates its per-query
+/// distance vector unless the dimension is known at compile time.
+template <int Dim>
+class NearestNeighbourGp::TreeOf final : public NearestNeighbourGp::Tree {
+ public:
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using Index = nanoflann::KDTreeEigenMatrixAdaptor<Matrix, Dim>;
+  explicit TreeOf(Matrix points)
+      : scaled_(std::move(points)),
+        index_(static_cast<typename Index::Dimension>(scaled_.cols()), std::cref(scaled_), 10) {
+    index_.index->buildIndex();
+  }
+  void query(const double* query, std::size_t k, Eigen::Index* indices,
+             double* distances) const override {
+    index_.query(query, k, indices, distances);
+  }
+
+ private:
+  Matrix scaled_;
+  Index index_;
+};
+
+double LocalGpWorkspace::mean(const double* x, double* gradient) const {
+  const Eigen::Index d = scaled_inputs.cols();
+  constexpr Eigen::Index kMaxInputs = 16;
+  if (d > kMaxInputs) throw std::invalid_argument("local GP: at most 16 inputs");
+  double z[kMaxInputs];
+  double g[kMaxInputs] = {};
+  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
+  double sum = 0.0;
+  for (Eigen::Index a = 0; a < scaled_inputs.rows(); ++a) {
+    const double* row = scaled_inputs.data() + a * d;
+    double squared = 0.0;
+    for (Eigen::Index i = 0; i < d; ++i) squared += (z[i] - row[i]) * (z[i] - row[i]);
+    // One kernel value serves the mean and its gradient.
+    const double term = weights(a) * std::exp(-0.5 * squared);
+    sum += term;
+    if (gradient != nullptr) {
+      for (Eigen::Index i = 0; i < d; ++i) g[i] += term * (row[i] - z[i]);
+    }
+  }
+  if (gradient != nullptr) {
+    for (Eigen::Index i = 0; i < d; ++i) gradient[i] = g[i] * inverse_lengthscales(i);
+  }
+  return output_mean + sum;
+}
 
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
                                        SeArdHyperparameters hyper, double output_mean, int t_nn)
@@ -33,27 +78,60 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
   }
   if (t_nn < 1) throw std::invalid_argument("local GP: T_NN must be at least 1");
   t_nn_ = static_cast<int>(std::min<Eigen::Index>(t_nn, inputs_.rows()));
-  tree_ = std::make_unique<Tree>(inputs_ * hyper_.lengthscales.cwiseInverse().asDiagonal());
+  inverse_lengthscales_ = hyper_.lengthscales.cwiseInverse();
+  TreeOf<-1>::Matrix scaled = inputs_ * inverse_lengthscales_.asDiagonal();
+  if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
+    tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
+  } else {
+    tree_ = std::make_unique<TreeOf<-1>>(std::move(scaled));
+  }
 }
 
 NearestNeighbourGp::~NearestNeighbourGp() = default;
 
 bool NearestNeighbourGp::select(const Eigen::VectorXd& x, LocalGpWorkspace& w) const {
-  const Eigen::VectorXd scaled = x.cwiseQuotient(hyper_.lengthscales);
+  const Eigen::Index d = inputs_.cols();
+  constexpr Eigen::Index kMaxInputs = 16;
+  if (x.size() != d || d > kMaxInputs) {
+    throw std::invalid_argument("local GP: query of the wrong size");
+  }
+  double scaled[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) scaled[i] = x(i) * inverse_lengthscales_(i);
   const auto k = static_cast<std::size_t>(t_nn_);
   w.search_indices.resize(k);
   w.search_distances.resize(k);
-  tree_->index.query(scaled.data(), k, w.search_indices.data(), w.search_distances.data());
+  tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
   std::sort(w.search_indices.begin(), w.search_indices.end());
-  if (w.local && w.search_indices == w.neighbours) return false;
+  if (w.ready() && w.search_indices == w.neighbours) return false;
   w.neighbours = w.search_indices;
-  Eigen::MatrixXd inputs(t_nn_, inputs_.cols());
-  Eigen::VectorXd targets(t_nn_);
-  for (int i = 0; i < t_nn_; ++i) {
-    inputs.row(i) = inputs_.row(w.neighbours[i]);
-    targets(i) = targets_(w.neighbours[i]);
+  // The local GP on the set: K + sigma_n^2 I factorised in place, alpha, and the scaled
+  // inputs the mean is evaluated from.
+  const double signal = hyper_.signal_std * hyper_.signal_std;
+  const double noise = hyper_.noise_std * hyper_.noise_std;
+  w.scaled_inputs.resize(t_nn_, d);
+  w.weights.resize(t_nn_);
+  w.cholesky.resize(t_nn_, t_nn_);
+  w.inverse_lengthscales = inverse_lengthscales_;
+  w.output_mean = output_mean_;
+  for (int a = 0; a < t_nn_; ++a) {
+    w.scaled_inputs.row(a) =
+        inputs_.row(w.neighbours[a]).cwiseProduct(inverse_lengthscales_.transpose());
+    w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
   }
-  w.local.emplace(std::move(inputs), targets, hyper_, output_mean_);
+  for (int a = 0; a < t_nn_; ++a) {
+    for (int b = 0; b <= a; ++b) {
+      const double squared = (w.scaled_inputs.row(a) - w.scaled_inputs.row(b)).squaredNorm();
+      w.cholesky(a, b) = signal * std::exp(-0.5 * squared) + (a == b ? noise : 0.0);
+    }
+  }
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.cholesky);  // in place, lower triangle
+  if (llt.info() != Eigen::Success) {
+    w.neighbours.clear();
+    throw std::runtime_error(
+        "local GP: the kernel matrix of a neighbour set is not positive definite");
+  }
+  llt.solveInPlace(w.weights);
+  w.weights *= signal;
   ++w.factorisations;
   return true;
 }
@@ -61,12 +139,20 @@ bool NearestNeighbourGp::select(const Eigen::VectorXd& x, LocalGpWorkspace& w) c
 double NearestNeighbourGp::mean(const Eigen::VectorXd& x, LocalGpWorkspace& workspace,
                                 Eigen::VectorXd* gradient) const {
   select(x, workspace);
-  return workspace.local->mean(x, gradient);
+  if (gradient != nullptr) gradient->resize(x.size());
+  return workspace.mean(x.data(), gradient != nullptr ? gradient->data() : nullptr);
 }
 
 double NearestNeighbourGp::variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const {
   select(x, workspace);
-  return workspace.local->variance(x);
+  const double signal = hyper_.signal_std * hyper_.signal_std;
+  Eigen::VectorXd k(t_nn_);
+  const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
+  for (int a = 0; a < t_nn_; ++a) {
+    k(a) = signal * std::exp(-0.5 * (workspace.scaled_inputs.row(a).transpose() - z).squaredNorm());
+  }
+  workspace.cholesky.triangularView<Eigen::Lower>().solveInPlace(k);
+  return std::max(0.0, signal - k.squaredNorm());
 }
 
 }  // namespace kart

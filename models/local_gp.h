@@ -7,18 +7,32 @@
 
 #include <Eigen/Core>
 #include <memory>
-#include <optional>
 #include <vector>
 
 #include "models/gaussian_process.h"
 
 namespace kart {
 
-/// Reusable state of local-GP queries at one site.
+/// Reusable state of local-GP queries at one site: the neighbour set and the local GP
+/// conditioned on it, in the form its mean is evaluated in. Sized at the first selection;
+/// later selections and evaluations allocate nothing.
 struct LocalGpWorkspace {
-  std::vector<Eigen::Index> neighbours;      ///< the current set, sorted
-  std::optional<GaussianProcess> local;      ///< the GP on it
-  long factorisations = 0;                   ///< how often a new set was factorised
+  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+  /// The local GP's posterior mean at x (the model's input size), with d mean / dx into
+  /// `gradient` if non-null. Requires a selection (ready()).
+  double mean(const double* x, double* gradient = nullptr) const;
+  /// Whether a neighbour set has been selected and factorised.
+  bool ready() const { return !neighbours.empty(); }
+
+  std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
+  RowMatrix scaled_inputs;               ///< the set's inputs / lengthscales, one row each
+  /// s^2 alpha: mean(x) = m + sum_a weights_a exp(-|x / l - scaled_inputs_a|^2 / 2).
+  Eigen::VectorXd weights;
+  Eigen::VectorXd inverse_lengthscales;
+  double output_mean = 0.0;
+  Eigen::MatrixXd cholesky;  ///< lower factor of K + sigma_n^2 I on the set (for variances)
+  long factorisations = 0;   ///< how often a new set was factorised
   std::vector<Eigen::Index> search_indices;  ///< scratch of the k-d tree search
   std::vector<double> search_distances;
 };
@@ -40,9 +54,10 @@ class NearestNeighbourGp {
   /// The local posterior variance at x.
   double variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
 
-  /// Finds x's neighbours and makes workspace.local the GP on them (factorised only if the
-  /// set changed). Returns whether it changed. The LbNMPC selects each node's set this way
-  /// once per solve and then evaluates workspace.local wherever the iterate goes.
+  /// Finds x's neighbours and makes the workspace's GP the one on them (factorised only if
+  /// the set changed). Returns whether it changed. The LbNMPC selects each node's set this
+  /// way once per solve and then evaluates workspace.mean() wherever the iterate goes.
+  /// Allocates only the first time a workspace is used.
   bool select(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
 
   int neighbourCount() const { return t_nn_; }
@@ -54,7 +69,10 @@ class NearestNeighbourGp {
   SeArdHyperparameters hyper_;
   double output_mean_;
   int t_nn_;
-  struct Tree;
+  Eigen::VectorXd inverse_lengthscales_;
+  class Tree;
+  template <int Dim>
+  class TreeOf;
   std::unique_ptr<Tree> tree_;
 };
 

@@ -1,7 +1,9 @@
-// Ipopt solve times of the nominal NMPC: per control step over one closed-loop lap of
-// indoor180 (the baseline of the real-time issue), and one cold vs one warm solve; and the
-// pieces of a solve with either model side by side: one shooting pass over the horizon
-// with sensitivities (what every iteration pays), and the GP's neighbour update.
+// The NMPC's solvers side by side: Ipopt (the baseline) and the RTI SQP, per control step
+// over one closed-loop lap of indoor180, and one warm step entering a turn with either
+// model (nominal, GP in nn mode with its neighbour update); one cold vs one warm Ipopt
+// solve; and the pieces of a step: one shooting pass over the horizon with sensitivities
+// (what every iteration pays), the GP's neighbour update, the RTI's preparation and
+// feedback phases.
 
 #include <benchmark/benchmark.h>
 
@@ -9,6 +11,7 @@
 
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
+#include "controller/rti_solver.h"
 #include "experiments/race.h"
 #include "models/nominal_model.h"
 #include "tracks/min_curvature.h"
@@ -17,9 +20,11 @@ namespace {
 
 const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv";
 
-void BM_IpoptSolveTimesOverALap(benchmark::State& state) {
+/// Solve-time statistics of the nominal NMPC over one closed-loop lap with `solver`.
+void solveTimesOverALap(benchmark::State& state, const std::string& solver) {
   const kart::Track track = kart::loadTrack(kTrack);
-  const kart::experiments::RaceConfig config;
+  kart::experiments::RaceConfig config;
+  config.solver = solver;
   kart::experiments::SolveTimeStatistics times;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
@@ -32,10 +37,14 @@ void BM_IpoptSolveTimesOverALap(benchmark::State& state) {
   state.counters["p50_ms"] = times.p50;
   state.counters["p99_ms"] = times.p99;
   state.counters["max_ms"] = times.max;
+  state.counters["feedback_mean_ms"] = times.feedback_mean;
   state.counters["deadline_misses"] = times.deadline_misses;
   state.counters["mean_iterations"] = times.mean_iterations;
 }
+void BM_IpoptSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "ipopt"); }
+void BM_RtiSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti"); }
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 
 /// One solve entering the first U-turn of indoor180 at 8 m/s, cold or warm (from the
 /// solution of the same problem 0.4 m earlier, shifted).
@@ -140,6 +149,74 @@ void BM_GpNeighbourUpdate(benchmark::State& state) {
       static_cast<double>(f.nodes.factorisations() - before), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_GpNeighbourUpdate)->Unit(benchmark::kMicrosecond);
+
+/// One warm control step entering the turn with either model and either solver: the
+/// OCP's preparation (steps to speed, the GP's neighbour update) and the solve, from the plan
+/// 0.4 m earlier shifted; alternating with the unshifted plan for the GP, so that its
+/// neighbour sets change every call as they do in a race.
+void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver) {
+  BothOcps f;
+  kart::Ocp& ocp = gp ? f.gp_ocp : f.nominal_ocp;
+  kart::StateVector x0 = f.plan.x[0];
+  kart::OcpSolution previous;
+  previous.primal = f.plan;
+  const kart::OcpSolution moved = kart::shiftedSolution(ocp, previous, 0.4);
+  kart::IpoptOcpSolver reference;  // a warm start with duals for Ipopt
+  const kart::SolveResult first = reference.solve(ocp, f.s0, x0, nullptr);
+  const kart::OcpSolution warm = kart::shiftedSolution(ocp, first.solution, 0.4);
+  bool flip = false;
+  int iterations = 0;
+  for (auto _ : state) {
+    ocp.prepare(flip ? f.plan : moved.primal);  // steps to speed, the GP's neighbours
+    flip = !flip;
+    const kart::SolveResult result = solver.solve(ocp, f.s0 + 0.4, x0, &warm);
+    iterations = result.iterations;
+    benchmark::DoNotOptimize(result.cost);
+  }
+  state.counters["iterations"] = iterations;
+}
+void BM_IpoptWarmStepNominal(benchmark::State& state) {
+  kart::IpoptOcpSolver solver;
+  warmStep(state, false, solver);
+}
+void BM_RtiWarmStepNominal(benchmark::State& state) {
+  kart::RtiOcpSolver solver;
+  warmStep(state, false, solver);
+}
+void BM_IpoptWarmStepGp(benchmark::State& state) {
+  kart::IpoptOcpSolver solver;
+  warmStep(state, true, solver);
+}
+void BM_RtiWarmStepGp(benchmark::State& state) {
+  kart::RtiOcpSolver solver;
+  warmStep(state, true, solver);
+}
+BENCHMARK(BM_IpoptWarmStepNominal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepNominal)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IpoptWarmStepGp)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepGp)->Unit(benchmark::kMillisecond);
+
+/// The RTI's two phases alone (nominal): preparation (shooting with sensitivities, the QP
+/// built) and feedback (the QP solved).
+void BM_RtiPreparationNominal(benchmark::State& state) {
+  const BothOcps f;
+  kart::RtiOcpSolver rti;
+  for (auto _ : state) benchmark::DoNotOptimize(rti.prepare(f.nominal_ocp, f.s0, f.plan));
+}
+void BM_RtiFeedbackNominal(benchmark::State& state) {
+  const BothOcps f;
+  kart::RtiOcpSolver rti;
+  rti.prepare(f.nominal_ocp, f.s0, f.plan);
+  int qp_iterations = 0;
+  for (auto _ : state) {
+    const kart::SolveResult& result = rti.feedback(f.plan.x[0]);
+    qp_iterations = result.qp_iterations;
+    benchmark::DoNotOptimize(result.cost);
+  }
+  state.counters["qp_iterations"] = qp_iterations;
+}
+BENCHMARK(BM_RtiPreparationNominal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RtiFeedbackNominal)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

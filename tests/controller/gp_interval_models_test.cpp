@@ -116,7 +116,7 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
     GpIntervalModels models(model, settings, w.ocp.intervals());
     const SodGpModel whole(model);
     const SpatialDynamics gp_dynamics(whole, w.track);
-    const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+    Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
     // As in a warm-started NMPC step: the sets chosen along the last plan, the solver
     // started from it. (The SoD GP, valid everywhere the data is, also from a cold start;
     // a local GP is only valid near its node's site, so a cold start's first iterates far
@@ -181,7 +181,7 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   GpIntervalModels models(model, GpControllerSettings{}, w.ocp.intervals());
   const SodGpModel whole(model);
   const SpatialDynamics gp_dynamics(whole, w.track);
-  const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+  Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
   NmpcController nmpc(NmpcSettings{}, gp_ocp, ipopt, w.params);
 
   // The first call: the sets are chosen at the cold start, every node at the measurement.
