@@ -72,9 +72,8 @@ void GpIntervalModels::prepare(const OcpTrajectory& guess) {
   for (std::size_t j = 0; j < n; ++j) sites_[j] = accelerationInputOf(guess.x[j]);
   if (settings_.mode == "sod") return;
   for (std::size_t j = 0; j < n; ++j) {
-    const Eigen::VectorXd site = sites_[j];
-    dvy_.select(site, nodes_[j]->dvy);
-    dyaw_rate_.select(site, nodes_[j]->dyaw_rate);
+    dvy_.select(sites_[j], nodes_[j]->dvy);
+    dyaw_rate_.select(sites_[j], nodes_[j]->dyaw_rate);
   }
 }
 

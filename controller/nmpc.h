@@ -70,7 +70,7 @@ struct NmpcStep {
   /// The step's optimisation: the OCP's preparation (the GPs' neighbour
   /// update) and the solve [s].
   double solve_seconds = 0.0;
-  double feedback_seconds = 0.0;  ///< of that, the solver's feedback phase [s]
+  double feedback_seconds = 0.0;        ///< of that, the solver's feedback phase [s]
   FrenetPose frenet;                    ///< of the observation
   double max_slack = 0.0;               ///< largest |eta| of the plan [m]
   const OcpTrajectory* plan = nullptr;  ///< the plan in force (valid until the next step)

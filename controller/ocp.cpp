@@ -95,8 +95,8 @@ void Ocp::prepare(const OcpTrajectory& guess) {
   if (settings_.rk4_steps_per_interval == 0 && settings_.rk4_step_per_speed_squared > 0.0 &&
       static_cast<int>(guess.x.size()) == intervals() + 1) {
     for (int j = 0; j < intervals(); ++j) {
-      const double speed = std::max(settings_.bounds.vx_min,
-                                    std::min(guess.x[j](kVx), guess.x[j + 1](kVx)));
+      const double speed =
+          std::max(settings_.bounds.vx_min, std::min(guess.x[j](kVx), guess.x[j + 1](kVx)));
       const double step =
           std::max(settings_.rk4_step_m, settings_.rk4_step_per_speed_squared * speed * speed);
       steps_[j] = static_cast<int>(std::ceil(lengths_[j] / step - 1e-9));

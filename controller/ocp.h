@@ -133,7 +133,8 @@ struct OcpTrajectory {
 
 /// Acceleration models that differ from shooting interval to shooting interval and follow
 /// the predicted trajectory: the LbNMPC's local GPs, one neighbour set per node. The OCP
-/// shoots interval j with intervalModel(j); Ocp::prepare() (which the NMPC calls before every solve) calls prepare().
+/// shoots interval j with intervalModel(j); Ocp::prepare() (which the NMPC calls before every
+/// solve) calls prepare().
 class IntervalModels {
  public:
   virtual ~IntervalModels() = default;

@@ -2,13 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 
 #include "common/input_error.h"
-#include "tests/controller/ipopt_qp_reference.h"
 
 namespace kart {
 namespace {
@@ -45,6 +42,9 @@ Eigen::Matrix4d positivePart(const Eigen::Matrix4d& m) {
 
 void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& source) {
   if (s.iterations < 1) throw InputError(source, 0, "iterations", "must be at least 1");
+  if (s.interval_model_iterations < 1) {
+    throw InputError(source, 0, "interval_model_iterations", "must be at least 1");
+  }
   if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
   requireNonNegative(s.step_tolerance, source, "step_tolerance");
   requireNonNegative(s.regularisation, source, "regularisation");
@@ -118,7 +118,6 @@ bool RtiOcpSolver::Impl::linearise() {
     const StateVector shot = o.shoot(s0, j, x, u, &stage.a, &stage.b);
     if (!shot.allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
     defects[j] = shot - point.x[j + 1];
-    if (getenv("RTI_DEBUG3") && defects[j].lpNorm<Eigen::Infinity>() > worst_defect) { Eigen::Index i; defects[j].cwiseAbs().maxCoeff(&i); std::fprintf(stderr, "   j %d comp %d val %.3g\n", j, (int)i, defects[j](i)); }
     worst_defect = std::max(worst_defect, defects[j].lpNorm<Eigen::Infinity>());
     stage.offset = shot - stage.a * x - stage.b * u;
     qp->setStartState(j + 1, point.x[j + 1]);
@@ -175,7 +174,6 @@ bool RtiOcpSolver::Impl::linearise() {
   gradient(kEy) = w.terminal_offset * (x_end(kEy) - offset_ref);
   qp->qp().terminalGradient() = gradient - h * x_end;
   result.constraint_violation = worst_defect;
-  if (getenv("RTI_DEBUG3")) std::fprintf(stderr, "lin defect %.3g\n", worst_defect);
   return true;
 }
 
@@ -295,24 +293,6 @@ const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
   r.rescued = false;
   r.feedback_seconds = secondsSince(begin);
   r.solve_seconds = r.feedback_seconds;
-  if (getenv("RTI_DEBUG2")) std::fprintf(stderr, "defect %.3g step %.3g qpit %d status %d\n", m.result.constraint_violation, m.stepNorm(), m.qp->iterations(), (int)status);
-  if (getenv("RTI_DEBUG") && status != QpStatus::kSolved) {
-    std::fprintf(stderr, "QP status %d it %d primal %g\n", (int)status, m.qp->iterations(), m.qp->primalResidual());
-    const Box<kStateSize>& sb = m.ocp->stateBounds();
-    const Box<kInputSize>& ib = m.ocp->inputBounds();
-    const auto ref = test::solveWithIpopt(*m.qp, x0, sb.lower, sb.upper, ib.lower, ib.upper);
-    std::fprintf(stderr, "  ipopt solved %d\n", (int)ref.solved);
-    StructuredQpSettings more; more.max_iterations = 500; more.tolerance = 1e-8;
-    OcpQpSolver copy(m.ocp->intervals(), more);
-    copy.qp() = m.qp->qp();
-    for (int j = 0; j <= n; ++j) copy.constraints(j) = m.qp->constraints(j);
-    copy.setStateBounds(sb.lower, sb.upper); copy.setInputBounds(ib.lower, ib.upper);
-    for (int j = 0; j <= n; ++j) copy.setStartState(j, m.point.x[j]);
-    for (int j = 0; j < n; ++j) copy.setStartInput(j, m.point.u[j]);
-    const QpStatus st2 = copy.solve(x0);
-    std::fprintf(stderr, "  500-it status %d it %d primal %g\n", (int)st2, copy.iterations(), copy.primalResidual());
-    if (ref.solved) { double w = 0; for (int j = 0; j <= n; ++j) w = std::max(w, (copy.x(j) - ref.x[j]).lpNorm<Eigen::Infinity>()); std::fprintf(stderr, "  diff %g\n", w); }
-  }
   return r;
 }
 
@@ -331,9 +311,12 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     return failed;
   }
   m.merit_penalty = 1.0;
-  double feedback_seconds = feedback(x0).feedback_seconds;
+  const Clock::time_point measured = Clock::now();  // from here on all needs x0
+  feedback(x0);
   int iterations = 1, qp_iterations = m.result.qp_iterations;
-  const int cap = warm ? m.settings.iterations : m.settings.cold_iterations;
+  const int warm_cap = ocp.intervalModels() != nullptr ? m.settings.interval_model_iterations
+                                                       : m.settings.iterations;
+  const int cap = warm ? warm_cap : m.settings.cold_iterations;
   // Further SQP iterations: a full step from a warm start's first QP (its node 0 is not
   // the measurement), a merit line search from then on.
   bool first = true;
@@ -353,7 +336,7 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
   SolveResult out = m.result;
   out.iterations = iterations;
   out.qp_iterations = qp_iterations;
-  out.feedback_seconds = feedback_seconds;
+  out.feedback_seconds = secondsSince(measured);
   out.solve_seconds = secondsSince(begin);
   return out;
 }

@@ -27,6 +27,11 @@ namespace kart {
 struct RtiSolverSettings {
   /// SQP iterations (one QP each) per solve from a warm start: 1 is the real-time iteration.
   int iterations = 1;
+  /// The same when the OCP has per-interval models (the LbNMPC's local GPs). Their
+  /// neighbour sets are re-selected before every solve, and the model jumps that brings
+  /// need more than one Newton step: on indoor180 one or two iterations a step spin the
+  /// kart within a lap, three race (measured; docs/controller.md).
+  int interval_model_iterations = 3;
   /// SQP iterations per solve without a warm start (the first of a run), with line search.
   int cold_iterations = 30;
   /// Extra iterations stop when the step's largest component is below this.
@@ -39,6 +44,8 @@ struct RtiSolverSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("iterations", iterations, "SQP iterations per warm-started solve (1: RTI)");
+    v("interval_model_iterations", interval_model_iterations,
+      "the same with per-interval models (the local GPs)");
     v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
     v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
     v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian");

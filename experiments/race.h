@@ -10,9 +10,9 @@
 
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
-#include "controller/rti_solver.h"
 #include "controller/nmpc.h"
 #include "controller/ocp.h"
+#include "controller/rti_solver.h"
 #include "models/kart_params.h"
 #include "sim/kart_plant.h"
 #include "sim/sim_config.h"
@@ -29,8 +29,9 @@ struct RaceConfig {
   GpControllerSettings gp;
   NmpcSettings nmpc;
   OcpSettings ocp;
-  /// The OCP solver: "rti" (the real-time iteration, one QP per step) or "ipopt".
-  std::string solver = "ipopt";
+  /// The OCP solver: "rti" (the real-time iteration, one QP per step) or "ipopt" (the
+  /// full NLP every step, the reference).
+  std::string solver = "rti";
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
   sim::SimConfig sim;
@@ -106,7 +107,7 @@ struct SolveTimeStatistics {
   int solves = 0;
   double mean = 0.0, p50 = 0.0, p99 = 0.0, max = 0.0;
   double feedback_mean = 0.0, feedback_max = 0.0;  ///< of the feedback phases
-  int deadline_misses = 0;  ///< solves longer than the control period
+  int deadline_misses = 0;                         ///< solves longer than the control period
   double mean_iterations = 0.0;
 };
 
@@ -131,8 +132,9 @@ struct RaceHooks {
   std::function<void(const RaceLogRow& row, const sim::PlantState& truth)> after_step;
 };
 
-/// Races `laps` laps on `track` with the NMPC of config.controller and config.solver, writing DIR/log.csv,
-/// DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not empty).
+/// Races `laps` laps on `track` with the NMPC of config.controller and config.solver, writing
+/// DIR/log.csv, DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not
+/// empty).
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
                     int laps, const std::string& out_dir, const RaceHooks& hooks = {});
 

@@ -15,7 +15,7 @@ namespace {
 struct RaceOptions {
   std::string track;
   std::string controller;  ///< empty: the config's (nominal by default)
-  std::string solver;  ///< empty: the config's
+  std::string solver;      ///< empty: the config's
   std::string gp;
   std::string gp_mode;
   int laps = 3;
@@ -48,8 +48,8 @@ void runRaceCommand(const RaceOptions& options) {
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
-            << config.controller << ", " << config.solver << ", " << outcome.lap_times_s.size() << "/" << options.laps
-            << " laps";
+            << config.controller << ", " << config.solver << ", " << outcome.lap_times_s.size()
+            << "/" << options.laps << " laps";
   for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
             << "; max track violation " << std::setprecision(3) << outcome.max_track_violation_m

@@ -18,11 +18,12 @@ class NearestNeighbourGp::Tree {
 };
 
 /// The tree for inputs of `Dim` dimensions (-1: any): nanoflann allocates its per-query
-/// distance vector unless the dimension is known at compile time.
+/// distance vector unless the matrix's column count is known at compile time.
 template <int Dim>
 class NearestNeighbourGp::TreeOf final : public NearestNeighbourGp::Tree {
  public:
-  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using Matrix = Eigen::Matrix < double, Eigen::Dynamic,
+        Dim<0 ? Eigen::Dynamic : Dim, Eigen::RowMajor>;
   using Index = nanoflann::KDTreeEigenMatrixAdaptor<Matrix, Dim>;
   explicit TreeOf(Matrix points)
       : scaled_(std::move(points)),
@@ -89,7 +90,8 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
 
 NearestNeighbourGp::~NearestNeighbourGp() = default;
 
-bool NearestNeighbourGp::select(const Eigen::VectorXd& x, LocalGpWorkspace& w) const {
+bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                LocalGpWorkspace& w) const {
   const Eigen::Index d = inputs_.cols();
   constexpr Eigen::Index kMaxInputs = 16;
   if (x.size() != d || d > kMaxInputs) {

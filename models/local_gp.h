@@ -58,7 +58,7 @@ class NearestNeighbourGp {
   /// the set changed). Returns whether it changed. The LbNMPC selects each node's set this
   /// way once per solve and then evaluates workspace.mean() wherever the iterate goes.
   /// Allocates only the first time a workspace is used.
-  bool select(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
+  bool select(const Eigen::Ref<const Eigen::VectorXd>& x, LocalGpWorkspace& workspace) const;
 
   int neighbourCount() const { return t_nn_; }
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }

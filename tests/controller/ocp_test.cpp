@@ -78,6 +78,28 @@ TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {
   EXPECT_NEAR(g.ocp.intervalLength(40), 0.3, 1e-12);
 }
 
+TEST(Ocp, PrepareFitsTheStepsToTheGuesssSpeed) {
+  test::OcpFixture f;
+  const int last = f.ocp.intervals() - 1;  // a 0.9 m interval
+  ASSERT_NEAR(f.ocp.intervalLength(last), 0.9, 1e-12);
+  EXPECT_EQ(f.ocp.integrationSteps(last), 12);  // 0.075 m steps before any prepare()
+  f.ocp.prepare(f.ocp.coldStart(stateAt(12.0)));
+  // 1/185 * 12^2 = 0.78 m: two steps; the first 0.3 m interval one.
+  EXPECT_EQ(f.ocp.integrationSteps(last), 2);
+  EXPECT_EQ(f.ocp.integrationSteps(0), 1);
+  f.ocp.prepare(f.ocp.coldStart(stateAt(3.0)));  // slow: the stiff modes want 0.075 m again
+  EXPECT_EQ(f.ocp.integrationSteps(last), 12);
+  // And the steps it picks keep the shooting close to a fine integration at speed.
+  f.ocp.prepare(f.ocp.coldStart(stateAt(12.0)));
+  StateVector x = stateAt(12.0);
+  x(kSteer) = 0.1;
+  x(kVy) = 0.2;
+  const InputVector u = InputVector::Zero();
+  const StateVector coarse = f.ocp.shoot(110.0, last, x, u);
+  const StateVector fine = integrateRk4(f.dynamics, 110.0 + f.ocp.nodeOffset(last), 0.9, 200, x, u);
+  EXPECT_TRUE(test::compareMatrices(coarse, fine, 1e-3));
+}
+
 TEST(Ocp, TimeCurvatureMatchesSecondDifferences) {
   const Fixture f(stadium());
   StateVector x = stateAt(9.0);

@@ -1,7 +1,8 @@
 // The RTI SQP: iterated from a cold start it reaches Ipopt's (Gauss-Newton) solution of the
 // OCP; in a receding-horizon loop each step's QP equals Ipopt's solution of that QP to
-// 1e-6 with the same active set; its preparation and feedback allocate nothing; a QP that
-// cannot be met is a status, not a plan.
+// 1e-6 with the same active set; its preparation and feedback allocate nothing, with the
+// nominal model and with the local GPs (their neighbour update included); a QP that cannot
+// be met is a status, not a plan.
 
 #include "controller/rti_solver.h"
 
@@ -9,6 +10,8 @@
 
 #include <optional>
 
+#include "controller/gp_interval_models.h"
+#include "models/gp_model_file.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/controller/ipopt_qp_reference.h"
 #include "tests/test_util/allocation_counter.h"
@@ -133,6 +136,32 @@ TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
+}
+
+TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
+  // The LbNMPC's step: the OCP's preparation (the local GPs' neighbour update), then the
+  // RTI's preparation and feedback, with the shipped model.
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  test::OcpFixture f;
+  const GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
+  const SodGpModel sod(model);
+  const SpatialDynamics dynamics(sod, f.track);
+  GpIntervalModels nodes(model, GpControllerSettings{}, f.ocp.intervals());
+  Ocp ocp(OcpSettings{}, dynamics, f.reference, f.params, &nodes);
+  const StateVector x0 = stateAt(9.0);
+  ocp.prepare(ocp.coldStart(x0));
+  RtiOcpSolver rti;
+  const SolveResult first = rti.solve(ocp, 110.0, x0, nullptr);  // sizes everything
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  const OcpSolution warm = shiftedSolution(ocp, first.solution, 0.45);
+  const long before = test::heapAllocations();
+  ocp.prepare(warm.primal);
+  const bool prepared = rti.prepare(ocp, 110.45, warm.primal);
+  const SolveResult& result = rti.feedback(x0);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_TRUE(prepared);
+  EXPECT_EQ(result.status, SolveStatus::kSolved);
+  EXPECT_GT(nodes.factorisations(), 0);
 }
 
 TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {

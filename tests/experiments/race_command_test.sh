@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC writes its
-# files, completes the lap and keeps the footprint on the track; bad input exits 2.
+# End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC (RTI, the
+# default, and Ipopt) writes its files, completes the lap and keeps the footprint on the
+# track; bad input exits 2.
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
-expect 0 "race: indoor180, nominal, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
+expect 0 "race: indoor180, nominal, rti, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
 for file in log.csv horizon.csv sim_log.csv summary.json; do
   [ -s "$work/r/$file" ] || fail "missing $work/r/$file"
 done
 summary="$work/r/summary.json"
 for key in track controller laps_requested laps_completed lap_times_s crashed \
-  max_track_violation_m solve_ms deadline_misses one_step_rmse sim_time_s wall_time_s; do
+  max_track_violation_m solve_ms feedback_ms deadline_misses one_step_rmse sim_time_s \
+  wall_time_s; do
   grep -q "\"$key\"" "$summary" || fail "summary lacks $key"
 done
 grep -q '"laps_completed": 1' "$summary" || fail "lap not completed: $(cat "$summary")"
@@ -18,9 +20,20 @@ grep -q '"crashed": false' "$summary" || fail "crashed: $(cat "$summary")"
 grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat "$summary")"
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y" || fail "horizon header"
+grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
+head -1 "$work/r/log.csv" | grep -q ",feedback_ms$" || fail "log lacks feedback_ms"
+
+# The reference solver, Ipopt, on the same lap.
+expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver ipopt --laps 1 --out "$work/i"
+grep -q '"max_track_violation_m": 0.0' "$work/i/summary.json" || fail "Ipopt left the track"
 
 # Bad input: exit 2, one line.
 expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller physics --out "$work/x"
+expect 2 "solver" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver qp --out "$work/x"
+printf 'solver: fast\n' >"$work/solver.yaml"
+expect 2 "solver.yaml.*solver.*rti or ipopt" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/solver.yaml" --out "$work/x"
+printf 'rti:\n  iterations: 0\n' >"$work/rti.yaml"
+expect 2 "rti.yaml.*iterations" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/rti.yaml" --out "$work/x"
 expect 2 "laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 0 --out "$work/x"
 expect 2 "cannot open" -- "$kart" race --track "$work/none.csv" --out "$work/x"
 printf 'ocp:\n  horizon: 3\n' >"$work/bad.yaml"
