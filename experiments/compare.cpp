@@ -34,7 +34,11 @@ std::string relative(double value, double baseline) {
 }
 
 std::string label(const RunSummary& run) {
-  return run.controller + (run.gp_mode.empty() ? "" : " (" + run.gp_mode + ")");
+  std::ostringstream out;
+  out << run.controller;
+  if (!run.gp_mode.empty()) out << " (" << run.gp_mode << ")";
+  if (!run.solver.empty()) out << ", " << run.solver;
+  return out.str();
 }
 
 }  // namespace
@@ -55,6 +59,7 @@ RunSummary loadRunSummary(const std::string& directory) {
   run.directory = directory;
   run.controller = r.text(r.member(doc, "controller", ""), "controller");
   if (doc.contains("gp_mode")) run.gp_mode = r.text(doc.at("gp_mode"), "gp_mode");
+  if (doc.contains("solver")) run.solver = r.text(doc.at("solver"), "solver");
   run.track = r.text(r.member(doc, "track", ""), "track");
   run.laps_requested =
       static_cast<int>(r.number(r.member(doc, "laps_requested", ""), "laps_requested", true));
@@ -111,6 +116,7 @@ nlohmann::json comparisonJson(const std::vector<RunSummary>& runs) {
         {{"directory", run.directory},
          {"controller", run.controller},
          {"gp_mode", run.gp_mode},
+         {"solver", run.solver},
          {"track", run.track},
          {"laps_completed", run.lap_times_s.size()},
          {"laps_requested", run.laps_requested},

@@ -13,6 +13,7 @@ struct RunSummary {
   std::string directory;   ///< the run's directory, as given
   std::string controller;  ///< "nominal" or "gp"
   std::string gp_mode;     ///< "nn" / "sod" for gp runs
+  std::string solver;      ///< "rti" or "ipopt" ("" in summaries from before the RTI)
   std::string track;
   int laps_requested = 0;
   std::vector<double> lap_times_s;
