@@ -122,6 +122,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
   out.iterations = result.iterations;
   out.solve_seconds = prepare_seconds + result.solve_seconds;
   out.feedback_seconds = result.feedback_seconds;
+  out.rescued = result.rescued;
 
   const OcpTrajectory& plan = result.solution.primal;
   const bool converged_enough =

@@ -71,6 +71,7 @@ struct NmpcStep {
   /// update) and the solve [s].
   double solve_seconds = 0.0;
   double feedback_seconds = 0.0;        ///< of that, the solver's feedback phase [s]
+  bool rescued = false;                 ///< the solver needed its rescue for this plan
   FrenetPose frenet;                    ///< of the observation
   double max_slack = 0.0;               ///< largest |eta| of the plan [m]
   const OcpTrajectory* plan = nullptr;  ///< the plan in force (valid until the next step)

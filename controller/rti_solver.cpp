@@ -86,6 +86,7 @@ struct RtiOcpSolver::Impl {
   double stepNorm() const;
 
   RtiSolverSettings settings;
+  std::unique_ptr<OcpSolver> rescue;  ///< solves again what the SQP failed (may be null)
   std::unique_ptr<OcpQpSolver> qp;
   const Ocp* ocp = nullptr;
   double s0 = 0.0;
@@ -245,8 +246,10 @@ bool RtiOcpSolver::Impl::lineSearchStep() {
   return false;
 }
 
-RtiOcpSolver::RtiOcpSolver(const RtiSolverSettings& settings)
-    : impl_(std::make_unique<Impl>(settings)) {}
+RtiOcpSolver::RtiOcpSolver(const RtiSolverSettings& settings, std::unique_ptr<OcpSolver> rescue)
+    : impl_(std::make_unique<Impl>(settings)) {
+  impl_->rescue = std::move(rescue);
+}
 
 RtiOcpSolver::~RtiOcpSolver() = default;
 
@@ -332,6 +335,14 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     const SolveResult& next = feedback(x0);
     ++iterations;
     qp_iterations += next.qp_iterations;
+  }
+  if (m.result.status != SolveStatus::kSolved && m.settings.rescue && m.rescue) {
+    SolveResult rescued = m.rescue->solve(ocp, s0, x0, warm_start);
+    rescued.iterations += iterations;
+    rescued.rescued = true;
+    rescued.solve_seconds = secondsSince(begin);
+    rescued.feedback_seconds = secondsSince(measured);
+    return rescued;
   }
   SolveResult out = m.result;
   out.iterations = iterations;

@@ -38,6 +38,11 @@ struct RtiSolverSettings {
   double step_tolerance = 1e-6;
   /// Added to the Gauss-Newton Hessian's diagonal on every variable (as Ipopt's).
   double regularisation = 1e-3;
+  /// When a solve fails (a QP infeasible or not convex: the iterate has gone where the
+  /// linearisation has no answer), solve again with the rescue solver given at
+  /// construction, from the same warm start. Not real time, but rare; counted in
+  /// SolveResult::rescued.
+  bool rescue = true;
   int qp_max_iterations = 50;  ///< interior-point iterations per QP at most
   double qp_tolerance = 1e-8;  ///< the QP's residual and complementarity tolerance
 
@@ -49,6 +54,7 @@ struct RtiSolverSettings {
     v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
     v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
     v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian");
+    v("rescue", rescue, "a failed solve is solved again by the rescue solver (Ipopt)");
     v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most");
     v("qp_tolerance", qp_tolerance, "QP residual / complementarity tolerance");
   }
@@ -63,7 +69,9 @@ using OcpQpSolver = StructuredQpSolver<kStateSize, kInputSize, 2>;
 /// The RTI SQP. One instance per controller; not thread-safe.
 class RtiOcpSolver final : public OcpSolver {
  public:
-  explicit RtiOcpSolver(const RtiSolverSettings& settings = {});
+  /// With `rescue` (e.g. Ipopt; used only if settings.rescue) failed solves are solved again.
+  explicit RtiOcpSolver(const RtiSolverSettings& settings = {},
+                        std::unique_ptr<OcpSolver> rescue = nullptr);
   ~RtiOcpSolver() override;
 
   /// Preparation, then feedback, then (if set) more SQP iterations.

@@ -46,6 +46,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
           {"fallbacks", o.fallbacks},
+          {"rescues", o.rescues},
           {"one_step_rmse",
            {{"vy", o.one_step_rmse(0)},
             {"yaw_rate", o.one_step_rmse(1)},
@@ -170,7 +171,10 @@ struct LapController {
         controller(config.nmpc, ocp, *solver, params) {}
 
   static std::unique_ptr<OcpSolver> makeSolver(const RaceConfig& config) {
-    if (config.solver == "rti") return std::make_unique<RtiOcpSolver>(config.rti);
+    if (config.solver == "rti") {
+      return std::make_unique<RtiOcpSolver>(config.rti,
+                                            std::make_unique<IpoptOcpSolver>(config.ipopt));
+    }
     return std::make_unique<IpoptOcpSolver>(config.ipopt);
   }
 
@@ -263,6 +267,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       }
     }
     if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
+    if (step.rescued) ++outcome.rescues;
 
     // Progress and laps from the true pose.
     const sim::PlantState& truth = vehicle.truth();

@@ -29,9 +29,10 @@ struct RaceConfig {
   GpControllerSettings gp;
   NmpcSettings nmpc;
   OcpSettings ocp;
-  /// The OCP solver: "rti" (the real-time iteration, one QP per step) or "ipopt" (the
-  /// full NLP every step, the reference).
-  std::string solver = "rti";
+  /// The OCP solver: "ipopt" (the full NLP every step) or "rti" (the real-time iteration,
+  /// one QP per step: 40-60 times faster, but not yet reliable under a large model
+  /// mismatch or with every GP model; docs/controller.md).
+  std::string solver = "ipopt";
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
   sim::SimConfig sim;
@@ -93,6 +94,7 @@ struct RaceOutcome {
   double max_track_violation_m = 0.0;
   int solver_failures = 0;
   int fallbacks = 0;
+  int rescues = 0;  ///< solves the solver's rescue made (Ipopt's exact Hessian; RTI's Ipopt)
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   /// RMSE of the one-step prediction against the next measurement: vy [m/s], yaw rate

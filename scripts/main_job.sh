@@ -4,9 +4,9 @@
 # computes its minimum-curvature reference line, runs the simulator's open-loop manoeuvres
 # (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
 # NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
-# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), races both again with Ipopt
-# instead of the RTI to compare the solvers, then repeats collect, train, race and compare
-# under a large model mismatch; all into results/ (about 25 min).
+# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), races both again with the
+# real-time iteration instead of Ipopt to compare the solvers, then repeats collect, train,
+# race and compare under a large model mismatch; all into results/ (about 45 min).
 # Rendering and the matplotlib report join it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,13 +29,13 @@ done
   --out results/race_gp_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
   --out results/compare_indoor180.md
-# The solvers: the same two races with Ipopt's full NLP every step (the reference).
-"$kart" race --track tracks/indoor180.csv --controller nominal --solver ipopt --laps 3 \
-  --out results/race_nominal_ipopt_indoor180
-"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --solver ipopt \
-  --laps 3 --out results/race_gp_ipopt_indoor180
-"$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
-  results/race_gp_indoor180 results/race_gp_ipopt_indoor180 --out results/compare_solvers_indoor180.md
+# The solvers: the same two races with the real-time iteration (one QP a step).
+"$kart" race --track tracks/indoor180.csv --controller nominal --solver rti --laps 3 \
+  --out results/race_nominal_rti_indoor180
+"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --solver rti \
+  --laps 3 --out results/race_gp_rti_indoor180
+"$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_rti_indoor180 \
+  results/race_gp_indoor180 results/race_gp_rti_indoor180 --out results/compare_solvers_indoor180.md
 
 # The mismatch study: a plant with 15 % less grip and its CoG 5 cm back. The collecting
 # driver believes in less grip so that it survives (configs/collect_large_mismatch.yaml).

@@ -78,17 +78,17 @@ BENCHMARK(BM_IpoptWarmSolve)->Unit(benchmark::kMillisecond);
 /// The nominal OCP and the GP OCP (the shipped model, nn mode) of indoor180, and a plan
 /// entering the first U-turn to evaluate them along.
 struct BothOcps {
-  BothOcps()
+  explicit BothOcps(const kart::OcpSettings& settings = {})
       : track(kart::loadTrack(kTrack)),
         line(kart::computeMinCurvatureLine(track, {}).line),
         nominal(params),
         nominal_dynamics(nominal, track),
-        nominal_ocp(kart::OcpSettings{}, nominal_dynamics, line, params),
+        nominal_ocp(settings, nominal_dynamics, line, params),
         gp_file(kart::loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json")),
         sod(gp_file),
         gp_dynamics(sod, track),
         nodes(gp_file, kart::GpControllerSettings{}, nominal_ocp.intervals()),
-        gp_ocp(kart::OcpSettings{}, gp_dynamics, line, params, &nodes) {
+        gp_ocp(settings, gp_dynamics, line, params, &nodes) {
     kart::StateVector x0 = kart::StateVector::Zero();
     x0(kart::kVx) = 8.0;
     kart::IpoptOcpSolver solver;
@@ -154,8 +154,10 @@ BENCHMARK(BM_GpNeighbourUpdate)->Unit(benchmark::kMicrosecond);
 /// OCP's preparation (steps to speed, the GP's neighbour update) and the solve, from the plan
 /// 0.4 m earlier shifted; alternating with the unshifted plan for the GP, so that its
 /// neighbour sets change every call as they do in a race.
-void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver) {
-  BothOcps f;
+void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver, bool adaptive_steps) {
+  kart::OcpSettings settings;
+  if (adaptive_steps) settings.rk4_step_per_speed_squared = 1.0 / 185.0;
+  BothOcps f(settings);
   kart::Ocp& ocp = gp ? f.gp_ocp : f.nominal_ocp;
   kart::StateVector x0 = f.plan.x[0];
   kart::OcpSolution previous;
@@ -177,24 +179,35 @@ void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver) {
 }
 void BM_IpoptWarmStepNominal(benchmark::State& state) {
   kart::IpoptOcpSolver solver;
-  warmStep(state, false, solver);
+  warmStep(state, false, solver, false);
 }
 void BM_RtiWarmStepNominal(benchmark::State& state) {
   kart::RtiOcpSolver solver;
-  warmStep(state, false, solver);
+  warmStep(state, false, solver, false);
 }
 void BM_IpoptWarmStepGp(benchmark::State& state) {
   kart::IpoptOcpSolver solver;
-  warmStep(state, true, solver);
+  warmStep(state, true, solver, false);
 }
 void BM_RtiWarmStepGp(benchmark::State& state) {
   kart::RtiOcpSolver solver;
-  warmStep(state, true, solver);
+  warmStep(state, true, solver, false);
+}
+/// The same with the speed-adaptive RK4 steps (ocp.rk4_step_per_speed_squared = 1/185).
+void BM_RtiWarmStepNominalAdaptiveSteps(benchmark::State& state) {
+  kart::RtiOcpSolver solver;
+  warmStep(state, false, solver, true);
+}
+void BM_RtiWarmStepGpAdaptiveSteps(benchmark::State& state) {
+  kart::RtiOcpSolver solver;
+  warmStep(state, true, solver, true);
 }
 BENCHMARK(BM_IpoptWarmStepNominal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RtiWarmStepNominal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IpoptWarmStepGp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RtiWarmStepGp)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepNominalAdaptiveSteps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepGpAdaptiveSteps)->Unit(benchmark::kMillisecond);
 
 /// The RTI's two phases alone (nominal): preparation (shooting with sensitivities, the QP
 /// built) and feedback (the QP solved).

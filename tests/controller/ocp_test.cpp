@@ -79,7 +79,9 @@ TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {
 }
 
 TEST(Ocp, PrepareFitsTheStepsToTheGuesssSpeed) {
-  test::OcpFixture f;
+  OcpSettings settings;
+  settings.rk4_step_per_speed_squared = 1.0 / 185.0;
+  test::OcpFixture f(test::stadium(), settings);
   const int last = f.ocp.intervals() - 1;  // a 0.9 m interval
   ASSERT_NEAR(f.ocp.intervalLength(last), 0.9, 1e-12);
   EXPECT_EQ(f.ocp.integrationSteps(last), 12);  // 0.075 m steps before any prepare()

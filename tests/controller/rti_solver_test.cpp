@@ -166,11 +166,45 @@ TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
 
 TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
   const test::OcpFixture f;
-  RtiOcpSolver rti;
+  RtiSolverSettings settings;
+  settings.rescue = false;
+  RtiOcpSolver rti(settings);
   StateVector x0 = stateAt(9.0);
   x0(kVy) = 12.0;  // |vy| <= 3 m/s from the first node on: out of reach in 0.3 m
   const SolveResult result = rti.solve(f.ocp, 20.0, x0, nullptr);
   EXPECT_EQ(result.status, SolveStatus::kInfeasible);
+}
+
+/// A rescue that records its calls and answers with the cold start, "solved".
+class RecordingRescue final : public OcpSolver {
+ public:
+  explicit RecordingRescue(int* calls) : calls_(calls) {}
+  SolveResult solve(const Ocp& ocp, double, const StateVector& x0, const OcpSolution*) override {
+    ++*calls_;
+    SolveResult result;
+    result.status = SolveStatus::kSolved;
+    result.solution.primal = ocp.coldStart(x0);
+    return result;
+  }
+  std::string name() const override { return "recording"; }
+
+ private:
+  int* calls_;
+};
+
+TEST(RtiOcpSolver, AFailedSolveGoesToTheRescueAndSaysSo) {
+  const test::OcpFixture f;
+  int calls = 0;
+  RtiOcpSolver rti(RtiSolverSettings{}, std::make_unique<RecordingRescue>(&calls));
+  StateVector x0 = stateAt(9.0);
+  const SolveResult fine = rti.solve(f.ocp, 20.0, x0, nullptr);
+  EXPECT_EQ(calls, 0);  // no rescue for a solve that works
+  EXPECT_FALSE(fine.rescued);
+  x0(kVy) = 12.0;  // the infeasible QP of the test above
+  const SolveResult rescued = rti.solve(f.ocp, 20.0, x0, nullptr);
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE(rescued.rescued);
+  EXPECT_EQ(rescued.status, SolveStatus::kSolved);
 }
 
 }  // namespace

@@ -153,14 +153,23 @@ TEST(StructuredQpSolver, WithoutBoundsItIsTheRiccatiSolution) {
   for (int k = 0; k < kStages; ++k) EXPECT_LT((qp.u(k) - lq.u(k)).norm(), 1e-8);
 }
 
-TEST(StructuredQpSolver, SolvesWithoutAllocating) {
-  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
-  Qp qp(kStages);
-  fillRandom(qp, 9);
+using GeneralQp = StructuredQpSolver<kNx, kNu, 2>;
+void fillRandom(GeneralQp& solver, unsigned seed);
+
+/// Fills a QP of shape `Solver` from `seed` and solves it, counting heap allocations.
+template <class Solver>
+void expectSolvedWithoutAllocating(unsigned seed) {
+  Solver qp(kStages);
+  fillRandom(qp, seed);
   const long before = test::heapAllocations();
   const QpStatus status = qp.solve(Vx::Constant(0.3));
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_EQ(status, QpStatus::kSolved);
+}
+
+TEST(StructuredQpSolver, SolvesWithoutAllocating) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  expectSolvedWithoutAllocating<Qp>(9);
 }
 
 TEST(StructuredQpSolver, CrossingBoundsGiveAStatusNotASolution) {
@@ -169,8 +178,6 @@ TEST(StructuredQpSolver, CrossingBoundsGiveAStatusNotASolution) {
   qp.setInputBounds(Vu::Constant(0.5), Vu::Constant(-0.5));  // no point satisfies them
   EXPECT_EQ(qp.solve(Vx::Constant(0.3)), QpStatus::kInfeasible);
 }
-
-using GeneralQp = StructuredQpSolver<kNx, kNu, 2>;
 
 /// Random convex stages, box bounds, and two general rows per stage: x(4) + u(3) in
 /// [-0.6, 0.6] (as the OCP's e_y + eta) and a random row in [-0.4, 0.4]; at the terminal
@@ -261,12 +268,7 @@ TEST(StructuredQpSolver, GeneralRowsMatchIpoptWithTheSameActiveSet) {
 
 TEST(StructuredQpSolver, GeneralRowsSolveWithoutAllocating) {
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
-  GeneralQp qp(kStages);
-  fillRandom(qp, 21);
-  const long before = test::heapAllocations();
-  const QpStatus status = qp.solve(Vx::Constant(0.3));
-  EXPECT_EQ(test::heapAllocations() - before, 0);
-  EXPECT_EQ(status, QpStatus::kSolved);
+  expectSolvedWithoutAllocating<GeneralQp>(21);
 }
 
 TEST(StructuredQpSolver, BoundsTheDynamicsCannotReachGiveInfeasible) {
