@@ -67,7 +67,7 @@ struct RtiOcpSolver::Impl {
     qp_settings.tolerance = settings.qp_tolerance;
     qp = std::make_unique<OcpQpSolver>(n, qp_settings);
     for (OcpTrajectory* t : {&point, &trial, &result.solution.primal}) {
-      t->x.assign(static_cast<std::size_t>(n + 1), StateVector::Zero());
+      t->x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());
       t->u.assign(static_cast<std::size_t>(n), InputVector::Zero());
     }
     defects.assign(static_cast<std::size_t>(n), StateVector::Zero());
@@ -127,8 +127,9 @@ bool RtiOcpSolver::Impl::linearise() {
     stage.q_xx.diagonal() = state_weights.array() + rho;
     const Eigen::Matrix4d time = positivePart(time_multiplier * o.timeCurvature(s0, j, x));
     for (int a = 0; a < 4; ++a) {
-      for (int b = 0; b < 4; ++b)
+      for (int b = 0; b < 4; ++b) {
         stage.q_xx(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
+      }
     }
     stage.r_uu.setZero();
     stage.r_uu.diagonal() = input_weights.array() + rho;
@@ -232,7 +233,9 @@ bool RtiOcpSolver::Impl::lineSearchStep() {
            w.terminal_offset * (x_end(kEy) - offset_ref) * dx_end(kEy);
   slope -= merit_penalty * infeasibility;
   const double start = ocp->cost(s0, point) + merit_penalty * infeasibility;
-  for (double alpha = 1.0; alpha > 1e-3; alpha *= 0.5) {
+  constexpr int kHalvings = 10;  // the step length down to 1/1024
+  double alpha = 1.0;
+  for (int halving = 0; halving < kHalvings; ++halving, alpha *= 0.5) {
     for (int j = 0; j <= n; ++j) {
       trial.x[j] = point.x[j] + alpha * (qp->x(j) - point.x[j]);
       if (j < n) trial.u[j] = point.u[j] + alpha * (qp->u(j) - point.u[j]);

@@ -74,7 +74,7 @@ inline Track stadium() { return Track("stadium", stadiumPoints(120.0, 12.0, 0.5)
 
 /// A track, its reference line, the nominal model and the paper's OCP.
 struct OcpFixture {
-  explicit OcpFixture(Track t = stadium(), OcpSettings settings = {})
+  explicit OcpFixture(Track t = stadium(), const OcpSettings& settings = {})
       : track(std::move(t)),
         reference(ReferenceLine::centreLine(track)),
         model(params),

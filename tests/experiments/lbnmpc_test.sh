@@ -10,8 +10,8 @@ source "$(dirname "$0")/cli_test_lib.sh"
 track="$root/tracks/indoor180.csv"
 
 model="$root/models/gp/indoor180.json"
-expect 0 "race: indoor180, gp, 1/1 laps" -- "$kart" race --track "$track" --controller gp --gp "$model" --laps 1 --out "$work/gp_race"
-expect 0 "race: indoor180, nominal, 1/1 laps" -- "$kart" race --track "$track" --laps 1 --out "$work/nominal_race"
+expect 0 "race: indoor180, gp, ipopt, 1/1 laps" -- "$kart" race --track "$track" --controller gp --gp "$model" --laps 1 --out "$work/gp_race"
+expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$track" --laps 1 --out "$work/nominal_race"
 
 python3 - "$work/gp_race/summary.json" "$work/nominal_race/summary.json" <<'PY' || fail "GP race summary"
 import json, sys
@@ -29,7 +29,7 @@ for run in (gp, nominal):
 assert gp["lap_times_s"][0] < 1.03 * nominal["lap_times_s"][0], (gp["lap_times_s"], nominal["lap_times_s"])
 PY
 header=$(head -1 "$work/gp_race/log.csv")
-echo "$header" | grep -q ",one_step_error_vy,one_step_error_yaw_rate$" || fail "log header: $header"
+echo "$header" | grep -q ",one_step_error_vy,one_step_error_yaw_rate,feedback_ms$" || fail "log header: $header"
 errors=$(awk -F, 'NR > 1 && $23 != "" { n++ } END { print n + 0 }' "$work/gp_race/log.csv")
 [ "$errors" -gt 500 ] || fail "only $errors one-step errors in the log"
 
