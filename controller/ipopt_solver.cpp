@@ -150,17 +150,13 @@ class OcpNlp final : public Ipopt::TNLP {
 
   bool eval_grad_f(Index n, const Number* z, bool, Number* grad) override {
     std::fill(grad, grad + n, 0.0);
-    for (int j = 0; j < n_intervals_; ++j) {
-      Eigen::Map<InputVector>(grad + inputIndex(j)) =
-          weights_.cwiseProduct(Eigen::Map<const InputVector>(z + inputIndex(j)));
-      Eigen::Map<StateVector>(grad + stateIndex(j)) =
-          state_weights_.cwiseProduct(Eigen::Map<const StateVector>(z + stateIndex(j)));
+    gradient_x_.resize(n_intervals_ + 1);
+    gradient_u_.resize(n_intervals_);
+    ocp_.costGradient(s0_, trajectoryOf(z), gradient_x_, gradient_u_);
+    for (int j = 0; j <= n_intervals_; ++j) {
+      Eigen::Map<StateVector>(grad + stateIndex(j)) = gradient_x_[j];
+      if (j < n_intervals_) Eigen::Map<InputVector>(grad + inputIndex(j)) = gradient_u_[j];
     }
-    const int last = stateIndex(n_intervals_);
-    const OcpWeights& w = ocp_.settings().weights;
-    grad[last + kTime] = w.terminal_time * z[last + kTime];
-    grad[last + kEpsi] = w.terminal_heading * (z[last + kEpsi] - terminal_heading_);
-    grad[last + kEy] = w.terminal_offset * (z[last + kEy] - terminal_offset_);
     return true;
   }
 
@@ -339,6 +335,16 @@ class OcpNlp final : public Ipopt::TNLP {
   const OcpSolution& solution() const { return solution_; }
 
  private:
+  /// The iterate z as a trajectory.
+  OcpTrajectory trajectoryOf(const Number* z) const {
+    OcpTrajectory t;
+    for (int j = 0; j <= n_intervals_; ++j) {
+      t.x.emplace_back(Eigen::Map<const StateVector>(z + stateIndex(j)));
+      if (j < n_intervals_) t.u.emplace_back(Eigen::Map<const InputVector>(z + inputIndex(j)));
+    }
+    return t;
+  }
+
   /// Fills the shooting cache for the iterate z (if it is new).
   bool shoot(const Number* z, bool new_x) {
     if (new_x || !cached_) {
@@ -393,6 +399,8 @@ class OcpNlp final : public Ipopt::TNLP {
   std::vector<StateJacobian> a_;
   std::vector<InputJacobian> b_;
   bool cached_ = false;
+  std::vector<StateVector> gradient_x_;  ///< eval_grad_f's scratch, per node
+  std::vector<InputVector> gradient_u_;
 
   Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
   bool finite_ = false;

@@ -197,6 +197,24 @@ double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
   return total;
 }
 
+void Ocp::costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
+                       std::vector<InputVector>& input) const {
+  const InputVector weights = inputWeights();
+  const StateVector state_weights = stateWeights();
+  for (int j = 0; j < intervals(); ++j) {
+    input[j] = weights.cwiseProduct(trajectory.u[j]);
+    state[j] = state_weights.cwiseProduct(trajectory.x[j]);
+  }
+  const StateVector& x = trajectory.x.back();
+  const auto [heading_ref, offset_ref] = terminalReference(s0);
+  const OcpWeights& w = settings_.weights;
+  StateVector& end = state[intervals()];
+  end.setZero();
+  end(kTime) = w.terminal_time * x(kTime);
+  end(kEpsi) = w.terminal_heading * (x(kEpsi) - heading_ref);
+  end(kEy) = w.terminal_offset * (x(kEy) - offset_ref);
+}
+
 OcpTrajectory Ocp::coldStart(const StateVector& x0) const {
   OcpTrajectory trajectory;
   const double speed = std::max(x0(kVx), settings_.bounds.vx_min);

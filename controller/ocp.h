@@ -219,6 +219,11 @@ class Ocp {
 
   /// The cost of a trajectory whose horizon starts at s0.
   double cost(double s0, const OcpTrajectory& trajectory) const;
+  /// The cost's gradient at a trajectory whose horizon starts at s0, node by node: d/dx_j
+  /// into state[j] (j = 0..N), d/du_j into input[j]. Both must already have the
+  /// trajectory's sizes (nothing is allocated).
+  void costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
+                    std::vector<InputVector>& input) const;
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
   /// The stage cost's diagonal Hessian on the state (nodes 0..N-1), in StateVector order.

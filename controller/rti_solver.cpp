@@ -71,6 +71,8 @@ struct RtiOcpSolver::Impl {
       t->u.assign(static_cast<std::size_t>(n), InputVector::Zero());
     }
     defects.assign(static_cast<std::size_t>(n), StateVector::Zero());
+    gradient_x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());
+    gradient_u.assign(static_cast<std::size_t>(n), InputVector::Zero());
   }
 
   /// The QP of the OCP linearised at `point`.
@@ -93,6 +95,8 @@ struct RtiOcpSolver::Impl {
   OcpTrajectory point;  ///< the linearisation point
   OcpTrajectory trial;  ///< line-search trials
   std::vector<StateVector> defects;
+  std::vector<StateVector> gradient_x;  ///< the cost's gradient at the point
+  std::vector<InputVector> gradient_u;
   double merit_penalty = 1.0;
   SolveResult result;
 };
@@ -101,6 +105,7 @@ bool RtiOcpSolver::Impl::linearise() {
   const Ocp& o = *ocp;
   const int n = o.intervals();
   const double rho = settings.regularisation;
+  o.costGradient(s0, point, gradient_x, gradient_u);
   const InputVector input_weights = o.inputWeights();
   const StateVector state_weights = o.stateWeights();
   const OcpWeights& w = o.settings().weights;
@@ -135,8 +140,8 @@ bool RtiOcpSolver::Impl::linearise() {
     stage.r_uu.diagonal() = input_weights.array() + rho;
     stage.s_ux.setZero();
     // q = grad f(point) - H point: the QP in absolute variables.
-    stage.q_x = state_weights.cwiseProduct(x) - stage.q_xx * x;
-    stage.r_u = input_weights.cwiseProduct(u) - stage.r_uu * u;
+    stage.q_x = gradient_x[j] - stage.q_xx * x;
+    stage.r_u = gradient_u[j] - stage.r_uu * u;
     // The track row e_y_j + eta_j; the terminal one e_y_N + eta_{N-1} through x_N's
     // linearised dynamics.
     OcpQpSolver::Constraints& rows = qp->constraints(j);
@@ -163,18 +168,13 @@ bool RtiOcpSolver::Impl::linearise() {
   terminal_rows.lower.setConstant(-1e20);
   terminal_rows.upper.setConstant(1e20);
   const StateVector& x_end = point.x[n];
-  const auto [heading_ref, offset_ref] = o.terminalReference(s0);
   Eigen::Matrix<double, kStateSize, kStateSize>& h = qp->qp().terminalHessian();
   h.setZero();
   h.diagonal().setConstant(rho);
   h(kTime, kTime) += w.terminal_time;
   h(kEpsi, kEpsi) += w.terminal_heading;
   h(kEy, kEy) += w.terminal_offset;
-  StateVector gradient = StateVector::Zero();
-  gradient(kTime) = w.terminal_time * x_end(kTime);
-  gradient(kEpsi) = w.terminal_heading * (x_end(kEpsi) - heading_ref);
-  gradient(kEy) = w.terminal_offset * (x_end(kEy) - offset_ref);
-  qp->qp().terminalGradient() = gradient - h * x_end;
+  qp->qp().terminalGradient() = gradient_x[n] - h * x_end;
   result.constraint_violation = worst_defect;
   return true;
 }
@@ -216,21 +216,11 @@ bool RtiOcpSolver::Impl::lineSearchStep() {
   merit_penalty = std::max(merit_penalty, 1.1 * largest_multiplier);
   // The merit's directional derivative along the step: the cost's, minus the penalty times
   // the defects the linearised dynamics remove.
-  const InputVector input_weights = ocp->inputWeights();
-  const StateVector state_weights = ocp->stateWeights();
-  const OcpWeights& w = ocp->settings().weights;
-  const auto [heading_ref, offset_ref] = ocp->terminalReference(s0);
-  double slope = 0.0, infeasibility = 0.0;
+  double slope = gradient_x[n].dot(qp->x(n) - point.x[n]), infeasibility = 0.0;
   for (int j = 0; j < n; ++j) {
-    slope += input_weights.cwiseProduct(point.u[j]).dot(qp->u(j) - point.u[j]);
-    slope += state_weights.cwiseProduct(point.x[j]).dot(qp->x(j) - point.x[j]);
+    slope += gradient_u[j].dot(qp->u(j) - point.u[j]) + gradient_x[j].dot(qp->x(j) - point.x[j]);
     infeasibility += defects[j].lpNorm<1>();
   }
-  const StateVector& x_end = point.x[n];
-  const StateVector dx_end = qp->x(n) - x_end;
-  slope += w.terminal_time * x_end(kTime) * dx_end(kTime) +
-           w.terminal_heading * (x_end(kEpsi) - heading_ref) * dx_end(kEpsi) +
-           w.terminal_offset * (x_end(kEy) - offset_ref) * dx_end(kEy);
   slope -= merit_penalty * infeasibility;
   const double start = ocp->cost(s0, point) + merit_penalty * infeasibility;
   constexpr int kHalvings = 10;  // the step length down to 1/1024
