@@ -8,6 +8,16 @@
 
 namespace kart {
 
+namespace {
+
+/// s^2 exp(-|za - zb|^2 / 2) of two lengthscale-scaled points.
+template <class A, class B>
+double scaledKernel(double signal_variance, const A& za, const B& zb) {
+  return signal_variance * std::exp(-0.5 * (za - zb).squaredNorm());
+}
+
+}  // namespace
+
 /// The k-d tree over the lengthscale-scaled inputs (plain L2 there is the weighted metric).
 class NearestNeighbourGp::Tree {
  public:
@@ -81,6 +91,18 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
   t_nn_ = static_cast<int>(std::min<Eigen::Index>(t_nn, inputs_.rows()));
   inverse_lengthscales_ = hyper_.lengthscales.cwiseInverse();
   TreeOf<-1>::Matrix scaled = inputs_ * inverse_lengthscales_.asDiagonal();
+  if (inputs_.rows() <= kPrecomputedKernelRows) {
+    const double signal = hyper_.signal_std * hyper_.signal_std;
+    const double noise = hyper_.noise_std * hyper_.noise_std;
+    const Eigen::Index n = inputs_.rows();
+    kernel_.resize(n, n);
+    for (Eigen::Index b = 0; b < n; ++b) {
+      for (Eigen::Index a = b; a < n; ++a) {
+        kernel_(a, b) = kernel_(b, a) =
+            scaledKernel(signal, scaled.row(a), scaled.row(b)) + (a == b ? noise : 0.0);
+      }
+    }
+  }
   if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
     tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
   } else {
@@ -120,10 +142,14 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
         inputs_.row(w.neighbours[a]).cwiseProduct(inverse_lengthscales_.transpose());
     w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
   }
-  for (int a = 0; a < t_nn_; ++a) {
-    for (int b = 0; b <= a; ++b) {
-      const double squared = (w.scaled_inputs.row(a) - w.scaled_inputs.row(b)).squaredNorm();
-      w.cholesky(a, b) = signal * std::exp(-0.5 * squared) + (a == b ? noise : 0.0);
+  for (int b = 0; b < t_nn_; ++b) {
+    for (int a = b; a < t_nn_; ++a) {
+      if (kernel_.size() > 0) {
+        w.cholesky(a, b) = kernel_(w.neighbours[a], w.neighbours[b]);
+      } else {
+        w.cholesky(a, b) = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
+                           (a == b ? noise : 0.0);
+      }
     }
   }
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.cholesky);  // in place, lower triangle
@@ -151,7 +177,7 @@ double NearestNeighbourGp::variance(const Eigen::VectorXd& x, LocalGpWorkspace& 
   Eigen::VectorXd k(t_nn_);
   const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
   for (int a = 0; a < t_nn_; ++a) {
-    k(a) = signal * std::exp(-0.5 * (workspace.scaled_inputs.row(a).transpose() - z).squaredNorm());
+    k(a) = scaledKernel(signal, workspace.scaled_inputs.row(a).transpose(), z);
   }
   workspace.cholesky.triangularView<Eigen::Lower>().solveInPlace(k);
   return std::max(0.0, signal - k.squaredNorm());

@@ -61,6 +61,8 @@ class NearestNeighbourGp {
   bool select(const Eigen::Ref<const Eigen::VectorXd>& x, LocalGpWorkspace& workspace) const;
 
   int neighbourCount() const { return t_nn_; }
+  /// Sets of at most this many points keep their whole kernel matrix (8 * n^2 bytes: 32 MB).
+  static constexpr Eigen::Index kPrecomputedKernelRows = 2048;
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }
 
  private:
@@ -70,6 +72,10 @@ class NearestNeighbourGp {
   double output_mean_;
   int t_nn_;
   Eigen::VectorXd inverse_lengthscales_;
+  /// K + sigma_n^2 I over the whole SoD set when it has at most kPrecomputedKernelRows
+  /// points (empty otherwise): a new neighbour set's kernel matrix is then gathered from it
+  /// instead of evaluated, which is most of a selection's cost (one exp per pair).
+  Eigen::MatrixXd kernel_;
   class Tree;
   template <int Dim>
   class TreeOf;
