@@ -101,9 +101,9 @@ struct OcpSettings {
   /// step grows to this times the square of the initial guess's slowest speed on it [m per
   /// (m/s)^2], never below rk4_step_m. The stiff modes scale as 1 / vx^2, so 1/185 = 0.0054
   /// keeps h |lambda| <= 1, where RK4 damps them within 2 % of the exact decay; at racing
-  /// speed that is 4-6 times fewer steps. 0 (the default, the discretisation the studies
-  /// were validated with): rk4_step_m everywhere.
-  double rk4_step_per_speed_squared = 0.0;
+  /// speed that is 4-6 times fewer steps. The studies gave the same laps with it as with
+  /// rk4_step_m everywhere (docs/controller.md). 0: rk4_step_m everywhere.
+  double rk4_step_per_speed_squared = 1.0 / 185.0;
   OcpWeights weights;
   OcpBounds bounds;
 

@@ -25,8 +25,13 @@ namespace kart {
 
 /// Settings of the RTI SQP.
 struct RtiSolverSettings {
-  /// SQP iterations (one QP each) per solve from a warm start: 1 is the real-time iteration.
-  int iterations = 1;
+  /// SQP iterations (one QP each) per solve from a warm start: 1 is the textbook real-time
+  /// iteration. Under the large mismatch (configs/mismatch_large.yaml) one QP a step lets
+  /// the nominal controller slide off at the first hairpin, where Ipopt races three laps;
+  /// two race them as Ipopt does (lap times within 0.1 %, the same track violation), so two
+  /// is the default (measured; docs/controller.md). Under the default mismatch one and two
+  /// give the same laps.
+  int iterations = 2;
   /// The same when the OCP has per-interval models (the LbNMPC's local GPs). Their
   /// neighbour sets are re-selected before every solve, and the model jumps that brings
   /// need more than one Newton step: on indoor180 one or two iterations a step spin the

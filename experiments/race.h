@@ -29,10 +29,10 @@ struct RaceConfig {
   GpControllerSettings gp;
   NmpcSettings nmpc;
   OcpSettings ocp;
-  /// The OCP solver: "ipopt" (the full NLP every step) or "rti" (the real-time iteration,
-  /// one QP per step: 40-60 times faster, but not yet reliable under a large model
-  /// mismatch or with every GP model; docs/controller.md).
-  std::string solver = "ipopt";
+  /// The OCP solver: "rti" (the real-time iteration: two QPs a step for the nominal model,
+  /// three for the GP; 40-100 times faster than Ipopt and as reliable on the studies) or
+  /// "ipopt" (the full NLP solved every step; docs/controller.md).
+  std::string solver = "rti";
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
   sim::SimConfig sim;

@@ -77,7 +77,7 @@ void registerRaceCommands(CLI::App& app) {
       ->check(CLI::IsMember({"nn", "sod"}));
   command
       ->add_option("--solver", options->solver,
-                   "rti (real-time iteration: one structured QP per step) or ipopt")
+                   "rti (real-time iteration on the structured QP solver; the default) or ipopt")
       ->check(CLI::IsMember({"rti", "ipopt"}));
   command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
   command->add_option("--out", options->out, "output directory")->required();

@@ -4,9 +4,10 @@
 # computes its minimum-curvature reference line, runs the simulator's open-loop manoeuvres
 # (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
 # NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
-# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), races both again with the
-# real-time iteration instead of Ipopt to compare the solvers, then repeats collect, train,
-# race and compare under a large model mismatch; all into results/ (about 45 min).
+# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), all with the default solver
+# (the real-time iteration), races both again with Ipopt to compare the solvers, then
+# repeats collect, train, race and compare under a large model mismatch (the nominal
+# controller with either solver); all into results/ (about 30 min).
 # Rendering and the matplotlib report join it as those parts land.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,13 +30,13 @@ done
   --out results/race_gp_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
   --out results/compare_indoor180.md
-# The solvers: the same two races with the real-time iteration (one QP a step).
-"$kart" race --track tracks/indoor180.csv --controller nominal --solver rti --laps 3 \
-  --out results/race_nominal_rti_indoor180
-"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --solver rti \
-  --laps 3 --out results/race_gp_rti_indoor180
-"$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_rti_indoor180 \
-  results/race_gp_indoor180 results/race_gp_rti_indoor180 --out results/compare_solvers_indoor180.md
+# The solvers: the same two races with Ipopt solving the whole NLP every step.
+"$kart" race --track tracks/indoor180.csv --controller nominal --solver ipopt --laps 3 \
+  --out results/race_nominal_ipopt_indoor180
+"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --solver ipopt \
+  --laps 3 --out results/race_gp_ipopt_indoor180
+"$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
+  results/race_gp_indoor180 results/race_gp_ipopt_indoor180 --out results/compare_solvers_indoor180.md
 
 # The mismatch study: a plant with 15 % less grip and its CoG 5 cm back. The collecting
 # driver believes in less grip so that it survives (configs/collect_large_mismatch.yaml).
@@ -48,8 +49,11 @@ collect_large=(--config configs/collect_large_mismatch.yaml "${large[@]}")
 "$kart" train --data results/mismatch_large/data_train/dataset.csv \
   --validation results/mismatch_large/data_validation/dataset.csv --out results/mismatch_large/gp/model.json
 "$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --out results/mismatch_large/race_nominal
+"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --solver ipopt \
+  --out results/mismatch_large/race_nominal_ipopt
 "$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --controller gp \
   --gp results/mismatch_large/gp/model.json --out results/mismatch_large/race_gp
-"$kart" compare --runs results/mismatch_large/race_nominal results/mismatch_large/race_gp \
+"$kart" compare --runs results/mismatch_large/race_nominal results/mismatch_large/race_nominal_ipopt \
+  results/mismatch_large/race_gp \
   --out results/mismatch_large/compare.md
 echo "results are in $(pwd)/results"

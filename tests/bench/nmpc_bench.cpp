@@ -7,6 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include <string>
 
 #include "controller/gp_interval_models.h"
@@ -216,9 +218,12 @@ void BM_RtiPreparationNominal(benchmark::State& state) {
   kart::RtiOcpSolver rti;
   for (auto _ : state) benchmark::DoNotOptimize(rti.prepare(f.nominal_ocp, f.s0, f.plan));
 }
+/// Feedback with the QP tolerance 10^-range(0).
 void BM_RtiFeedbackNominal(benchmark::State& state) {
   const BothOcps f;
-  kart::RtiOcpSolver rti;
+  kart::RtiSolverSettings settings;
+  settings.qp_tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  kart::RtiOcpSolver rti(settings);
   rti.prepare(f.nominal_ocp, f.s0, f.plan);
   int qp_iterations = 0;
   for (auto _ : state) {
@@ -229,7 +234,7 @@ void BM_RtiFeedbackNominal(benchmark::State& state) {
   state.counters["qp_iterations"] = qp_iterations;
 }
 BENCHMARK(BM_RtiPreparationNominal)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RtiFeedbackNominal)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RtiFeedbackNominal)->Arg(8)->Arg(6)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

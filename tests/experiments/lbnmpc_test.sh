@@ -10,8 +10,8 @@ source "$(dirname "$0")/cli_test_lib.sh"
 track="$root/tracks/indoor180.csv"
 
 model="$root/models/gp/indoor180.json"
-expect 0 "race: indoor180, gp, ipopt, 1/1 laps" -- "$kart" race --track "$track" --controller gp --gp "$model" --laps 1 --out "$work/gp_race"
-expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$track" --laps 1 --out "$work/nominal_race"
+expect 0 "race: indoor180, gp, rti, 1/1 laps" -- "$kart" race --track "$track" --controller gp --gp "$model" --laps 1 --out "$work/gp_race"
+expect 0 "race: indoor180, nominal, rti, 1/1 laps" -- "$kart" race --track "$track" --laps 1 --out "$work/nominal_race"
 
 python3 - "$work/gp_race/summary.json" "$work/nominal_race/summary.json" <<'PY' || fail "GP race summary"
 import json, sys

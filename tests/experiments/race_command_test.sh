@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC (Ipopt, the
-# default, and the RTI) writes its files, completes the lap and keeps the footprint on the
+# End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC (the RTI, the
+# default, and Ipopt) writes its files, completes the lap and keeps the footprint on the
 # track; bad input exits 2.
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
-expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
+expect 0 "race: indoor180, nominal, rti, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 1 --out "$work/r"
 for file in log.csv horizon.csv sim_log.csv summary.json; do
   [ -s "$work/r/$file" ] || fail "missing $work/r/$file"
 done
@@ -20,13 +20,13 @@ grep -q '"crashed": false' "$summary" || fail "crashed: $(cat "$summary")"
 grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat "$summary")"
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y" || fail "horizon header"
-grep -q '"solver": "ipopt"' "$summary" || fail "not Ipopt: $(cat "$summary")"
+grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
 head -1 "$work/r/log.csv" | grep -q ",feedback_ms$" || fail "log lacks feedback_ms"
 
-# The real-time iteration on the same lap.
-expect 0 "race: indoor180, nominal, rti, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver rti --laps 1 --out "$work/i"
-grep -q '"max_track_violation_m": 0.0' "$work/i/summary.json" || fail "the RTI left the track"
-grep -q '"solver": "rti"' "$work/i/summary.json" || fail "not the RTI"
+# Ipopt on the same lap.
+expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver ipopt --laps 1 --out "$work/i"
+grep -q '"max_track_violation_m": 0.0' "$work/i/summary.json" || fail "Ipopt left the track"
+grep -q '"solver": "ipopt"' "$work/i/summary.json" || fail "not Ipopt"
 
 # Bad input: exit 2, one line.
 expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller physics --out "$work/x"
