@@ -47,12 +47,15 @@ std::vector<double> CsvTable::column(const std::string& name) const {
   return values;
 }
 
-CsvTable readCsv(std::istream& in, const std::string& source) {
+CsvTable readCsv(std::istream& in, const std::string& source,
+                 const std::vector<std::string>& only) {
   CsvTable table;
   table.source = source;
   std::string line;
   int line_number = 0;
   bool have_header = false;
+  std::size_t header_size = 0;
+  std::vector<std::size_t> wanted;  // the file's column of each table column
   while (std::getline(in, line)) {
     ++line_number;
     const std::string text = trim(line);
@@ -63,19 +66,26 @@ CsvTable readCsv(std::istream& in, const std::string& source) {
       for (const auto& name : table.columns) {
         if (name.empty()) throw InputError(source, line_number, "", "empty column name in header");
       }
+      header_size = table.columns.size();
+      for (std::size_t i = 0; i < header_size; ++i) wanted.push_back(i);
+      if (!only.empty()) {
+        wanted.clear();
+        for (const std::string& name : only) wanted.push_back(static_cast<std::size_t>(table.columnIndex(name)));
+        table.columns = only;
+      }
       have_header = true;
       continue;
     }
     if (text[0] == '#') continue;
     const auto fields = splitCsvLine(text);
-    if (fields.size() != table.columns.size()) {
+    if (fields.size() != header_size) {
       throw InputError(source, line_number, "",
-                       "expected " + std::to_string(table.columns.size()) + " columns, found " +
+                       "expected " + std::to_string(header_size) + " columns, found " +
                            std::to_string(fields.size()));
     }
-    std::vector<double> row(fields.size());
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      const std::string& field = fields[i];
+    std::vector<double> row(wanted.size());
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      const std::string& field = fields[wanted[i]];
       const char* begin = field.data();
       const char* end = begin + field.size();
       if (!field.empty() && *begin == '+') ++begin;
@@ -95,10 +105,10 @@ CsvTable readCsv(std::istream& in, const std::string& source) {
   return table;
 }
 
-CsvTable readCsvFile(const std::string& path) {
+CsvTable readCsvFile(const std::string& path, const std::vector<std::string>& only) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open file");
-  return readCsv(in, path);
+  return readCsv(in, path, only);
 }
 
 }  // namespace kart

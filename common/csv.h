@@ -25,10 +25,14 @@ struct CsvTable {
 /// Reads a numeric CSV from `in`. The first non-blank line is the header, written either
 /// "# a,b,c" (the racetrack-database style) or "a,b,c". Blank lines are skipped; lines
 /// starting with '#' after the header are comments. `source` names the input in errors.
-CsvTable readCsv(std::istream& in, const std::string& source);
+/// With `only` non-empty just those columns are read (in that order; each must be in the
+/// header) and the others, which may hold text, are skipped.
+CsvTable readCsv(std::istream& in, const std::string& source,
+                 const std::vector<std::string>& only = {});
 
-/// Reads a numeric CSV file; throws InputError if it cannot be opened.
-CsvTable readCsvFile(const std::string& path);
+/// Reads a numeric CSV file (or `only` its named columns); throws InputError if it cannot
+/// be opened.
+CsvTable readCsvFile(const std::string& path, const std::vector<std::string>& only = {});
 
 /// Splits one CSV line at commas, trimming spaces around each field.
 std::vector<std::string> splitCsvLine(const std::string& line);

@@ -43,8 +43,9 @@ int neighboursOf(const GpOutputModel& output, int setting) {
 }  // namespace
 
 GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
-                                   int intervals)
+                                   int intervals, const AccelerationModel* prior)
     : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
+      prior_(model.prior == "nominal" ? prior : nullptr),
       sod_(model),
       dvy_(model.dvy.sod_inputs, model.dvy.sod_targets, model.dvy.hyper, model.dvy.output_mean,
            neighboursOf(model.dvy, settings.t_nn_dvy)),
@@ -52,15 +53,26 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
                  model.dyaw_rate.output_mean,
                  neighboursOf(model.dyaw_rate, settings.t_nn_dyaw_rate)) {
   if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
+  if (model.prior == "nominal" && prior == nullptr) {
+    throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
+  }
   nodes_.reserve(static_cast<std::size_t>(intervals));
   for (int j = 0; j < intervals; ++j) nodes_.push_back(std::make_unique<NodeModel>());
+  if (prior_ != nullptr) {  // [0]: the SoD GP's, [1 + j]: node j's
+    grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, sod_));
+    for (const auto& node : nodes_) grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, *node));
+  }
 }
 
 GpIntervalModels::~GpIntervalModels() = default;
 
 const AccelerationModel& GpIntervalModels::intervalModel(int j) const {
-  if (settings_.mode == "sod") return sod_;
-  return *nodes_.at(static_cast<std::size_t>(j));
+  const std::size_t node = static_cast<std::size_t>(j);
+  if (settings_.mode == "sod") {
+    return grey_.empty() ? static_cast<const AccelerationModel&>(sod_) : *grey_.front();
+  }
+  if (!grey_.empty()) return *grey_.at(1 + node);
+  return *nodes_.at(node);
 }
 
 void GpIntervalModels::prepare(const OcpTrajectory& guess) {

@@ -13,6 +13,7 @@
 
 #include "controller/ocp.h"
 #include "models/gp_model_file.h"
+#include "models/grey_box_model.h"
 
 namespace kart {
 
@@ -37,8 +38,12 @@ void validateGpControllerSettings(const GpControllerSettings& settings, const st
 /// hands out are immutable between prepare() calls.
 class GpIntervalModels final : public IntervalModels {
  public:
-  /// Models for `intervals` shooting intervals. Throws InputError for invalid settings.
-  GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings, int intervals);
+  /// Models for `intervals` shooting intervals. `prior`: the nominal model a grey-box file
+  /// (prior "nominal") adds its GPs to; it must outlive this and is required for such a
+  /// file (std::invalid_argument otherwise) and ignored for a black-box one. Throws
+  /// InputError for invalid settings.
+  GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings, int intervals,
+                   const AccelerationModel* prior = nullptr);
   ~GpIntervalModels() override;
   GpIntervalModels(const GpIntervalModels&) = delete;
   GpIntervalModels& operator=(const GpIntervalModels&) = delete;
@@ -59,7 +64,10 @@ class GpIntervalModels final : public IntervalModels {
  private:
   class NodeModel;
   GpControllerSettings settings_;
+  const AccelerationModel* prior_;  ///< null for a black-box model
   SodGpModel sod_;
+  /// prior + sod_, prior + each node (grey box only).
+  std::vector<std::unique_ptr<GreyBoxModel>> grey_;
   NearestNeighbourGp dvy_, dyaw_rate_;
   std::vector<std::unique_ptr<NodeModel>> nodes_;
   std::vector<AccelerationInput> sites_;

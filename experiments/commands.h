@@ -22,6 +22,9 @@ void registerCollectCommands(CLI::App& app);
 /// `kart compare` (reads race summaries; built always).
 void registerCompareCommands(CLI::App& app);
 
+/// `kart render` (built only with the renderer, i.e. when OSMesa is found).
+void registerRenderCommands(CLI::App& app);
+
 /// `kart train` and `kart gp predict`.
 void registerGpCommands(CLI::App& app);
 

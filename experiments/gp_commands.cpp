@@ -11,6 +11,7 @@
 #include "common/input_error.h"
 #include "experiments/commands.h"
 #include "experiments/train.h"
+#include "models/nominal_model.h"
 
 namespace kart::cli {
 namespace {
@@ -42,11 +43,13 @@ void runTrain(const TrainOptions& options) {
 }
 
 struct PredictOptions {
-  std::string model, inputs, out, mode = "sod";
+  std::string model, inputs, out, kart, mode = "sod";
 };
 
 void runPredict(const PredictOptions& options) {
   const GpModelFile file = loadGpModel(options.model);
+  const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
+  const NominalModel nominal(params);  // a grey-box file's prior
   const CsvTable table = readCsvFile(options.inputs);
   std::vector<std::vector<double>> columns;
   for (const char* name : kGpInputNames) columns.push_back(table.column(name));
@@ -66,7 +69,8 @@ void runPredict(const PredictOptions& options) {
     for (std::size_t r = 0; r < table.rows.size(); ++r) {
       AccelerationInput x;
       for (int i = 0; i < 6; ++i) x(i) = columns[i][r];
-      const AccelerationOutput mean = model->evaluate(x);
+      AccelerationOutput mean = model->evaluate(x);
+      if (file.prior == "nominal") mean += nominal.evaluate(x);
       const AccelerationOutput std = sod ? sod->standardDeviation(x) : nn->standardDeviation(x);
       out << mean(0) << ',' << std(0) << ',' << mean(1) << ',' << std(1) << '\n';
     }
@@ -98,6 +102,8 @@ void registerGpCommands(CLI::App& app) {
   predict_command->add_option("--inputs", predict->inputs, "CSV with the six input columns")
       ->required();
   predict_command->add_option("--out", predict->out, "output CSV")->required();
+  predict_command->add_option("--kart", predict->kart,
+                              "kart parameters of a grey-box model's nominal prior");
   predict_command->add_option("--mode", predict->mode, "sod (whole SoD set) or nn (local GPs)")
       ->check(CLI::IsMember({"sod", "nn"}));
   predict_command->callback([predict]() { runPredict(*predict); });

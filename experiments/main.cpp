@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   kart::cli::registerCollectCommands(app);
   kart::cli::registerGpCommands(app);
 #endif
+#ifdef KART_HAVE_RENDER
+  kart::cli::registerRenderCommands(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

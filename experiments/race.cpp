@@ -4,12 +4,15 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <iomanip>
 #include <nlohmann/json.hpp>
 #include <ostream>
 
 #include "common/atomic_file.h"
+#include "common/config.h"
 #include "common/input_error.h"
 #include "models/gp_model_file.h"
+#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
 #include "models/spatial_dynamics.h"
 #include "sim/sim_vehicle.h"
@@ -160,12 +163,14 @@ struct LapController {
   LapController(const Track& track, const ReferenceLine& optimal, const KartParams& params,
                 const RaceConfig& config, const GpModelFile* gp)
       : line(shiftedLine(track, optimal, config.line_offset_m)),
-        model(gp ? std::unique_ptr<AccelerationModel>(std::make_unique<SodGpModel>(*gp))
-                 : std::make_unique<NominalModel>(believedParams(params, config.model_grip_scale))),
-        interval_models(
-            gp ? std::make_unique<GpIntervalModels>(*gp, config.gp, Ocp::intervalCount(config.ocp))
-               : nullptr),
-        dynamics(*model, track),
+        nominal(believedParams(params, config.model_grip_scale)),
+        sod(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
+        grey_sod(gp && gp->prior == "nominal" ? std::make_unique<GreyBoxModel>(nominal, *sod)
+                                              : nullptr),
+        interval_models(gp ? std::make_unique<GpIntervalModels>(
+                                 *gp, config.gp, Ocp::intervalCount(config.ocp), &nominal)
+                           : nullptr),
+        dynamics(wholeModel(), track),
         ocp(config.ocp, dynamics, line, params, interval_models.get()),
         solver(makeSolver(config)),
         controller(config.nmpc, ocp, *solver, params) {}
@@ -191,8 +196,17 @@ struct LapController {
     return ReferenceLine(track, line.arcLengths(), offsets);
   }
 
+  /// The model of the whole horizon: the nominal one, the SoD GP, or the nominal plus it.
+  const AccelerationModel& wholeModel() const {
+    if (grey_sod) return *grey_sod;
+    if (sod) return *sod;
+    return nominal;
+  }
+
   ReferenceLine line;
-  std::unique_ptr<AccelerationModel> model;           ///< the whole model (nominal, or the SoD GP)
+  NominalModel nominal;                  ///< the nominal controller's model, a grey box's prior
+  std::unique_ptr<SodGpModel> sod;       ///< the gp controller's SoD GP
+  std::unique_ptr<GreyBoxModel> grey_sod;  ///< nominal + sod for a grey-box model file
   std::unique_ptr<GpIntervalModels> interval_models;  ///< the gp controller's local GPs
   SpatialDynamics dynamics;
   Ocp ocp;
@@ -261,9 +275,14 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         const double s = step.frenet.s + lap->ocp.nodeOffset(j);
         const CurveSample c = track.evaluate(s);
         const double e_y = step.plan->x[j](kEy);
-        horizon_rows.push_back(std::to_string(now) + "," + std::to_string(j) + "," +
-                               std::to_string(c.x - e_y * std::sin(c.heading)) + "," +
-                               std::to_string(c.y + e_y * std::cos(c.heading)));
+        const auto [lower, upper] = lap->ocp.trackBounds(s);
+        // A point at lateral offset n from the centre line (left positive).
+        const auto world = [&](double n) {
+          return std::to_string(c.x - n * std::sin(c.heading)) + "," +
+                 std::to_string(c.y + n * std::cos(c.heading));
+        };
+        horizon_rows.push_back(std::to_string(now) + "," + std::to_string(j) + "," + world(e_y) +
+                               "," + world(upper) + "," + world(lower));
       }
     }
     if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
@@ -332,10 +351,24 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     std::filesystem::create_directories(out);
     writeRaceLog((out / "log.csv").string(), outcome.log);
     writeFileAtomically((out / "horizon.csv").string(), [&](std::ostream& file) {
-      file << "t,node,x,y\n";
+      file << "t,node,x,y,left_x,left_y,right_x,right_y\n";
       for (const std::string& line : horizon_rows) file << line << '\n';
     });
     sim::writeSimLog((out / "sim_log.csv").string(), vehicle.log());
+    // What it raced on and with, so that the run can be drawn and redone on its own.
+    writeFileAtomically((out / "track.csv").string(),
+                        [&](std::ostream& file) { writeTrack(file, track); });
+    writeFileAtomically((out / "reference.csv").string(), [&](std::ostream& file) {
+      file << "s,x,y\n" << std::setprecision(10);
+      const std::vector<Point2>& path = raceline.line.path();
+      for (std::size_t i = 0; i < path.size(); ++i) {
+        file << raceline.line.arcLengths()[i] << ',' << path[i].x << ',' << path[i].y << '\n';
+      }
+    });
+    writeFileAtomically((out / "kart.yaml").string(),
+                        [&](std::ostream& file) { file << configToYaml(params) << '\n'; });
+    writeFileAtomically((out / "race_config.yaml").string(),
+                        [&](std::ostream& file) { file << configToYaml(config) << '\n'; });
     writeFileAtomically((out / "summary.json").string(), [&](std::ostream& file) {
       file << summaryJson(outcome, track, config).dump(2) << '\n';
     });

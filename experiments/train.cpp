@@ -7,6 +7,7 @@
 
 #include "common/csv.h"
 #include "common/input_error.h"
+#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
 
 namespace kart::experiments {
@@ -73,14 +74,29 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
     throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
   }
   requireNonNegative(config.sod_threshold, "train config", "sod_threshold");
+  if (config.prior != kGpPriors[0] && config.prior != kGpPriors[1]) {
+    throw InputError("train config", 0, "prior", "must be zero or nominal, not '" + config.prior + "'");
+  }
   const auto begin = std::chrono::steady_clock::now();
+  const NominalModel nominal(params);
+  const bool grey = config.prior == "nominal";
+  // The targets: the accelerations, or what the nominal model gets wrong of them.
+  Eigen::VectorXd dvy = train.dvy, dyaw_rate = train.dyaw_rate;
+  if (grey) {
+    for (Eigen::Index i = 0; i < train.inputs.rows(); ++i) {
+      const AccelerationOutput prior = nominal.evaluate(train.inputs.row(i).transpose());
+      dvy(i) -= prior(0);
+      dyaw_rate(i) -= prior(1);
+    }
+  }
   TrainReport report;
   report.train_samples = static_cast<int>(train.inputs.rows());
   report.validation_samples = static_cast<int>(validation.inputs.rows());
-  report.model.dvy = fitGpOutputModel(train.inputs, train.dvy, config.training,
-                                      config.sod_threshold, config.t_nn_dvy, &report.dvy_training);
+  report.model.prior = config.prior;
+  report.model.dvy = fitGpOutputModel(train.inputs, dvy, config.training, config.sod_threshold,
+                                      config.t_nn_dvy, &report.dvy_training);
   report.model.dyaw_rate =
-      fitGpOutputModel(train.inputs, train.dyaw_rate, config.training, config.sod_threshold,
+      fitGpOutputModel(train.inputs, dyaw_rate, config.training, config.sod_threshold,
                        config.t_nn_dyaw_rate, &report.dyaw_rate_training);
   report.train_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
@@ -89,9 +105,11 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
                                     {"max_points", config.training.max_points},
                                     {"min_noise_std", config.training.min_noise_std}};
 
-  const NominalModel nominal(params);
-  const SodGpModel sod(report.model);
-  const NearestNeighbourGpModel nn(report.model);
+  const SodGpModel sod_gp(report.model);
+  const NearestNeighbourGpModel nn_gp(report.model);
+  const GreyBoxModel grey_sod(nominal, sod_gp), grey_nn(nominal, nn_gp);
+  const AccelerationModel& sod = grey ? static_cast<const AccelerationModel&>(grey_sod) : sod_gp;
+  const AccelerationModel& nn = grey ? static_cast<const AccelerationModel&>(grey_nn) : nn_gp;
   report.nominal = errorsOf(nominal, validation.inputs, validation.dvy, validation.dyaw_rate);
   report.sod = errorsOf(sod, validation.inputs, validation.dvy, validation.dyaw_rate);
   report.nn = errorsOf(nn, validation.inputs, validation.dvy, validation.dyaw_rate);
@@ -117,6 +135,7 @@ nlohmann::json trainReportJson(const TrainReport& r) {
       {"t_nn", {{"dvy", r.model.dvy.t_nn}, {"dyaw_rate", r.model.dyaw_rate.t_nn}}},
       {"hyperparameters",
        {{"dvy", trainingJson(r.dvy_training)}, {"dyaw_rate", trainingJson(r.dyaw_rate_training)}}},
+      {"prior", r.model.prior},
       {"train_samples", r.train_samples},
       {"validation_samples", r.validation_samples},
       {"train_seconds", r.train_seconds}};
@@ -133,10 +152,11 @@ std::string trainReportMarkdown(const TrainReport& r) {
   md << std::fixed << std::setprecision(3);
   md << "| model | RMSE dvy/dt [m/s^2] | RMSE d yaw_rate/dt [rad/s^2] |\n|---|---|---|\n";
   md << "| nominal | " << r.nominal.dvy << " | " << r.nominal.dyaw_rate << " |\n";
-  md << "| GP, SoD (" << r.model.dvy.sod_inputs.rows() << " / "
+  const std::string gp = r.model.prior == "nominal" ? "nominal + GP" : "GP";
+  md << "| " << gp << ", SoD (" << r.model.dvy.sod_inputs.rows() << " / "
      << r.model.dyaw_rate.sod_inputs.rows() << " points) | " << r.sod.dvy << " | "
      << r.sod.dyaw_rate << " |\n";
-  md << "| GP, NN (T_NN " << r.model.dvy.t_nn << " / " << r.model.dyaw_rate.t_nn << ") | "
+  md << "| " << gp << ", NN (T_NN " << r.model.dvy.t_nn << " / " << r.model.dyaw_rate.t_nn << ") | "
      << r.nn.dvy << " | " << r.nn.dyaw_rate << " |\n";
   md << "\nValidation on " << r.validation_samples << " samples; trained on " << r.train_samples
      << " in " << std::setprecision(1) << r.train_seconds << " s.";

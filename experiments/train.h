@@ -18,10 +18,14 @@ struct TrainConfig {
   double sod_threshold = 1.0;  ///< keep a point if its posterior variance > this sigma_n^2
   int t_nn_dvy = 30;           ///< neighbours of the local GP of dvy/dt (paper: 30)
   int t_nn_dyaw_rate = 50;     ///< of d yaw_rate/dt (paper: 50)
+  /// "zero": the GPs learn the accelerations (the paper's black box); "nominal": they learn
+  /// what the nominal model of the kart file gets wrong (grey box, GreyBoxModel).
+  std::string prior = "zero";
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("training", training, "marginal-likelihood fit");
+    v("prior", prior, "zero (black box, the paper's) or nominal (GP of the nominal's residual)");
     v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2");
     v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP");
     v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP");
@@ -55,8 +59,9 @@ struct TrainReport {
   double train_seconds = 0.0;
 };
 
-/// Trains both GPs on `train`, reduces them by SoD and compares nominal, SoD and NN on
-/// `validation`.
+/// Trains both GPs on `train` (on the nominal model's residual for prior "nominal", the
+/// nominal model of `params`), reduces them by SoD and compares nominal, SoD and NN on
+/// `validation` (each GP added to its prior).
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
                          const TrainConfig& config);
 

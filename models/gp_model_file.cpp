@@ -133,8 +133,18 @@ GpModelFile loadGpModel(const std::string& path) {
   GpModelFile model;
   model.dvy = readOutput(r, r.member(outputs, "dvy", "outputs"), "outputs.dvy");
   model.dyaw_rate = readOutput(r, r.member(outputs, "dyaw_rate", "outputs"), "outputs.dyaw_rate");
+  if (document.contains("prior")) {
+    const nlohmann::json& prior = document.at("prior");
+    if (!prior.is_string() || (prior.get<std::string>() != kGpPriors[0] &&
+                               prior.get<std::string>() != kGpPriors[1])) {
+      r.fail("prior", "must be \"zero\" or \"nominal\"");
+    }
+    model.prior = prior.get<std::string>();
+  }
   for (const auto& [key, value] : document.items()) {
-    if (key != "format" && key != "inputs" && key != "outputs") model.extra[key] = value;
+    if (key != "format" && key != "inputs" && key != "outputs" && key != "prior") {
+      model.extra[key] = value;
+    }
   }
   return model;
 }
@@ -142,6 +152,7 @@ GpModelFile loadGpModel(const std::string& path) {
 nlohmann::json gpModelJson(const GpModelFile& model) {
   nlohmann::json document = model.extra.is_object() ? model.extra : nlohmann::json::object();
   document["format"] = "kart-gp/1";
+  document["prior"] = model.prior;
   document["inputs"] = std::vector<std::string>(std::begin(kGpInputNames), std::end(kGpInputNames));
   document["outputs"] = {{"dvy", outputJson(model.dvy)},
                          {"dyaw_rate", outputJson(model.dyaw_rate)}};

@@ -5,7 +5,8 @@
 //
 //   {"format": "kart-gp/1",
 //    "inputs": ["vx", "vy", "yaw_rate", "acc_cmd", "steer", "tv"],
-//    "outputs": {"dvy": GP, "dyaw_rate": GP}, ...extra keys...}
+//    "outputs": {"dvy": GP, "dyaw_rate": GP}, "prior": "zero" | "nominal", ...extra keys...}
+//   (with "prior": "nominal" the outputs are added to the nominal model's accelerations)
 //   GP = {"kernel": "se-ard", "lengthscales": [6], "signal_std": s, "noise_std": n,
 //         "output_mean": m, "sod_inputs": [[6], ...], "sod_targets": [...],
 //         "alpha": [...], "t_nn": k}
@@ -31,10 +32,16 @@ struct GpOutputModel {
   int t_nn = 30;          ///< neighbours of the local GP
 };
 
+/// What the GPs' outputs are added to: "zero" (the paper's black box: the GPs are the
+/// accelerations) or "nominal" (grey box: the GPs are the residual of the nominal model of
+/// the kart raced with, GreyBoxModel).
+inline const char* const kGpPriors[2] = {"zero", "nominal"};
+
 /// The whole model file.
 struct GpModelFile {
-  GpOutputModel dvy;                                ///< dvy/dt [m/s^2]
-  GpOutputModel dyaw_rate;                          ///< d yaw_rate/dt [rad/s^2]
+  GpOutputModel dvy;        ///< dvy/dt [m/s^2] (or its residual)
+  GpOutputModel dyaw_rate;  ///< d yaw_rate/dt [rad/s^2] (or its residual)
+  std::string prior = "zero";  ///< "zero" or "nominal" (file key "prior"; absent: "zero")
   nlohmann::json extra = nlohmann::json::object();  ///< training settings, provenance, ...
 };
 

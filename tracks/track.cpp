@@ -89,6 +89,17 @@ void checkHeader(const CsvTable& table, const std::vector<std::string>& expected
 
 }  // namespace
 
+void writeTrack(std::ostream& out, const Track& track) {
+  const std::ios::fmtflags flags = out.flags();
+  const std::streamsize precision = out.precision(10);
+  out << "# x_m,y_m,w_tr_right_m,w_tr_left_m\n";
+  for (const TrackPoint& p : track.knotPoints()) {
+    out << p.x << ',' << p.y << ',' << p.width_right << ',' << p.width_left << '\n';
+  }
+  out.flags(flags);
+  out.precision(precision);
+}
+
 double wrapAngle(double angle) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   double wrapped = std::fmod(angle + std::numbers::pi, kTwoPi);

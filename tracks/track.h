@@ -7,6 +7,7 @@
 // e_psi = yaw - centre-line heading, in (-pi, pi]; kappa > 0 for left turns.
 
 #include <istream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,10 @@ std::vector<TrackPoint> parseTrackPoints(std::istream& in, const std::string& so
 
 /// Loads a track file; the track is named after the file's stem.
 Track loadTrack(const std::string& path, const TrackLoadOptions& options = {});
+
+/// Writes `track` in the format parseTrackPoints reads: its knot points (uniform arc
+/// length) with their widths.
+void writeTrack(std::ostream& out, const Track& track);
 
 /// Reads a closed path `# x_m,y_m` (a reference or race line), with the same checks as a
 /// track's centre line.

@@ -1,0 +1,107 @@
+// `kart render`: a race run to an MP4 (ffmpeg) or to PNG frames.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "common/input_error.h"
+#include "experiments/commands.h"
+#include "render/frame_output.h"
+#include "render/lap_renderer.h"
+
+namespace kart::cli {
+namespace {
+
+struct RenderOptions {
+  std::string run, out, frames;
+  render::RenderSettings settings;
+};
+
+/// A one-line progress bar with the frame rate and the time left, on a terminal only.
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(isatty(STDERR_FILENO) != 0), begin_(Clock::now()) {}
+  void operator()(int done, int total) {
+    if (!enabled_ || (done != total && done % 5 != 0)) return;
+    const double elapsed = std::chrono::duration<double>(Clock::now() - begin_).count();
+    const double rate = done / std::max(elapsed, 1e-9);
+    const int width = 30, filled = total > 0 ? width * done / total : width;
+    std::fprintf(stderr, "\r[%-*s] %d/%d frames, %.1f fps, %.0f s left ", width,
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(), done, total, rate,
+                 (total - done) / std::max(rate, 1e-9));
+    if (done == total) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool enabled_;
+  Clock::time_point begin_;
+};
+
+void runRender(const RenderOptions& options) {
+  render::validateRenderSettings(options.settings);
+  if (options.out.empty() && options.frames.empty()) {
+    throw InputError("--out", 0, "", "give --out FILE.mp4, --frames DIR, or both");
+  }
+  const render::RunData run = render::loadRun(options.run);
+  const auto begin = std::chrono::steady_clock::now();
+  std::unique_ptr<render::VideoEncoder> video;
+  if (!options.out.empty()) {
+    const std::filesystem::path out(options.out);
+    if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
+    video = std::make_unique<render::VideoEncoder>(options.out, options.settings.width,
+                                                   options.settings.height, options.settings.fps);
+  }
+  if (!options.frames.empty()) std::filesystem::create_directories(options.frames);
+  ProgressBar progress;
+  const int frames = render::renderRun(
+      run, options.settings,
+      [&](const std::vector<std::uint8_t>& rgb, int index) {
+        if (video) video->write(rgb);
+        if (!options.frames.empty()) {
+          char name[32];
+          std::snprintf(name, sizeof name, "frame_%05d.png", index);
+          render::writePng((std::filesystem::path(options.frames) / name).string(),
+                           options.settings.width, options.settings.height, rgb);
+        }
+      },
+      [&](int done, int total) { progress(done, total); });
+  if (video) video->finish();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  std::cout << "render: " << frames << " frames (" << options.settings.width << 'x'
+            << options.settings.height << ", " << options.settings.camera << ") in " << wall
+            << " s, " << frames / std::max(wall, 1e-9) << " fps";
+  if (!options.out.empty()) std::cout << " -> " << options.out;
+  if (!options.frames.empty()) std::cout << " -> " << options.frames << "/";
+  std::cout << "\n";
+}
+
+}  // namespace
+
+void registerRenderCommands(CLI::App& app) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* command =
+      app.add_subcommand("render", "render a race run off-screen to an MP4 or PNG frames");
+  command->add_option("--run", options->run, "race run directory (kart race --out)")->required();
+  command->add_option("--out", options->out, "video file (H.264 MP4, via ffmpeg)");
+  command->add_option("--frames", options->frames, "directory for PNG frames");
+  command->add_option("--camera", options->settings.camera, "chase (behind the kart) or top")
+      ->check(CLI::IsMember({"chase", "top"}));
+  command->add_option("--width", options->settings.width, "frame width [pixels, even]");
+  command->add_option("--height", options->settings.height, "frame height [pixels, even]");
+  command->add_option("--fps", options->settings.fps, "frames per second");
+  command->add_option("--samples", options->settings.samples, "multisampling (1: none)");
+  command->add_option("--start", options->settings.start_s, "first frame's time [s]");
+  command->add_option("--duration", options->settings.duration_s,
+                      "seconds to render (default: the whole run)");
+  command->add_option("--font", options->settings.font, "TrueType font of the HUD");
+  command->add_flag("!--no-hud", options->settings.hud, "no head-up display");
+  command->callback([options]() { runRender(*options); });
+}
+
+}  // namespace kart::cli
