@@ -70,7 +70,8 @@ CsvTable readCsv(std::istream& in, const std::string& source,
       for (std::size_t i = 0; i < header_size; ++i) wanted.push_back(i);
       if (!only.empty()) {
         wanted.clear();
-        for (const std::string& name : only) wanted.push_back(static_cast<std::size_t>(table.columnIndex(name)));
+        for (const std::string& name : only)
+          wanted.push_back(static_cast<std::size_t>(table.columnIndex(name)));
         table.columns = only;
       }
       have_header = true;

@@ -204,8 +204,8 @@ struct LapController {
   }
 
   ReferenceLine line;
-  NominalModel nominal;                  ///< the nominal controller's model, a grey box's prior
-  std::unique_ptr<SodGpModel> sod;       ///< the gp controller's SoD GP
+  NominalModel nominal;                    ///< the nominal controller's model, a grey box's prior
+  std::unique_ptr<SodGpModel> sod;         ///< the gp controller's SoD GP
   std::unique_ptr<GreyBoxModel> grey_sod;  ///< nominal + sod for a grey-box model file
   std::unique_ptr<GpIntervalModels> interval_models;  ///< the gp controller's local GPs
   SpatialDynamics dynamics;

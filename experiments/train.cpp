@@ -75,7 +75,8 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
   }
   requireNonNegative(config.sod_threshold, "train config", "sod_threshold");
   if (config.prior != kGpPriors[0] && config.prior != kGpPriors[1]) {
-    throw InputError("train config", 0, "prior", "must be zero or nominal, not '" + config.prior + "'");
+    throw InputError("train config", 0, "prior",
+                     "must be zero or nominal, not '" + config.prior + "'");
   }
   const auto begin = std::chrono::steady_clock::now();
   const NominalModel nominal(params);

@@ -135,8 +135,8 @@ GpModelFile loadGpModel(const std::string& path) {
   model.dyaw_rate = readOutput(r, r.member(outputs, "dyaw_rate", "outputs"), "outputs.dyaw_rate");
   if (document.contains("prior")) {
     const nlohmann::json& prior = document.at("prior");
-    if (!prior.is_string() || (prior.get<std::string>() != kGpPriors[0] &&
-                               prior.get<std::string>() != kGpPriors[1])) {
+    if (!prior.is_string() ||
+        (prior.get<std::string>() != kGpPriors[0] && prior.get<std::string>() != kGpPriors[1])) {
       r.fail("prior", "must be \"zero\" or \"nominal\"");
     }
     model.prior = prior.get<std::string>();

@@ -39,8 +39,8 @@ inline const char* const kGpPriors[2] = {"zero", "nominal"};
 
 /// The whole model file.
 struct GpModelFile {
-  GpOutputModel dvy;        ///< dvy/dt [m/s^2] (or its residual)
-  GpOutputModel dyaw_rate;  ///< d yaw_rate/dt [rad/s^2] (or its residual)
+  GpOutputModel dvy;           ///< dvy/dt [m/s^2] (or its residual)
+  GpOutputModel dyaw_rate;     ///< d yaw_rate/dt [rad/s^2] (or its residual)
   std::string prior = "zero";  ///< "zero" or "nominal" (file key "prior"; absent: "zero")
   nlohmann::json extra = nlohmann::json::object();  ///< training settings, provenance, ...
 };

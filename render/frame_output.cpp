@@ -34,7 +34,9 @@ void writePng(const std::string& path, int width, int height,
   if (stbi_write_png_to_func(appendBytes, &png, width, height, 3, rgb.data(), width * 3) == 0) {
     throw std::runtime_error("PNG encoding failed for " + path);
   }
-  writeFileAtomically(path, [&](std::ostream& out) { out.write(png.data(), static_cast<std::streamsize>(png.size())); });
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(png.data(), static_cast<std::streamsize>(png.size()));
+  });
 }
 
 VideoEncoder::VideoEncoder(const std::string& path, int width, int height, double fps)

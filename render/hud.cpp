@@ -18,7 +18,8 @@ void RgbImage::blend(int x0, int y0, int x1, int y1, const std::uint8_t rgb[3], 
   for (int y = y0; y < y1; ++y) {
     std::uint8_t* p = pixels->data() + (static_cast<std::size_t>(y) * width + x0) * 3;
     for (int x = x0; x < x1; ++x, p += 3) {
-      for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>((p[c] * (256 - a) + rgb[c] * a) >> 8);
+      for (int c = 0; c < 3; ++c)
+        p[c] = static_cast<std::uint8_t>((p[c] * (256 - a) + rgb[c] * a) >> 8);
     }
   }
 }
@@ -33,7 +34,8 @@ Font::Font(const std::string& path, double pixel_height)
     : impl_(std::make_unique<Impl>()), pixel_height_(pixel_height) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw InputError(path, 0, "", "cannot open the HUD font (install fonts-dejavu-core or pass --font)");
+    throw InputError(path, 0, "",
+                     "cannot open the HUD font (install fonts-dejavu-core or pass --font)");
   }
   const std::vector<unsigned char> file((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
@@ -64,7 +66,8 @@ int Font::draw(RgbImage& image, int x, int baseline_y, const std::string& text,
         if (px < 0 || px >= image.width) continue;
         const int coverage = impl_->atlas[static_cast<std::size_t>(v) * Impl::kAtlas + u];
         if (coverage == 0) continue;
-        std::uint8_t* p = image.pixels->data() + (static_cast<std::size_t>(y) * image.width + px) * 3;
+        std::uint8_t* p =
+            image.pixels->data() + (static_cast<std::size_t>(y) * image.width + px) * 3;
         for (int c = 0; c < 3; ++c) {
           p[c] = static_cast<std::uint8_t>((p[c] * (255 - coverage) + rgb[c] * coverage) / 255);
         }
@@ -121,10 +124,11 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
   small_.draw(image, x + small_.width("LAP 00/00   "), static_cast<int>(y), lapTime(s.lap_time_s),
               kWhite);
   y += line;
-  small_.draw(image, x, static_cast<int>(y), "last " + lapTime(s.last_lap_s) + "   best " +
-                                                 lapTime(s.best_lap_s), kGrey);
+  small_.draw(image, x, static_cast<int>(y),
+              "last " + lapTime(s.last_lap_s) + "   best " + lapTime(s.best_lap_s), kGrey);
   y += large_.pixelHeight() * 1.15;
-  const int end = large_.draw(image, x, static_cast<int>(y), format("%.1f", s.speed_mps * 3.6), kWhite);
+  const int end =
+      large_.draw(image, x, static_cast<int>(y), format("%.1f", s.speed_mps * 3.6), kWhite);
   small_.draw(image, end + pad / 2, static_cast<int>(y), "km/h", kGrey);
   y += line;
   small_.draw(image, x, static_cast<int>(y),
@@ -153,8 +157,9 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
     image.blend(x0, top, x0 + bar_w, top + bar_h, kGrey, 0.35);
     const double span = std::max(bars[r].high, -bars[r].low);
     const int zero = x0 + bar_w / 2;
-    const int tip = zero + static_cast<int>(std::lround(std::clamp(bars[r].value / span, -1.0, 1.0) *
-                                                        (bar_w / 2)));
+    const int tip =
+        zero +
+        static_cast<int>(std::lround(std::clamp(bars[r].value / span, -1.0, 1.0) * (bar_w / 2)));
     const std::uint8_t* colour = r == 0 ? (bars[r].value >= 0 ? kGreen : kRed) : kBlue;
     image.blend(std::min(zero, tip), top, std::max(zero, tip) + 1, top + bar_h, colour, 0.95);
     image.blend(zero, top - 2, zero + 1, top + bar_h + 2, kWhite, 0.9);
@@ -165,8 +170,8 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
     const int w = small_.width(s.title);
     image.blend(image.width - w - 3 * pad, pad, image.width - pad,
                 pad + static_cast<int>(line + pad), kPanel, 0.55);
-    small_.draw(image, image.width - w - 2 * pad, static_cast<int>(pad + pad / 2 + small_.pixelHeight()),
-                s.title, kWhite);
+    small_.draw(image, image.width - w - 2 * pad,
+                static_cast<int>(pad + pad / 2 + small_.pixelHeight()), s.title, kWhite);
   }
   (void)frame_height_;
 }

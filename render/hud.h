@@ -53,7 +53,7 @@ struct HudState {
   double speed_mps = 0.0;
   double sideslip_rad = 0.0;
   double solve_ms = 0.0;
-  double acc_cmd = 0.0, steer_cmd = 0.0, tv_cmd = 0.0;       ///< the commands
+  double acc_cmd = 0.0, steer_cmd = 0.0, tv_cmd = 0.0;                  ///< the commands
   double acc_min = -4.2, acc_max = 2.0, steer_max = 0.5, tv_max = 1.7;  ///< their ranges
 };
 

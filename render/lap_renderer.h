@@ -33,7 +33,8 @@ void validateRenderSettings(const RenderSettings& settings);
 class ChaseCamera {
  public:
   /// distance behind and height above the kart [m], smoothing time constant [s].
-  explicit ChaseCamera(double distance_m = 5.5, double height_m = 2.4, double time_constant_s = 0.35);
+  explicit ChaseCamera(double distance_m = 5.5, double height_m = 2.4,
+                       double time_constant_s = 0.35);
   /// The camera for the kart at `pose`, `dt` [s] after the last call (0: jump to it).
   Camera update(const KartPose& pose, double dt);
 

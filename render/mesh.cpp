@@ -90,7 +90,8 @@ void MeshData::cylinder(const Eigen::Affine3f& pose, float radius, float half_wi
   for (int k = 0; k < segments; ++k) {
     const float a0 = 2.0f * kPi * static_cast<float>(k) / static_cast<float>(segments);
     const float a1 = 2.0f * kPi * static_cast<float>(k + 1) / static_cast<float>(segments);
-    const Eigen::Vector3f d0(std::cos(a0), 0.0f, std::sin(a0)), d1(std::cos(a1), 0.0f, std::sin(a1));
+    const Eigen::Vector3f d0(std::cos(a0), 0.0f, std::sin(a0)),
+        d1(std::cos(a1), 0.0f, std::sin(a1));
     const Eigen::Vector3f w(0.0f, half_width, 0.0f);
     // Tread.
     const Eigen::Vector3f p0 = radius * d0, p1 = radius * d1;

@@ -1,10 +1,9 @@
 #include "render/offscreen_context.h"
 
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
-
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
 
 #include <cstring>
 #include <stdexcept>
@@ -78,8 +77,7 @@ OffscreenContext::OffscreenContext(int width, int height, int samples)
 
 OffscreenContext::~OffscreenContext() {
   if (impl_->context == nullptr) return;
-  OSMesaMakeCurrent(impl_->context, impl_->osmesa_buffer.data(), GL_UNSIGNED_BYTE, width_,
-                    height_);
+  OSMesaMakeCurrent(impl_->context, impl_->osmesa_buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   glDeleteFramebuffers(1, &impl_->multisampled);
   glDeleteFramebuffers(1, &impl_->resolved);
   const GLuint renderbuffers[] = {impl_->colour, impl_->depth, impl_->resolved_colour};

@@ -52,9 +52,9 @@ RunData loadRun(const std::string& dir) {
   run.laps_requested = static_cast<int>(
       fields.number(fields.member(summary, "laps_requested", ""), "laps_requested", true));
 
-  const CsvTable sim =
-      readCsvFile(fileIn(dir, "sim_log.csv"), {"t", "true_x", "true_y", "true_yaw", "z", "roll",
-                                               "pitch", "delta", "true_vx", "true_vy"});
+  const CsvTable sim = readCsvFile(
+      fileIn(dir, "sim_log.csv"),
+      {"t", "true_x", "true_y", "true_yaw", "z", "roll", "pitch", "delta", "true_vx", "true_vy"});
   run.t = sim.column("t");
   run.x = sim.column("true_x");
   run.y = sim.column("true_y");
@@ -70,8 +70,8 @@ RunData loadRun(const std::string& dir) {
     run.yaw[i] = run.yaw[i - 1] + wrapAngle(run.yaw[i] - run.yaw[i - 1]);
   }
 
-  const CsvTable log = readCsvFile(fileIn(dir, "log.csv"), {"t", "progress_m", "acc_cmd", "beta_cmd",
-                                                          "tv_cmd", "solve_ms"});
+  const CsvTable log = readCsvFile(
+      fileIn(dir, "log.csv"), {"t", "progress_m", "acc_cmd", "beta_cmd", "tv_cmd", "solve_ms"});
   run.log_t = log.column("t");
   run.progress = log.column("progress_m");
   run.acc_cmd = log.column("acc_cmd");

@@ -239,8 +239,8 @@ SceneRenderer::SceneRenderer(const Track& track, const std::vector<Point2>& refe
     const auto at = [](const Point2& p, float z) {
       return Eigen::Vector3f(static_cast<float>(p.x), static_cast<float>(p.y), z);
     };
-    t.quad(at(right[i], 0.004f), at(right[j], 0.004f), at(left[j], 0.004f), at(left[i], 0.004f),
-           up, palette.asphalt);
+    t.quad(at(right[i], 0.004f), at(right[j], 0.004f), at(left[j], 0.004f), at(left[i], 0.004f), up,
+           palette.asphalt);
   }
   t.ribbon(left, -0.12, 0.0, 0.008, palette.edge, true);
   t.ribbon(right, 0.0, 0.12, 0.008, palette.edge, true);
@@ -300,16 +300,17 @@ SceneRenderer::SceneRenderer(const Track& track, const std::vector<Point2>& refe
              palette.chassis);  // side pods
   }
   body.box(at(-rear + 0.06f, 0, floor_z + 0.1f), {0.06f, half_width - 0.05f, 0.06f},
-           palette.seat);  // rear bumper
+           palette.seat);                                                      // rear bumper
   body.box(at(-0.12f, 0, floor_z + 0.2f), {0.2f, 0.2f, 0.16f}, palette.seat);  // seat
   body.box(at(-0.05f, 0, floor_z + 0.5f), {0.13f, 0.19f, 0.22f},
-           Eigen::Vector3f(0.85f, 0.2f, 0.15f));                                     // driver
-  body.sphere(at(-0.02f, 0, floor_z + 0.86f), 0.13f, Eigen::Vector3f(0.95f, 0.95f, 0.2f));  // helmet
+           Eigen::Vector3f(0.85f, 0.2f, 0.15f));  // driver
+  body.sphere(at(-0.02f, 0, floor_z + 0.86f), 0.13f,
+              Eigen::Vector3f(0.95f, 0.95f, 0.2f));                              // helmet
   body.box(at(0.30f, 0, floor_z + 0.42f), {0.02f, 0.16f, 0.02f}, palette.seat);  // steering wheel
   m.body.upload(body, false);
   MeshData front_wheel, rear_wheel;
-  front_wheel.cylinder(Eigen::Affine3f::Identity(), static_cast<float>(params.wheels.radius_front_m),
-                       0.07f, palette.tyre);
+  front_wheel.cylinder(Eigen::Affine3f::Identity(),
+                       static_cast<float>(params.wheels.radius_front_m), 0.07f, palette.tyre);
   rear_wheel.cylinder(Eigen::Affine3f::Identity(), static_cast<float>(params.wheels.radius_rear_m),
                       0.10f, palette.tyre);
   m.front_wheel.upload(front_wheel, false);
@@ -343,11 +344,14 @@ void SceneRenderer::draw(const Camera& camera, const KartPose& kart, const Horiz
 
   // The plan and its bounds, wider in the top view so that they stay visible.
   if (horizon != nullptr && horizon->nodes.size() >= 2) {
-    const double scale = camera.orthographic ? std::max(1.0, camera.ortho_half_height_m / 15.0) : 1.0;
+    const double scale =
+        camera.orthographic ? std::max(1.0, camera.ortho_half_height_m / 15.0) : 1.0;
     m.horizon_data.clear();
     m.horizon_data.ribbon(horizon->left, -0.03 * scale, 0.03 * scale, 0.02, palette_.bounds, false);
-    m.horizon_data.ribbon(horizon->right, -0.03 * scale, 0.03 * scale, 0.02, palette_.bounds, false);
-    m.horizon_data.ribbon(horizon->nodes, -0.06 * scale, 0.06 * scale, 0.03, palette_.horizon, false);
+    m.horizon_data.ribbon(horizon->right, -0.03 * scale, 0.03 * scale, 0.02, palette_.bounds,
+                          false);
+    m.horizon_data.ribbon(horizon->nodes, -0.06 * scale, 0.06 * scale, 0.03, palette_.horizon,
+                          false);
     for (const Point2& p : horizon->nodes) {
       const auto x = static_cast<float>(p.x), y = static_cast<float>(p.y);
       const auto r = static_cast<float>(0.09 * scale);

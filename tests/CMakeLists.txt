@@ -52,6 +52,10 @@ kart_add_test(controller_rti_solver_test controller/rti_solver_test.cpp
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
               DEPS kart_controller)
 
+if(KART_HAVE_OSMESA)
+  kart_add_test(render_scene_test render/scene_test.cpp DEPS kart_render PkgConfig::STB)
+endif()
+
 if(KART_HAVE_BULLET)
   kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
@@ -79,6 +83,9 @@ if(KART_BUILD_CLI)
     kart_add_cli_test(cli_collect_command collect_command_test.sh)
     kart_add_cli_test(cli_gp_commands gp_commands_test.sh)
     kart_add_cli_test(cli_lbnmpc lbnmpc_test.sh)
+    if(KART_HAVE_OSMESA)
+      kart_add_cli_test(cli_render_command render_command_test.sh)
+    endif()
   endif()
 endif()
 

@@ -8,7 +8,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-
 #include <string>
 
 #include "controller/gp_interval_models.h"

@@ -58,5 +58,22 @@ TEST(Csv, MissingColumnIsNamed) {
   EXPECT_THROW(table.columnIndex("b"), InputError);
 }
 
+TEST(Csv, ReadsOnlyTheNamedColumnsOfAMixedFile) {
+  std::istringstream in("t,source,x\n0,launch,1.5\n0.05,solver,2.5\n");
+  const CsvTable table = readCsv(in, "log.csv", {"x", "t"});
+  ASSERT_EQ(table.columns, (std::vector<std::string>{"x", "t"}));
+  EXPECT_EQ(table.column("x"), (std::vector<double>{1.5, 2.5}));
+  EXPECT_EQ(table.column("t"), (std::vector<double>{0.0, 0.05}));
+  std::istringstream missing("t,source\n0,launch\n");
+  test::expectInputError(
+      [&] {
+        readCsv(missing, "log.csv", {"t", "x"});
+      },
+      {"log.csv", 0, "x", "no such column"});
+  std::istringstream text("t,x\n0,fast\n");  // a named column must still be numeric
+  test::expectInputError([&] { readCsv(text, "log.csv", {"x"}); },
+                         {"log.csv", 2, "x", "not a number"});
+}
+
 }  // namespace
 }  // namespace kart

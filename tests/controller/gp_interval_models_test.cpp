@@ -15,6 +15,7 @@
 #include "models/nominal_model.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/input_error_assertions.h"
+#include "tests/test_util/numeric_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
 namespace kart {
@@ -238,6 +239,34 @@ TEST(GpIntervalModels, RefusesBadSettingsAndShortGuesses) {
   EXPECT_THROW(models.prepare(short_guess), std::invalid_argument);
   // Evaluated before any selection: a programming error, said so.
   EXPECT_THROW(models.intervalModel(0).evaluate(AccelerationInput::Zero()), std::logic_error);
+}
+
+TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
+  World w;
+  StateVector x0 = StateVector::Zero();
+  x0(kVx) = 6.0;
+  const OcpTrajectory cold = w.ocp.coldStart(x0);
+  GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
+  model.prior = "nominal";
+  EXPECT_THROW(GpIntervalModels(model, GpControllerSettings{}, 33), std::invalid_argument);
+  GpIntervalModels grey(model, GpControllerSettings{}, 33, &w.nominal);
+  model.prior = "zero";
+  GpIntervalModels black(model, GpControllerSettings{}, 33, &w.nominal);  // prior ignored
+  grey.prepare(cold);
+  black.prepare(cold);
+  AccelerationInput x;  // a moving kart (the nominal model needs vx > 0)
+  x << 6.0, 0.1, 0.3, 0.5, 0.05, -0.2;
+  AccelerationJacobian j_grey, j_black, j_nominal;
+  const AccelerationOutput y_grey = grey.intervalModel(3).evaluate(x, &j_grey);
+  const AccelerationOutput y_black = black.intervalModel(3).evaluate(x, &j_black);
+  const AccelerationOutput y_nominal = w.nominal.evaluate(x, &j_nominal);
+  EXPECT_TRUE(test::compareMatrices(y_grey, y_black + y_nominal, 1e-12));
+  EXPECT_TRUE(test::compareMatrices(j_grey, j_black + j_nominal, 1e-12));
+  GpControllerSettings sod;
+  sod.mode = "sod";
+  model.prior = "nominal";
+  GpIntervalModels grey_sod(model, sod, 33, &w.nominal);
+  EXPECT_EQ(grey_sod.intervalModel(0).name(), "nominal+gp-sod");
 }
 
 }  // namespace

@@ -46,6 +46,29 @@ for mode in sod nn; do
   [ "$rows" -eq 400 ] || fail "predict gave $rows rows ($mode)"
 done
 
+# The grey box: the GPs learn the nominal model's residual, and the sum predicts as well
+# as the black box on these data (which the nominal model does not describe).
+printf 'prior: nominal\n' >"$work/grey.yaml"
+expect 0 "nominal \+ GP, SoD" -- "$kart" train --data "$work/train.csv" --validation "$work/val.csv" --config "$work/grey.yaml" --out "$work/g/model.json"
+grep -q '"prior": "nominal"' "$work/g/model.json" || fail "the grey-box model does not say its prior"
+grep -q '"prior": "zero"' "$work/m/model.json" || fail "the black-box model does not say its prior"
+python3 - "$work/g/train_report.json" <<'PY' || fail "the grey box does not beat the nominal model"
+import json, sys
+r = json.load(open(sys.argv[1]))["rmse"]
+for out in ("dvy", "dyaw_rate"):
+    assert r["sod"][out] < 0.5 * r["nominal"][out], (out, r)
+PY
+expect 0 "gp predict: 400 rows" -- "$kart" gp predict --model "$work/g/model.json" --inputs "$work/val.csv" --out "$work/p_grey.csv"
+python3 - "$work/p_grey.csv" "$work/p_sod.csv" <<'PY' || fail "grey-box and black-box predictions disagree"
+import csv, sys
+grey = [float(r["dvy_mean"]) for r in csv.DictReader(open(sys.argv[1]))]
+black = [float(r["dvy_mean"]) for r in csv.DictReader(open(sys.argv[2]))]
+err = (sum((g - b) ** 2 for g, b in zip(grey, black)) / len(grey)) ** 0.5
+assert err < 0.5, err  # both near the same function (dvy's spread is about 4 m/s^2)
+PY
+printf 'prior: physics\n' >"$work/badprior.yaml"
+expect 2 "prior.*zero or nominal" -- "$kart" train --data "$work/train.csv" --config "$work/badprior.yaml" --out "$work/x.json"
+
 # Bad input: one clear line, exit 2.
 sed 's/"kart-gp\/1"/"kart-gp\/9"/' "$work/m/model.json" >"$work/bad.json"
 expect 2 "bad.json: format: must be \"kart-gp/1\"" -- "$kart" gp predict --model "$work/bad.json" --inputs "$work/val.csv" --out "$work/p.csv"

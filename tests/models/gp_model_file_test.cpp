@@ -11,6 +11,8 @@
 #include <random>
 
 #include "common/finite_difference.h"
+#include "models/grey_box_model.h"
+#include "models/nominal_model.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/test_util/numeric_assertions.h"
 
@@ -52,6 +54,7 @@ TEST(GpModelFile, RoundTripsThroughJson) {
   EXPECT_TRUE(test::compareMatrices(loaded.dyaw_rate.alpha, original.dyaw_rate.alpha, 1e-12));
   EXPECT_EQ(loaded.dvy.hyper.noise_std, original.dvy.hyper.noise_std);
   EXPECT_EQ(loaded.extra["provenance"], "test");
+  EXPECT_EQ(loaded.prior, "zero");
   std::filesystem::remove(path);
 }
 
@@ -63,6 +66,22 @@ void expectBroken(const std::function<void(nlohmann::json&)>& edit, const std::s
   const std::string path = temporaryPath("kart_gp_broken.json");
   std::ofstream(path) << document.dump();
   test::expectInputError([&] { loadGpModel(path); }, {path, 0, field, words});
+  std::filesystem::remove(path);
+}
+
+TEST(GpModelFile, KeepsAGreyBoxPriorAndRefusesAnUnknownOne) {
+  const std::string path = temporaryPath("kart_gp_prior.json");
+  GpModelFile grey = model();
+  grey.prior = "nominal";
+  saveGpModel(path, grey);
+  EXPECT_EQ(loadGpModel(path).prior, "nominal");
+  std::filesystem::remove(path);
+  expectBroken([](nlohmann::json& d) { d["prior"] = "physics"; }, "prior", "zero");
+  // Files from before the prior were black boxes.
+  nlohmann::json old = gpModelJson(model());
+  old.erase("prior");
+  std::ofstream(path) << old.dump();
+  EXPECT_EQ(loadGpModel(path).prior, "zero");
   std::filesystem::remove(path);
 }
 
@@ -124,6 +143,28 @@ TEST(GpAccelerationModels, JacobiansMatchFiniteDifferencesAndNnWithAllPointsIsSo
     by_hand += m.dvy.alpha(i) * seArdKernel(x, m.dvy.sod_inputs.row(i).transpose(), m.dvy.hyper);
   }
   EXPECT_NEAR(y_sod(0), by_hand, 1e-9);
+}
+
+TEST(GreyBoxModel, AddsThePriorAndTheResidualAndTheirJacobians) {
+  const GpModelFile m = model(25);
+  const SodGpModel residual(m);
+  const NominalModel nominal{KartParams{}};
+  const GreyBoxModel grey(nominal, residual);
+  AccelerationInput x;
+  x << 6.0, 0.1, 0.3, 0.5, 0.05, -0.2;
+  AccelerationJacobian j_grey, j_prior, j_residual;
+  const AccelerationOutput y = grey.evaluate(x, &j_grey);
+  EXPECT_TRUE(test::compareMatrices(
+      y, nominal.evaluate(x, &j_prior) + residual.evaluate(x, &j_residual), 1e-14));
+  EXPECT_TRUE(test::compareMatrices(j_grey, j_prior + j_residual, 1e-14));
+  EXPECT_TRUE(test::compareMatrices(grey.evaluate(x), y, 1e-14));
+  const Eigen::MatrixXd numeric = centralDifferenceJacobian(
+      [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+        return grey.evaluate(AccelerationInput(z));
+      },
+      Eigen::VectorXd(x));
+  EXPECT_TRUE(test::compareMatrices(j_grey, numeric, test::kFiniteDifferenceTolerance));
+  EXPECT_EQ(grey.name(), "nominal+gp-sod");
 }
 
 }  // namespace

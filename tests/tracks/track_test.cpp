@@ -160,5 +160,20 @@ TEST(Track, WarmStartFollowsTheLocalBranchNearAHairpin) {
   EXPECT_NEAR(upper.e_y, 4.5, 1e-6);
 }
 
+TEST(TrackFile, AWrittenTrackReadsBackAsTheSameTrack) {
+  const Track original("square", parse(kHeader + std::string(kSquare)), 0.5);
+  std::ostringstream out;
+  writeTrack(out, original);
+  std::istringstream in(out.str());
+  const Track copy("square", parseTrackPoints(in, "written.csv"), 0.5);
+  EXPECT_NEAR(copy.length(), original.length(), 1e-6 * original.length());
+  for (double s = 0.0; s < original.length(); s += 1.7) {
+    const CurveSample a = original.evaluate(s), b = copy.evaluate(s);
+    EXPECT_NEAR(a.x, b.x, 1e-3) << s;
+    EXPECT_NEAR(a.y, b.y, 1e-3) << s;
+    EXPECT_NEAR(copy.widthLeft(s), original.widthLeft(s), 1e-9) << s;
+  }
+}
+
 }  // namespace
 }  // namespace kart
