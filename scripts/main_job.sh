@@ -5,10 +5,11 @@
 # (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
 # NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
 # LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), all with the default solver
-# (the real-time iteration), races both again with Ipopt to compare the solvers, then
+# (the real-time iteration), races a grey-box GP (nominal model + GP residual) beside them,
+# renders lap videos, races nominal and GP again with Ipopt to compare the solvers, then
 # repeats collect, train, race and compare under a large model mismatch (the nominal
-# controller with either solver); all into results/ (about 30 min).
-# Rendering and the matplotlib report join it as those parts land.
+# controller with either solver); all into results/ (about 20 min, half of it the build).
+# The matplotlib report joins it when it lands.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -28,8 +29,18 @@ done
   --out results/gp/model.json
 "$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --laps 3 \
   --out results/race_gp_indoor180
+# Past the paper: the grey box, a GP of what the nominal model gets wrong, on the same data.
+printf 'prior: nominal\n' >results/train_grey_box.yaml
+"$kart" train --data results/data_train/dataset.csv --validation results/data_validation/dataset.csv \
+  --config results/train_grey_box.yaml --out results/gp_grey_box/model.json
+"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp_grey_box/model.json \
+  --laps 3 --out results/race_gp_grey_box_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
-  --out results/compare_indoor180.md
+  results/race_gp_grey_box_indoor180 --out results/compare_indoor180.md
+# Lap videos (chase camera, 1280x720, 30 fps) of both controllers.
+for run in race_nominal_indoor180 race_gp_indoor180; do
+  "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
+done
 # The solvers: the same two races with Ipopt solving the whole NLP every step.
 "$kart" race --track tracks/indoor180.csv --controller nominal --solver ipopt --laps 3 \
   --out results/race_nominal_ipopt_indoor180

@@ -19,7 +19,7 @@ grep -q '"laps_completed": 1' "$summary" || fail "lap not completed: $(cat "$sum
 grep -q '"crashed": false' "$summary" || fail "crashed: $(cat "$summary")"
 grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat "$summary")"
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
-head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y" || fail "horizon header"
+head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y,left_x,left_y,right_x,right_y" || fail "horizon header"
 grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
 head -1 "$work/r/log.csv" | grep -q ",feedback_ms$" || fail "log lacks feedback_ms"
 
