@@ -1,6 +1,9 @@
 # kart: the command line (collect, train, race, render, report, campaign, track, sim).
 # kart_experiments: what the commands run (races), shared with the tests.
-add_executable(kart main.cpp track_commands.cpp compare.cpp compare_commands.cpp)
+add_executable(kart main.cpp track_commands.cpp compare.cpp compare_commands.cpp
+                    report_commands.cpp)
+target_compile_definitions(kart PRIVATE
+  KART_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/experiments/report/report.py")
 target_link_libraries(kart PRIVATE kart_tracks kart_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_include_directories(kart PRIVATE ${PROJECT_SOURCE_DIR})
 kart_set_warnings(kart)

@@ -25,6 +25,9 @@ void registerCompareCommands(CLI::App& app);
 /// `kart render` (built only with the renderer, i.e. when OSMesa is found).
 void registerRenderCommands(CLI::App& app);
 
+/// `kart report` (runs experiments/report/report.py; built always).
+void registerReportCommands(CLI::App& app);
+
 /// `kart train` and `kart gp predict`.
 void registerGpCommands(CLI::App& app);
 

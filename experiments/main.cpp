@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   kart::cli::registerTrackCommands(app);
   kart::cli::registerCompareCommands(app);
+  kart::cli::registerReportCommands(app);
 #ifdef KART_HAVE_SIM
   kart::cli::registerSimCommands(app);
   kart::cli::registerRaceCommands(app);

@@ -6,10 +6,10 @@
 # NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
 # LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), all with the default solver
 # (the real-time iteration), races a grey-box GP (nominal model + GP residual) beside them,
-# renders lap videos, races nominal and GP again with Ipopt to compare the solvers, then
-# repeats collect, train, race and compare under a large model mismatch (the nominal
-# controller with either solver); all into results/ (about 20 min, half of it the build).
-# The matplotlib report joins it when it lands.
+# draws the paper's figures, renders lap videos, races nominal and GP again with Ipopt to
+# compare the solvers, then repeats collect, train, race and compare under a large model
+# mismatch (the nominal controller with either solver); all into results/ (about 20 min,
+# half of it the build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -37,7 +37,12 @@ printf 'prior: nominal\n' >results/train_grey_box.yaml
   --laps 3 --out results/race_gp_grey_box_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
   results/race_gp_grey_box_indoor180 --out results/compare_indoor180.md
-# Lap videos (chase camera, 1280x720, 30 fps) of both controllers.
+# The paper's figures and tables of the three runs and of the GP's fit, and lap videos
+# (chase camera, 1280x720, 30 fps) of both controllers.
+"$kart" report --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
+  results/race_gp_grey_box_indoor180 --labels nominal "GP (black box)" "GP (grey box)" \
+  --model results/gp/model.json --data results/data_validation/dataset.csv \
+  --out results/report_indoor180
 for run in race_nominal_indoor180 race_gp_indoor180; do
   "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
 done

@@ -1,0 +1,81 @@
+// `kart report`: figures and tables of race runs, drawn by experiments/report/report.py
+// with matplotlib. The command finds the script and Debian's Python and hands over to it
+// (exec), so its output and exit status are the report's.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/input_error.h"
+#include "experiments/commands.h"
+
+namespace kart::cli {
+namespace {
+
+struct ReportOptions {
+  std::vector<std::string> runs, labels;
+  std::vector<double> corner;
+  std::string out, model, data;
+};
+
+/// The report script: $KART_REPORT_SCRIPT, else the source tree's.
+std::string reportScript() {
+  if (const char* path = std::getenv("KART_REPORT_SCRIPT")) return path;
+  return KART_REPORT_SCRIPT;
+}
+
+/// Debian's interpreter (which has python3-matplotlib) before whatever `python3` is first
+/// on the PATH.
+std::string python() {
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
+[[noreturn]] void runReport(const ReportOptions& o) {
+  const std::string script = reportScript();
+  if (!std::filesystem::exists(script)) {
+    throw InputError(script, 0, "", "the report script is missing (set KART_REPORT_SCRIPT)");
+  }
+  if (!o.corner.empty() && o.corner.size() != 2) {
+    throw InputError("--corner", 0, "", "give two arc lengths, S0 S1");
+  }
+  std::vector<std::string> args = {python(), script, "--out", o.out, "--runs"};
+  args.insert(args.end(), o.runs.begin(), o.runs.end());
+  if (!o.labels.empty()) {
+    args.emplace_back("--labels");
+    args.insert(args.end(), o.labels.begin(), o.labels.end());
+  }
+  if (!o.corner.empty()) {
+    args.insert(args.end(),
+                {"--corner", std::to_string(o.corner[0]), std::to_string(o.corner[1])});
+  }
+  if (!o.model.empty()) args.insert(args.end(), {"--model", o.model});
+  if (!o.data.empty()) args.insert(args.end(), {"--data", o.data});
+  args.insert(args.end(), {"--kart-exe", std::filesystem::read_symlink("/proc/self/exe").string()});
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  execvp(argv[0], argv.data());
+  throw InputError(argv[0], 0, "", "cannot run Python (apt-get install python3-matplotlib)");
+}
+
+}  // namespace
+
+void registerReportCommands(CLI::App& app) {
+  auto options = std::make_shared<ReportOptions>();
+  CLI::App* command = app.add_subcommand(
+      "report", "figures (PNG) and tables (Markdown, CSV) of race runs, and of a GP fit");
+  command->add_option("--runs", options->runs, "race run directories (kart race --out)")
+      ->required();
+  command->add_option("--out", options->out, "output directory")->required();
+  command->add_option("--labels", options->labels, "one legend label per run");
+  command->add_option("--corner", options->corner, "S0 S1: the corner of the e_y figure [m]")
+      ->expected(2);
+  command->add_option("--model", options->model, "GP model file: draw its fit on --data");
+  command->add_option("--data", options->data, "data set (kart collect) for the GP fit");
+  command->callback([options]() { runReport(*options); });
+}
+
+}  // namespace kart::cli
