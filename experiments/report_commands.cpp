@@ -48,13 +48,13 @@ std::string python() {
     args.insert(args.end(), o.labels.begin(), o.labels.end());
   }
   if (!o.corner.empty()) {
-    args.insert(args.end(),
-                {"--corner", std::to_string(o.corner[0]), std::to_string(o.corner[1])});
+    args.insert(args.end(), {"--corner", std::to_string(o.corner[0]), std::to_string(o.corner[1])});
   }
   if (!o.model.empty()) args.insert(args.end(), {"--model", o.model});
   if (!o.data.empty()) args.insert(args.end(), {"--data", o.data});
   args.insert(args.end(), {"--kart-exe", std::filesystem::read_symlink("/proc/self/exe").string()});
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   execvp(argv[0], argv.data());

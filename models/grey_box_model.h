@@ -22,7 +22,7 @@ class GreyBoxModel final : public AccelerationModel {
                               AccelerationJacobian* jacobian = nullptr) const override {
     if (jacobian == nullptr) return prior_.evaluate(input) + residual_.evaluate(input);
     AccelerationJacobian residual_jacobian;
-    const AccelerationOutput sum =
+    AccelerationOutput sum =
         prior_.evaluate(input, jacobian) + residual_.evaluate(input, &residual_jacobian);
     *jacobian += residual_jacobian;
     return sum;

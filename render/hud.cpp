@@ -18,15 +18,17 @@ void RgbImage::blend(int x0, int y0, int x1, int y1, const std::uint8_t rgb[3], 
   for (int y = y0; y < y1; ++y) {
     std::uint8_t* p = pixels->data() + (static_cast<std::size_t>(y) * width + x0) * 3;
     for (int x = x0; x < x1; ++x, p += 3) {
-      for (int c = 0; c < 3; ++c)
+      for (int c = 0; c < 3; ++c) {
         p[c] = static_cast<std::uint8_t>((p[c] * (256 - a) + rgb[c] * a) >> 8);
+      }
     }
   }
 }
 
 struct Font::Impl {
   static constexpr int kFirst = 32, kCount = 95, kAtlas = 1024;
-  std::vector<unsigned char> atlas = std::vector<unsigned char>(kAtlas * kAtlas);
+  std::vector<unsigned char> atlas =
+      std::vector<unsigned char>(static_cast<std::size_t>(kAtlas) * kAtlas);
   stbtt_bakedchar glyphs[kCount];
 };
 
@@ -159,7 +161,7 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
     const int zero = x0 + bar_w / 2;
     const int tip =
         zero +
-        static_cast<int>(std::lround(std::clamp(bars[r].value / span, -1.0, 1.0) * (bar_w / 2)));
+        static_cast<int>(std::lround(std::clamp(bars[r].value / span, -1.0, 1.0) * (0.5 * bar_w)));
     const std::uint8_t* colour = r == 0 ? (bars[r].value >= 0 ? kGreen : kRed) : kBlue;
     image.blend(std::min(zero, tip), top, std::max(zero, tip) + 1, top + bar_h, colour, 0.95);
     image.blend(zero, top - 2, zero + 1, top + bar_h + 2, kWhite, 0.9);
@@ -171,7 +173,7 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
     image.blend(image.width - w - 3 * pad, pad, image.width - pad,
                 pad + static_cast<int>(line + pad), kPanel, 0.55);
     small_.draw(image, image.width - w - 2 * pad,
-                static_cast<int>(pad + pad / 2 + small_.pixelHeight()), s.title, kWhite);
+                static_cast<int>(1.5 * pad + small_.pixelHeight()), s.title, kWhite);
   }
   (void)frame_height_;
 }

@@ -85,7 +85,6 @@ void MeshData::box(const Eigen::Affine3f& pose, const Eigen::Vector3f& half,
 void MeshData::cylinder(const Eigen::Affine3f& pose, float radius, float half_width,
                         const Eigen::Vector3f& colour, int segments) {
   const Eigen::Matrix3f r = pose.linear();
-  const Eigen::Vector3f side_colour = colour;
   const Eigen::Vector3f hub_colour = colour * 2.5f;  // lighter rims, so the wheel reads as one
   for (int k = 0; k < segments; ++k) {
     const float a0 = 2.0f * kPi * static_cast<float>(k) / static_cast<float>(segments);
@@ -96,8 +95,7 @@ void MeshData::cylinder(const Eigen::Affine3f& pose, float radius, float half_wi
     // Tread.
     const Eigen::Vector3f p0 = radius * d0, p1 = radius * d1;
     const Eigen::Vector3f mid_normal = r * (d0 + d1).normalized();
-    quad(pose * (p0 - w), pose * (p1 - w), pose * (p1 + w), pose * (p0 + w), mid_normal,
-         side_colour);
+    quad(pose * (p0 - w), pose * (p1 - w), pose * (p1 + w), pose * (p0 + w), mid_normal, colour);
     // Both faces.
     const Eigen::Vector3f y = r * Eigen::Vector3f::UnitY();
     triangle(pose * w, pose * (p1 + w), pose * (p0 + w), y, hub_colour);

@@ -86,13 +86,15 @@ class GpuMesh {
     glBindVertexArray(array_);
     glBindBuffer(GL_ARRAY_BUFFER, buffer_);
     const auto stride = static_cast<GLsizei>(sizeof(Vertex));
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Vertex, position)));
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Vertex, normal)));
-    glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, stride,
-                          reinterpret_cast<const void*>(offsetof(Vertex, colour)));
-    for (GLuint i = 0; i < 3; ++i) glEnableVertexAttribArray(i);
+    // GL takes offsets into the bound buffer as pointers.
+    const std::size_t offsets[3] = {offsetof(Vertex, position), offsetof(Vertex, normal),
+                                    offsetof(Vertex, colour)};
+    for (GLuint i = 0; i < 3; ++i) {
+      glVertexAttribPointer(
+          i, 3, GL_FLOAT, GL_FALSE, stride,
+          reinterpret_cast<const void*>(offsets[i]));  // NOLINT(performance-no-int-to-ptr)
+      glEnableVertexAttribArray(i);
+    }
     glBindVertexArray(0);
   }
   ~GpuMesh() {
@@ -145,7 +147,7 @@ Eigen::Matrix4f viewProjection(const Camera& camera, double aspect) {
   view(1, 3) = -u.dot(camera.eye);
   view(2, 3) = f.dot(camera.eye);
   const double distance = (camera.target - camera.eye).norm();
-  const double near_plane = camera.orthographic ? 0.1 : 0.1;
+  const double near_plane = 0.1;
   const double far_plane = camera.orthographic ? distance + 100.0 : 2000.0;
   Eigen::Matrix4d projection = Eigen::Matrix4d::Zero();
   if (camera.orthographic) {
