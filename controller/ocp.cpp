@@ -50,6 +50,7 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
        {std::pair{"weights.d_acc", w.d_acc}, std::pair{"weights.d_tv", w.d_tv},
         std::pair{"weights.d_steer", w.d_steer}, std::pair{"weights.slack", w.slack},
         std::pair{"weights.lateral_velocity", w.lateral_velocity},
+        std::pair{"weights.torque_vectoring", w.torque_vectoring},
         std::pair{"weights.terminal_time", w.terminal_time},
         std::pair{"weights.terminal_heading", w.terminal_heading},
         std::pair{"weights.terminal_offset", w.terminal_offset}}) {
@@ -172,6 +173,7 @@ InputVector Ocp::inputWeights() const {
 StateVector Ocp::stateWeights() const {
   StateVector weights = StateVector::Zero();
   weights(kVy) = settings_.weights.lateral_velocity;
+  weights(kTv) = settings_.weights.torque_vectoring;
   return weights;
 }
 

@@ -29,6 +29,12 @@ struct OcpWeights {
   /// nominal model lets the OCP plan power slides (countersteer, vy ~ -1 to -5 m/s) that
   /// the plant, whose unloaded inner rear wheel spins up, does not survive.
   double lateral_velocity = 0.5;
+  /// On tv^2 at every stage node: not in the paper (0 there). Torque vectoring and steering
+  /// both turn the kart, and with only its rate penalised tv is a direction the cost barely
+  /// sees: the nominal NMPC let it drift to its bound (-1.7 m/s^2) over three laps,
+  /// steering against it on the straights, and data collected so are collinear in tv and
+  /// steer.
+  double torque_vectoring = 0.0;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;
   double terminal_offset = 1e2;
@@ -40,6 +46,7 @@ struct OcpWeights {
     v("d_steer", d_steer, "W on d steer / dt");
     v("slack", slack, "W on eta");
     v("lateral_velocity", lateral_velocity, "W on vy (ours; 0 is the paper's cost)");
+    v("torque_vectoring", torque_vectoring, "W on tv (ours; 0 is the paper's cost)");
     v("terminal_time", terminal_time, "W_N on t");
     v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref");
     v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref");

@@ -21,11 +21,16 @@ namespace {
 
 const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv";
 
-/// Solve-time statistics of the nominal NMPC over one closed-loop lap with `solver`.
-void solveTimesOverALap(benchmark::State& state, const std::string& solver) {
+/// Solve-time statistics of the NMPC over one closed-loop lap with `solver`: the nominal
+/// model, or with `gp` the LbNMPC on the shipped GP model.
+void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false) {
   const kart::Track track = kart::loadTrack(kTrack);
   kart::experiments::RaceConfig config;
   config.solver = solver;
+  if (gp) {
+    config.controller = "gp";
+    config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
+  }
   kart::experiments::SolveTimeStatistics times;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
@@ -44,8 +49,14 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver) {
 }
 void BM_IpoptSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "ipopt"); }
 void BM_RtiSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti"); }
+void BM_IpoptGpSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "ipopt", true);
+}
+void BM_RtiGpSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti", true); }
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_IpoptGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 
 /// One solve entering the first U-turn of indoor180 at 8 m/s, cold or warm (from the
 /// solution of the same problem 0.4 m earlier, shifted).
@@ -156,8 +167,8 @@ BENCHMARK(BM_GpNeighbourUpdate)->Unit(benchmark::kMicrosecond);
 /// 0.4 m earlier shifted; alternating with the unshifted plan for the GP, so that its
 /// neighbour sets change every call as they do in a race.
 void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver, bool adaptive_steps) {
-  kart::OcpSettings settings;
-  if (adaptive_steps) settings.rk4_step_per_speed_squared = 1.0 / 185.0;
+  kart::OcpSettings settings;  // adaptive steps by default
+  if (!adaptive_steps) settings.rk4_step_per_speed_squared = 0.0;
   BothOcps f(settings);
   kart::Ocp& ocp = gp ? f.gp_ocp : f.nominal_ocp;
   kart::StateVector x0 = f.plan.x[0];
@@ -178,37 +189,46 @@ void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver, bool ad
   }
   state.counters["iterations"] = iterations;
 }
+/// With the defaults: the speed-adaptive RK4 steps, two QPs a step (three with the GP).
 void BM_IpoptWarmStepNominal(benchmark::State& state) {
   kart::IpoptOcpSolver solver;
-  warmStep(state, false, solver, false);
+  warmStep(state, false, solver, true);
 }
 void BM_RtiWarmStepNominal(benchmark::State& state) {
   kart::RtiOcpSolver solver;
-  warmStep(state, false, solver, false);
+  warmStep(state, false, solver, true);
 }
 void BM_IpoptWarmStepGp(benchmark::State& state) {
   kart::IpoptOcpSolver solver;
-  warmStep(state, true, solver, false);
+  warmStep(state, true, solver, true);
 }
 void BM_RtiWarmStepGp(benchmark::State& state) {
   kart::RtiOcpSolver solver;
-  warmStep(state, true, solver, false);
+  warmStep(state, true, solver, true);
 }
-/// The same with the speed-adaptive RK4 steps (ocp.rk4_step_per_speed_squared = 1/185).
-void BM_RtiWarmStepNominalAdaptiveSteps(benchmark::State& state) {
-  kart::RtiOcpSolver solver;
+/// The textbook real-time iteration: one QP a step.
+void BM_RtiWarmStepNominalOneQp(benchmark::State& state) {
+  kart::RtiSolverSettings settings;
+  settings.iterations = 1;
+  kart::RtiOcpSolver solver(settings);
   warmStep(state, false, solver, true);
 }
-void BM_RtiWarmStepGpAdaptiveSteps(benchmark::State& state) {
+/// The fixed RK4 steps (rk4_step_m everywhere, ocp.rk4_step_per_speed_squared = 0).
+void BM_RtiWarmStepNominalFixedSteps(benchmark::State& state) {
   kart::RtiOcpSolver solver;
-  warmStep(state, true, solver, true);
+  warmStep(state, false, solver, false);
+}
+void BM_RtiWarmStepGpFixedSteps(benchmark::State& state) {
+  kart::RtiOcpSolver solver;
+  warmStep(state, true, solver, false);
 }
 BENCHMARK(BM_IpoptWarmStepNominal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RtiWarmStepNominal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IpoptWarmStepGp)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RtiWarmStepGp)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RtiWarmStepNominalAdaptiveSteps)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RtiWarmStepGpAdaptiveSteps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepNominalOneQp)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepNominalFixedSteps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RtiWarmStepGpFixedSteps)->Unit(benchmark::kMillisecond);
 
 /// The RTI's two phases alone (nominal): preparation (shooting with sensitivities, the QP
 /// built) and feedback (the QP solved).

@@ -132,6 +132,23 @@ TEST(Ocp, TimeCurvatureMatchesSecondDifferences) {
   }
 }
 
+TEST(Ocp, StageWeightsOnLateralVelocityAndTorqueVectoringAreInCostAndGradient) {
+  OcpSettings settings;
+  settings.weights.torque_vectoring = 0.3;
+  test::OcpFixture f(test::stadium(), settings);
+  const OcpTrajectory base = f.ocp.coldStart(test::stateAt(6.0));
+  OcpTrajectory moved = base;
+  moved.x[5](kTv) = 0.8;
+  moved.x[7](kVy) = -0.4;
+  const double expected = 0.5 * 0.3 * 0.8 * 0.8 + 0.5 * settings.weights.lateral_velocity * 0.16;
+  EXPECT_NEAR(f.ocp.cost(20.0, moved) - f.ocp.cost(20.0, base), expected, 1e-12);
+  std::vector<StateVector> gx(moved.x.size());
+  std::vector<InputVector> gu(moved.u.size());
+  f.ocp.costGradient(20.0, moved, gx, gu);
+  EXPECT_NEAR(gx[5](kTv), 0.3 * 0.8, 1e-12);
+  EXPECT_NEAR(gx[7](kVy), settings.weights.lateral_velocity * -0.4, 1e-12);
+}
+
 TEST(Ocp, ShiftingByNothingKeepsTheTrajectoryAndRebasesTime) {
   const Fixture f(stadium());
   OcpTrajectory trajectory = f.ocp.coldStart(stateAt(8.0));
