@@ -66,8 +66,10 @@ RunData loadRun(const std::string& dir) {
   run.vx = sim.column("true_vx");
   run.vy = sim.column("true_vy");
   if (run.t.size() < 2) throw InputError(sim.source, 0, "t", "fewer than two rows");
-  for (std::size_t i = 1; i < run.yaw.size(); ++i) {  // unwrap, so that it interpolates
-    run.yaw[i] = run.yaw[i - 1] + wrapAngle(run.yaw[i] - run.yaw[i - 1]);
+  run.distance.assign(run.t.size(), 0.0);
+  for (std::size_t i = 1; i < run.yaw.size(); ++i) {
+    run.yaw[i] = run.yaw[i - 1] + wrapAngle(run.yaw[i] - run.yaw[i - 1]);  // interpolates
+    run.distance[i] = run.distance[i - 1] + run.vx[i] * (run.t[i] - run.t[i - 1]);
   }
 
   const CsvTable log = readCsvFile(
@@ -117,11 +119,7 @@ KartPose kartPoseAt(const RunData& run, double t) {
   pose.roll = lerp(run.roll);
   pose.pitch = lerp(run.pitch);
   pose.steer = lerp(run.delta);
-  // The rolling angle: distance over radius (the log's speeds summed; close enough to look
-  // right, and never shown as a number).
-  double distance = 0.0;
-  for (std::size_t k = 1; k <= i; ++k) distance += run.vx[k] * (run.t[k] - run.t[k - 1]);
-  pose.wheel_spin = distance / run.params.wheels.radius_rear_m;
+  pose.wheel_spin = lerp(run.distance) / run.params.wheels.radius_rear_m;
   return pose;
 }
 

@@ -26,6 +26,7 @@ struct RunData {
 
   // The plant's truth (sim_log.csv, 100 Hz).
   std::vector<double> t, x, y, yaw, z, roll, pitch, delta, vx, vy;
+  std::vector<double> distance;  ///< travelled, the integral of vx [m] (rolls the wheels)
   // The controller (log.csv, 20 Hz): commands, progress and solve times.
   std::vector<double> log_t, progress, acc_cmd, beta_cmd, tv_cmd, solve_ms;
   // The plans (horizon.csv): one per control step that solved.
