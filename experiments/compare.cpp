@@ -36,7 +36,9 @@ std::string relative(double value, double baseline) {
 std::string label(const RunSummary& run) {
   std::ostringstream out;
   out << run.controller;
-  if (!run.gp_mode.empty()) out << " (" << run.gp_mode << ")";
+  if (!run.gp_mode.empty()) {
+    out << " (" << run.gp_mode << (run.gp_prior == "nominal" ? ", grey box" : "") << ")";
+  }
   if (!run.solver.empty()) out << ", " << run.solver;
   return out.str();
 }
@@ -59,6 +61,7 @@ RunSummary loadRunSummary(const std::string& directory) {
   run.directory = directory;
   run.controller = r.text(r.member(doc, "controller", ""), "controller");
   if (doc.contains("gp_mode")) run.gp_mode = r.text(doc.at("gp_mode"), "gp_mode");
+  if (doc.contains("gp_prior")) run.gp_prior = r.text(doc.at("gp_prior"), "gp_prior");
   if (doc.contains("solver")) run.solver = r.text(doc.at("solver"), "solver");
   run.track = r.text(r.member(doc, "track", ""), "track");
   run.laps_requested =
@@ -116,6 +119,7 @@ nlohmann::json comparisonJson(const std::vector<RunSummary>& runs) {
         {{"directory", run.directory},
          {"controller", run.controller},
          {"gp_mode", run.gp_mode},
+         {"gp_prior", run.gp_prior},
          {"solver", run.solver},
          {"track", run.track},
          {"laps_completed", run.lap_times_s.size()},

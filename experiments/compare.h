@@ -13,6 +13,7 @@ struct RunSummary {
   std::string directory;   ///< the run's directory, as given
   std::string controller;  ///< "nominal" or "gp"
   std::string gp_mode;     ///< "nn" / "sod" for gp runs
+  std::string gp_prior;    ///< "zero" / "nominal" (grey box) for gp runs; "" in older summaries
   std::string solver;      ///< "rti" or "ipopt" ("" in summaries from before the RTI)
   std::string track;
   int laps_requested = 0;

@@ -34,6 +34,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
   return {{"track", track.name()},
           {"controller", config.controller},
           {"gp_mode", config.controller == "gp" ? config.gp.mode : ""},
+          {"gp_prior", o.gp_prior},
           {"solver", config.solver},
           {"laps_requested", o.laps_requested},
           {"laps_completed", o.lap_times_s.size()},
@@ -237,6 +238,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   sim::SimVehicle vehicle(params, config.sim, {{start.x, start.y, start.heading}, 0.0}, &track);
 
   RaceOutcome outcome;
+  if (gp) outcome.gp_prior = gp->prior;
   outcome.laps_requested = laps;
   std::vector<std::string> horizon_rows;
   const double period = config.nmpc.control_period_s;

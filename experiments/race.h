@@ -89,6 +89,7 @@ struct RaceOutcome {
   std::vector<RaceLogRow> log;
   std::vector<double> lap_times_s;
   int laps_requested = 0;
+  std::string gp_prior;    ///< the gp controller's model prior ("zero", "nominal"), else ""
   std::string sim_status;  ///< the plant's status at the end
   bool safe_stop = false;
   double max_track_violation_m = 0.0;

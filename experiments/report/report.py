@@ -113,6 +113,8 @@ class Run:
                 raise BadInput(f"{os.path.join(directory, 'summary.json')}: {key}: missing")
         solver = self.summary.get("solver", "")
         mode = self.summary.get("gp_mode", "")
+        if mode and self.summary.get("gp_prior") == "nominal":
+            mode += ", grey box"
         default = self.summary["controller"] + (f" ({mode})" if mode else "") + (
             f", {solver}" if solver else "")
         self.label = label or default

@@ -17,6 +17,7 @@ python3 - "$work/gp_race/summary.json" "$work/nominal_race/summary.json" <<'PY' 
 import json, sys
 gp, nominal = (json.load(open(p)) for p in sys.argv[1:3])
 assert gp["controller"] == "gp" and gp["gp_mode"] == "nn", gp
+assert gp["gp_prior"] == "zero" and nominal["gp_prior"] == "", (gp["gp_prior"], nominal["gp_prior"])
 assert nominal["controller"] == "nominal", nominal
 assert gp["laps_completed"] == 1 and not gp["crashed"], gp
 assert gp["max_track_violation_m"] == 0.0, gp["max_track_violation_m"]
