@@ -105,8 +105,7 @@ std::string lapTime(double seconds) { return seconds < 0.0 ? "-" : format("%.2f 
 
 Hud::Hud(const std::string& font_path, int frame_height)
     : small_(font_path, std::max(10.0, frame_height / 34.0)),
-      large_(font_path, std::max(16.0, frame_height / 16.0)),
-      frame_height_(frame_height) {}
+      large_(font_path, std::max(16.0, frame_height / 16.0)) {}
 
 void Hud::draw(RgbImage& image, const HudState& s) const {
   static constexpr std::uint8_t kPanel[3] = {10, 12, 16}, kWhite[3] = {245, 245, 245},
@@ -175,7 +174,6 @@ void Hud::draw(RgbImage& image, const HudState& s) const {
     small_.draw(image, image.width - w - 2 * pad,
                 static_cast<int>(1.5 * pad + small_.pixelHeight()), s.title, kWhite);
   }
-  (void)frame_height_;
 }
 
 }  // namespace kart::render

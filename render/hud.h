@@ -60,13 +60,14 @@ struct HudState {
 /// Draws HudState over frames; sizes scale with the frame's height.
 class Hud {
  public:
-  /// Throws InputError if the font cannot be loaded.
+  /// Text sized for frames `frame_height` pixels high. Throws InputError if the font
+  /// cannot be loaded.
   Hud(const std::string& font_path, int frame_height);
+  /// Draws `state` over `image` (panels blended, text anti-aliased).
   void draw(RgbImage& image, const HudState& state) const;
 
  private:
   Font small_, large_;
-  int frame_height_;
 };
 
 }  // namespace kart::render

@@ -32,9 +32,9 @@ struct HorizonView {
 
 /// A camera: perspective (fov) or orthographic (half height of the view in metres).
 struct Camera {
-  Eigen::Vector3d eye = Eigen::Vector3d(-6, 0, 3);
-  Eigen::Vector3d target = Eigen::Vector3d::Zero();
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d eye = Eigen::Vector3d(-6, 0, 3);   ///< world [m]
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< the point looked at, world [m]
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();     ///< the screen's up, world
   double fov_y_deg = 50.0;
   bool orthographic = false;
   double ortho_half_height_m = 50.0;
