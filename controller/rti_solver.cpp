@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "common/input_error.h"
@@ -71,14 +72,19 @@ struct RtiOcpSolver::Impl {
       t->u.assign(static_cast<std::size_t>(n), InputVector::Zero());
     }
     defects.assign(static_cast<std::size_t>(n), StateVector::Zero());
+    shots.assign(static_cast<std::size_t>(n), StateVector::Zero());
     gradient_x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());
     gradient_u.assign(static_cast<std::size_t>(n), InputVector::Zero());
   }
 
-  /// The QP of the OCP linearised at `point`.
+  /// Shoots every interval of `z` with sensitivities, into `shots` and the QP stages' A, B;
+  /// false if anything is not finite.
+  bool shootWithSensitivities(const OcpTrajectory& z);
+  /// The QP of the OCP linearised at `point` (shooting it unless `point_shot`).
   bool linearise();
-  /// f(z) + mu sum |F_j(x_j, u_j) - x_{j+1}|_1 of a trajectory; NaN if shooting fails.
-  double merit(const OcpTrajectory& z, double mu) const;
+  /// f(z) + mu sum |F_j(x_j, u_j) - x_{j+1}|_1 of a trajectory (NaN if shooting fails),
+  /// the F_j into `shots`, and with `sensitivities` their A, B into the QP stages.
+  double merit(const OcpTrajectory& z, double mu, bool sensitivities);
   /// The step from `point` to the QP's solution taken with an l1-merit line search; false
   /// if no step length decreases the merit.
   bool lineSearchStep();
@@ -95,16 +101,31 @@ struct RtiOcpSolver::Impl {
   OcpTrajectory point;  ///< the linearisation point
   OcpTrajectory trial;  ///< line-search trials
   std::vector<StateVector> defects;
+  std::vector<StateVector> shots;  ///< F_j of the last shooting with sensitivities
+  /// Whether `shots` and the stages' A, B are already `point`'s: a full line-search step
+  /// shoots its trial with sensitivities, and the next linearisation reuses them.
+  bool point_shot = false;
   std::vector<StateVector> gradient_x;  ///< the cost's gradient at the point
   std::vector<InputVector> gradient_u;
   double merit_penalty = 1.0;
   SolveResult result;
 };
 
+bool RtiOcpSolver::Impl::shootWithSensitivities(const OcpTrajectory& z) {
+  for (int j = 0; j < ocp->intervals(); ++j) {
+    LqStage<kStateSize, kInputSize>& stage = qp->qp().stage(j);
+    shots[j] = ocp->shoot(s0, j, z.x[j], z.u[j], &stage.a, &stage.b);
+    if (!shots[j].allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
+  }
+  return true;
+}
+
 bool RtiOcpSolver::Impl::linearise() {
   const Ocp& o = *ocp;
   const int n = o.intervals();
   const double rho = settings.regularisation;
+  if (!point_shot && !shootWithSensitivities(point)) return false;
+  point_shot = false;
   o.costGradient(s0, point, gradient_x, gradient_u);
   const InputVector input_weights = o.inputWeights();
   const StateVector state_weights = o.stateWeights();
@@ -121,8 +142,7 @@ bool RtiOcpSolver::Impl::linearise() {
     const StateVector& x = point.x[j];
     const InputVector& u = point.u[j];
     LqStage<kStateSize, kInputSize>& stage = qp->qp().stage(j);
-    const StateVector shot = o.shoot(s0, j, x, u, &stage.a, &stage.b);
-    if (!shot.allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
+    const StateVector& shot = shots[j];
     defects[j] = shot - point.x[j + 1];
     worst_defect = std::max(worst_defect, defects[j].lpNorm<Eigen::Infinity>());
     stage.offset = shot - stage.a * x - stage.b * u;
@@ -179,12 +199,14 @@ bool RtiOcpSolver::Impl::linearise() {
   return true;
 }
 
-double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu) const {
-  double infeasibility = 0.0;
-  for (int j = 0; j < ocp->intervals(); ++j) {
-    const StateVector shot = ocp->shoot(s0, j, z.x[j], z.u[j]);
-    infeasibility += (shot - z.x[j + 1]).lpNorm<1>();
+double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu, bool sensitivities) {
+  if (sensitivities) {
+    if (!shootWithSensitivities(z)) return std::numeric_limits<double>::quiet_NaN();
+  } else {
+    for (int j = 0; j < ocp->intervals(); ++j) shots[j] = ocp->shoot(s0, j, z.x[j], z.u[j]);
   }
+  double infeasibility = 0.0;
+  for (int j = 0; j < ocp->intervals(); ++j) infeasibility += (shots[j] - z.x[j + 1]).lpNorm<1>();
   return ocp->cost(s0, z) + mu * infeasibility;
 }
 
@@ -230,9 +252,14 @@ bool RtiOcpSolver::Impl::lineSearchStep() {
       trial.x[j] = point.x[j] + alpha * (qp->x(j) - point.x[j]);
       if (j < n) trial.u[j] = point.u[j] + alpha * (qp->u(j) - point.u[j]);
     }
-    const double value = merit(trial, merit_penalty);
+    // The full step's trial is shot with sensitivities: it is usually taken, and then its
+    // linearisation needs no second shooting (the QP's solution, read above, is kept apart
+    // from the stages' matrices this overwrites).
+    const bool full = halving == 0;
+    const double value = merit(trial, merit_penalty, full);
     if (std::isfinite(value) && (slope >= 0.0 || value <= start + 1e-4 * alpha * slope)) {
       std::swap(point, trial);
+      point_shot = full;
       return true;
     }
   }
@@ -266,6 +293,7 @@ bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess
     m.point.x[j] = guess.x[j];
     if (j < n) m.point.u[j] = guess.u[j];
   }
+  m.point_shot = false;
   return m.linearise();
 }
 
