@@ -142,14 +142,13 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
         inputs_.row(w.neighbours[a]).cwiseProduct(inverse_lengthscales_.transpose());
     w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
   }
+  const bool gather = kernel_.size() > 0;
   for (int b = 0; b < t_nn_; ++b) {
     for (int a = b; a < t_nn_; ++a) {
-      if (kernel_.size() > 0) {
-        w.cholesky(a, b) = kernel_(w.neighbours[a], w.neighbours[b]);
-      } else {
-        w.cholesky(a, b) = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
-                           (a == b ? noise : 0.0);
-      }
+      w.cholesky(a, b) =
+          gather ? kernel_(w.neighbours[a], w.neighbours[b])
+                 : scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
+                       (a == b ? noise : 0.0);
     }
   }
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.cholesky);  // in place, lower triangle

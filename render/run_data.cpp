@@ -23,6 +23,15 @@ std::string fileIn(const std::string& dir, const char* name) {
   return path.string();
 }
 
+/// Reads the named columns of a CSV file (others may hold text) into their series.
+void readColumns(const std::string& path,
+                 const std::vector<std::pair<std::string, std::vector<double>*>>& columns) {
+  std::vector<std::string> names;
+  for (const auto& column : columns) names.push_back(column.first);
+  const CsvTable table = readCsvFile(path, names);
+  for (const auto& [name, series] : columns) *series = table.column(name);
+}
+
 /// Index of the last sample at or before t in a sorted series (0 before the first).
 std::size_t indexAt(const std::vector<double>& times, double t) {
   const auto it = std::upper_bound(times.begin(), times.end(), t);
@@ -52,34 +61,30 @@ RunData loadRun(const std::string& dir) {
   run.laps_requested = static_cast<int>(
       fields.number(fields.member(summary, "laps_requested", ""), "laps_requested", true));
 
-  const CsvTable sim = readCsvFile(
-      fileIn(dir, "sim_log.csv"),
-      {"t", "true_x", "true_y", "true_yaw", "z", "roll", "pitch", "delta", "true_vx", "true_vy"});
-  run.t = sim.column("t");
-  run.x = sim.column("true_x");
-  run.y = sim.column("true_y");
-  run.yaw = sim.column("true_yaw");
-  run.z = sim.column("z");
-  run.roll = sim.column("roll");
-  run.pitch = sim.column("pitch");
-  run.delta = sim.column("delta");
-  run.vx = sim.column("true_vx");
-  run.vy = sim.column("true_vy");
-  if (run.t.size() < 2) throw InputError(sim.source, 0, "t", "fewer than two rows");
+  const std::string sim_path = fileIn(dir, "sim_log.csv");
+  readColumns(sim_path, {{"t", &run.t},
+                         {"true_x", &run.x},
+                         {"true_y", &run.y},
+                         {"true_yaw", &run.yaw},
+                         {"z", &run.z},
+                         {"roll", &run.roll},
+                         {"pitch", &run.pitch},
+                         {"delta", &run.delta},
+                         {"true_vx", &run.vx},
+                         {"true_vy", &run.vy}});
+  if (run.t.size() < 2) throw InputError(sim_path, 0, "t", "fewer than two rows");
   run.distance.assign(run.t.size(), 0.0);
   for (std::size_t i = 1; i < run.yaw.size(); ++i) {
     run.yaw[i] = run.yaw[i - 1] + wrapAngle(run.yaw[i] - run.yaw[i - 1]);  // interpolates
     run.distance[i] = run.distance[i - 1] + run.vx[i] * (run.t[i] - run.t[i - 1]);
   }
 
-  const CsvTable log = readCsvFile(
-      fileIn(dir, "log.csv"), {"t", "progress_m", "acc_cmd", "beta_cmd", "tv_cmd", "solve_ms"});
-  run.log_t = log.column("t");
-  run.progress = log.column("progress_m");
-  run.acc_cmd = log.column("acc_cmd");
-  run.beta_cmd = log.column("beta_cmd");
-  run.tv_cmd = log.column("tv_cmd");
-  run.solve_ms = log.column("solve_ms");
+  readColumns(fileIn(dir, "log.csv"), {{"t", &run.log_t},
+                                       {"progress_m", &run.progress},
+                                       {"acc_cmd", &run.acc_cmd},
+                                       {"beta_cmd", &run.beta_cmd},
+                                       {"tv_cmd", &run.tv_cmd},
+                                       {"solve_ms", &run.solve_ms}});
   const double length = run.track->length();
   for (std::size_t i = 1; i < run.progress.size(); ++i) {
     const double lap_line = length * static_cast<double>(run.lap_ends.size() + 1);

@@ -51,6 +51,26 @@ TEST(NearestNeighbourGp, WithEveryPointItIsTheFullGp) {
   EXPECT_EQ(workspace.factorisations, 1);  // one neighbour set: factorised once
 }
 
+TEST(NearestNeighbourGp, LargerSetsThanTheKernelCacheGiveTheGpOnTheNeighbours) {
+  // Above kPrecomputedKernelRows the neighbour set's kernel is evaluated, not gathered.
+  const int n = static_cast<int>(NearestNeighbourGp::kPrecomputedKernelRows) + 52;
+  const Data d = sample(n, 4);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.1, 40);
+  LocalGpWorkspace workspace;
+  const Eigen::VectorXd x = sample(1, 21).x.row(0).transpose();
+  Eigen::VectorXd g_local, g_direct;
+  const double mean = local.mean(x, workspace, &g_local);
+  Eigen::MatrixXd xs(40, 6);
+  Eigen::VectorXd ys(40);
+  for (int a = 0; a < 40; ++a) {
+    xs.row(a) = d.x.row(workspace.neighbours[a]);
+    ys(a) = d.y(workspace.neighbours[a]);
+  }
+  const GaussianProcess direct(xs, ys, hyper(), 0.1);
+  EXPECT_NEAR(mean, direct.mean(x, &g_direct), 1e-9);
+  EXPECT_TRUE(test::compareMatrices(g_local, g_direct, 1e-9));
+}
+
 TEST(NearestNeighbourGp, TakesTheNearestInTheLengthscaleMetricAndReusesTheSet) {
   const Data d = sample(300, 2);
   const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 30);
