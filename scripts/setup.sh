@@ -10,7 +10,7 @@ packages=(
   libnanoflann-dev liblbfgspp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
-  python3 python3-matplotlib python3-numpy python3-yaml
+  python3 python3-matplotlib python3-numpy python3-yaml file
   clang-format clang-tidy
 )
 
