@@ -17,7 +17,8 @@ class InputError : public std::runtime_error {
       : std::runtime_error(format(source, line, field, reason)),
         source_(std::move(source)),
         line_(line),
-        field_(std::move(field)) {}
+        field_(std::move(field)),
+        reason_(reason) {}
 
   /// The file path or source name.
   const std::string& source() const { return source_; }
@@ -25,6 +26,8 @@ class InputError : public std::runtime_error {
   int line() const { return line_; }
   /// The column, key or option at fault, or "".
   const std::string& field() const { return field_; }
+  /// What is wrong, without the location.
+  const std::string& reason() const { return reason_; }
 
  private:
   static std::string format(const std::string& source, int line, const std::string& field,
@@ -33,6 +36,7 @@ class InputError : public std::runtime_error {
   std::string source_;
   int line_;
   std::string field_;
+  std::string reason_;
 };
 
 /// Throws InputError(source, 0, field, ...) unless `value` is finite and > 0.

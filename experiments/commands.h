@@ -7,6 +7,11 @@
 
 namespace kart::cli {
 
+/// Thrown by a subcommand to end `kart` with this exit status (after saying why).
+struct ExitCode {
+  int code = 1;
+};
+
 /// `kart track info` and `kart track raceline`.
 void registerTrackCommands(CLI::App& app);
 
@@ -27,6 +32,9 @@ void registerRenderCommands(CLI::App& app);
 
 /// `kart report` (runs experiments/report/report.py; built always).
 void registerReportCommands(CLI::App& app);
+
+/// `kart campaign` and `kart experiment` (built only with the simulator).
+void registerCampaignCommands(CLI::App& app);
 
 /// `kart train` and `kart gp predict`.
 void registerGpCommands(CLI::App& app);

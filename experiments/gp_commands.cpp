@@ -29,16 +29,8 @@ void runTrain(const TrainOptions& options) {
       experiments::loadGpData(options.validation.empty() ? options.data : options.validation);
   const experiments::TrainReport report =
       experiments::trainGpModel(train, validation, params, config);
-  const std::filesystem::path out(options.out);
-  const std::filesystem::path directory = out.parent_path().empty() ? "." : out.parent_path();
-  std::filesystem::create_directories(directory);
-  saveGpModel(options.out, report.model);
-  writeFileAtomically((directory / "train_report.json").string(), [&](std::ostream& file) {
-    file << experiments::trainReportJson(report).dump(2) << '\n';
-  });
+  experiments::writeTrainOutputs(report, options.out);
   const std::string markdown = experiments::trainReportMarkdown(report);
-  writeFileAtomically((directory / "train_report.md").string(),
-                      [&](std::ostream& file) { file << markdown; });
   std::cout << markdown;
 }
 

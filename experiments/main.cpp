@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   kart::cli::registerRaceCommands(app);
   kart::cli::registerCollectCommands(app);
   kart::cli::registerGpCommands(app);
+  kart::cli::registerCampaignCommands(app);
 #endif
 #ifdef KART_HAVE_RENDER
   kart::cli::registerRenderCommands(app);
@@ -32,6 +33,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::cerr << "kart: error: " << e.what() << " (see --help)\n";
     return 2;
+  } catch (const kart::cli::ExitCode& e) {
+    return e.code;
   } catch (const kart::InputError& e) {
     std::cerr << "kart: error: " << e.what() << "\n";
     return 2;

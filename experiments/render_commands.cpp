@@ -1,15 +1,15 @@
 // `kart render`: a race run to an MP4 (ffmpeg) or to PNG frames.
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "common/input_error.h"
 #include "experiments/commands.h"
+#include "experiments/progress_bar.h"
 #include "render/frame_output.h"
 #include "render/lap_renderer.h"
 
@@ -19,27 +19,6 @@ namespace {
 struct RenderOptions {
   std::string run, out, frames;
   render::RenderSettings settings;
-};
-
-/// A one-line progress bar with the frame rate and the time left, on a terminal only.
-class ProgressBar {
- public:
-  ProgressBar() : enabled_(isatty(STDERR_FILENO) != 0), begin_(Clock::now()) {}
-  void operator()(int done, int total) {
-    if (!enabled_ || (done != total && done % 5 != 0)) return;
-    const double elapsed = std::chrono::duration<double>(Clock::now() - begin_).count();
-    const double rate = done / std::max(elapsed, 1e-9);
-    const int width = 30, filled = total > 0 ? width * done / total : width;
-    std::fprintf(stderr, "\r[%-*s] %d/%d frames, %.1f fps, %.0f s left ", width,
-                 std::string(static_cast<std::size_t>(filled), '#').c_str(), done, total, rate,
-                 (total - done) / std::max(rate, 1e-9));
-    if (done == total) std::fprintf(stderr, "\n");
-  }
-
- private:
-  using Clock = std::chrono::steady_clock;
-  bool enabled_;
-  Clock::time_point begin_;
 };
 
 void runRender(const RenderOptions& options) {
@@ -69,7 +48,17 @@ void runRender(const RenderOptions& options) {
                            options.settings.width, options.settings.height, rgb);
         }
       },
-      [&](int done, int total) { progress(done, total); });
+      [&](int done, int total) {
+        if (done != total && done % 5 != 0) return;
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+        const double rate = done / std::max(elapsed, 1e-9);
+        char text[96];
+        std::snprintf(text, sizeof text, "%d/%d frames, %.1f fps, %.0f s left", done, total, rate,
+                      (total - done) / std::max(rate, 1e-9));
+        progress.show(total > 0 ? static_cast<double>(done) / total : 1.0, text);
+        if (done == total) progress.finish();
+      });
   if (video) video->finish();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

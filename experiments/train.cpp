@@ -2,9 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
+#include <ostream>
 #include <sstream>
 
+#include "common/atomic_file.h"
 #include "common/csv.h"
 #include "common/input_error.h"
 #include "models/grey_box_model.h"
@@ -149,18 +152,29 @@ nlohmann::json trainReportJson(const TrainReport& r) {
 }
 
 std::string trainReportMarkdown(const TrainReport& r) {
+  // The paper's simulation study, Tab. sim_comp_err (MISSION.md): nominal, SoD, NN.
+  constexpr double kPaperDvy[] = {0.62, 0.44, 0.61};
+  constexpr double kPaperDyawRate[] = {1.10, 0.73, 0.74};
   std::ostringstream md;
   md << std::fixed << std::setprecision(3);
-  md << "| model | RMSE dvy/dt [m/s^2] | RMSE d yaw_rate/dt [rad/s^2] |\n|---|---|---|\n";
-  md << "| nominal | " << r.nominal.dvy << " | " << r.nominal.dyaw_rate << " |\n";
+  md << "| model | RMSE dvy/dt [m/s^2] | RMSE d yaw_rate/dt [rad/s^2] | paper dvy/dt | "
+        "paper d yaw_rate/dt |\n|---|---|---|---|---|\n";
+  const auto paper = [&](int row) {
+    std::ostringstream cells;
+    cells << std::fixed << std::setprecision(2) << kPaperDvy[row] << " | " << kPaperDyawRate[row];
+    return cells.str();
+  };
+  md << "| nominal | " << r.nominal.dvy << " | " << r.nominal.dyaw_rate << " | " << paper(0)
+     << " |\n";
   const std::string gp = r.model.prior == "nominal" ? "nominal + GP" : "GP";
   md << "| " << gp << ", SoD (" << r.model.dvy.sod_inputs.rows() << " / "
      << r.model.dyaw_rate.sod_inputs.rows() << " points) | " << r.sod.dvy << " | "
-     << r.sod.dyaw_rate << " |\n";
+     << r.sod.dyaw_rate << " | " << paper(1) << " |\n";
   md << "| " << gp << ", NN (T_NN " << r.model.dvy.t_nn << " / " << r.model.dyaw_rate.t_nn << ") | "
-     << r.nn.dvy << " | " << r.nn.dyaw_rate << " |\n";
+     << r.nn.dvy << " | " << r.nn.dyaw_rate << " | " << paper(2) << " |\n";
   md << "\nValidation on " << r.validation_samples << " samples; trained on " << r.train_samples
-     << " in " << std::setprecision(1) << r.train_seconds << " s.";
+     << " in " << std::setprecision(1) << r.train_seconds << " s. The paper's columns are its "
+     << "simulation study's (Tab. sim_comp_err, black-box GP).";
   if (r.has_truth) {
     md << std::setprecision(3) << " Against the simulator's true accelerations: nominal "
        << r.nominal_truth.dvy << " / " << r.nominal_truth.dyaw_rate << ", SoD " << r.sod_truth.dvy
@@ -169,6 +183,19 @@ std::string trainReportMarkdown(const TrainReport& r) {
   }
   md << "\n";
   return md.str();
+}
+
+void writeTrainOutputs(const TrainReport& report, const std::string& model_path) {
+  const std::filesystem::path out(model_path);
+  const std::filesystem::path directory = out.parent_path().empty() ? "." : out.parent_path();
+  std::filesystem::create_directories(directory);
+  saveGpModel(model_path, report.model);
+  writeFileAtomically((directory / "train_report.json").string(), [&](std::ostream& file) {
+    file << trainReportJson(report).dump(2) << '\n';
+  });
+  const std::string markdown = trainReportMarkdown(report);
+  writeFileAtomically((directory / "train_report.md").string(),
+                      [&](std::ostream& file) { file << markdown; });
 }
 
 }  // namespace kart::experiments

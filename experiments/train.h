@@ -65,8 +65,13 @@ struct TrainReport {
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
                          const TrainConfig& config);
 
-/// The report as JSON (train_report.json) and as a Markdown table.
+/// The report as JSON (train_report.json) and as a Markdown table, with the paper's
+/// numbers (Tab. sim_comp_err) beside ours.
 nlohmann::json trainReportJson(const TrainReport& report);
 std::string trainReportMarkdown(const TrainReport& report);
+
+/// Writes the model to `model_path` and train_report.json and train_report.md beside it,
+/// each atomically (the folder is created).
+void writeTrainOutputs(const TrainReport& report, const std::string& model_path);
 
 }  // namespace kart::experiments

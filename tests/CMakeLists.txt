@@ -63,6 +63,7 @@ if(KART_HAVE_BULLET)
   kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
   if(KART_BUILD_CLI)
     kart_add_test(experiments_race_test experiments/race_test.cpp DEPS kart_experiments)
+    kart_add_test(experiments_campaign_test experiments/campaign_test.cpp DEPS kart_experiments)
   endif()
 endif()
 

@@ -1,0 +1,433 @@
+#include "experiments/campaign.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "common/config.h"
+#include "common/input_error.h"
+#include "common/json_file.h"
+#include "experiments/compare.h"
+#include "experiments/experiment.h"
+#include "models/gp_model_file.h"
+
+namespace kart::experiments {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// One setting of a case or of the sweep: a dotted key, its value, where it was written.
+struct Setting {
+  std::string key;
+  YAML::Node value;
+  int line = 0;
+};
+
+int lineOf(const YAML::Node& node) { return node.Mark().line + 1; }
+
+std::string yamlText(const YAML::Node& value) {
+  if (value.IsScalar()) return value.Scalar();
+  YAML::Emitter out;
+  out << YAML::Flow << value;
+  return out.c_str();
+}
+
+YAML::Node loadYamlFile(const std::string& path) {
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path, 0, "", "cannot open file");
+  } catch (const YAML::ParserException& e) {
+    throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
+  }
+}
+
+std::vector<std::string> splitKey(const Setting& s, const std::string& source) {
+  std::vector<std::string> parts;
+  std::stringstream in(s.key);
+  for (std::string part; std::getline(in, part, '.');) parts.push_back(part);
+  if (parts.empty() || s.key.back() == '.' ||
+      std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); })) {
+    throw InputError(source, s.line, s.key, "not a dotted key such as race.gp.mode");
+  }
+  return parts;
+}
+
+/// Sets node.parts[i].parts[i+1]... = value, making mappings on the way.
+void setPath(YAML::Node node, const std::vector<std::string>& parts, std::size_t i,
+             const Setting& s, const std::string& source) {
+  if (i + 1 == parts.size()) {
+    node[parts[i]] = YAML::Clone(s.value);
+    return;
+  }
+  const YAML::Node child = node[parts[i]];
+  if (!child.IsDefined() || child.IsNull()) {
+    node[parts[i]] = YAML::Node(YAML::NodeType::Map);
+  } else if (!child.IsMap()) {
+    throw InputError(source, s.line, s.key, parts[i] + " is a value, not a section");
+  }
+  setPath(node[parts[i]], parts, i + 1, s, source);
+}
+
+bool startsWith(const std::string& text, const std::string& prefix) {
+  return text.size() >= prefix.size() && text.compare(0, prefix.size(), prefix) == 0;
+}
+
+/// The error of one run's experiment, placed at the setting it concerns if any.
+[[noreturn]] void rethrowForRun(const InputError& e, const std::vector<Setting>& settings,
+                                const CampaignRun& run) {
+  for (const Setting& s : settings) {
+    const std::string& field = e.field();
+    if (!field.empty() &&
+        (field == s.key || startsWith(field, s.key + ".") || startsWith(s.key, field + "."))) {
+      throw InputError(e.source(), s.line, field, e.reason() + " (run " + run.label() + ")");
+    }
+  }
+  throw InputError(e.source(), e.line(), e.field(), e.reason() + " (run " + run.label() + ")");
+}
+
+std::string absolutePath(const std::string& path) {
+  return path.empty() ? path : fs::absolute(path).lexically_normal().string();
+}
+
+/// Loads each file a run names once, so that a bad path is found before anything runs.
+class FileChecker {
+ public:
+  void check(const ExperimentConfig& c) {
+    if (tracks_.insert(c.track + (c.allow_self_crossing ? "|x" : "")).second) {
+      TrackLoadOptions options;
+      options.allow_self_crossing = c.allow_self_crossing;
+      loadTrack(c.track, options);
+    }
+    if (!c.kart.empty() && karts_.insert(c.kart).second) loadKartParams(c.kart);
+    if (c.collect_laps == 0 && c.race.controller == "gp" && models_.insert(c.race.gp_model).second) {
+      loadGpModel(c.race.gp_model);
+    }
+  }
+
+ private:
+  std::set<std::string> tracks_, karts_, models_;
+};
+
+std::vector<Setting> readSettings(const YAML::Node& map, const std::set<std::string>& reserved) {
+  std::vector<Setting> settings;
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    if (reserved.count(key) == 0) settings.push_back({key, entry.second, lineOf(entry.first)});
+  }
+  return settings;
+}
+
+}  // namespace
+
+std::string CampaignRun::label() const {
+  std::string text = id;
+  std::string detail = name;
+  for (const auto& [key, value] : settings) {
+    if (key == "name") continue;
+    detail += (detail.empty() ? "" : ", ") + key + "=" + value;
+  }
+  return detail.empty() ? text : text + ": " + detail;
+}
+
+Campaign loadCampaign(const std::string& path) {
+  const YAML::Node root = loadYamlFile(path);
+  if (!root.IsMap()) throw InputError(path, lineOf(root), "", "expected a mapping");
+  const std::set<std::string> known = {"name", "description", "timeout_s", "jobs",
+                                       "base", "sweep",       "cases"};
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    if (known.count(key) == 0) {
+      throw InputError(path, lineOf(entry.first), key,
+                       "unknown key (known here: base, cases, description, jobs, name, sweep, "
+                       "timeout_s)");
+    }
+  }
+  Campaign campaign;
+  campaign.source = path;
+  campaign.name = fs::path(path).stem().string();
+  try {
+    if (root["name"]) campaign.name = root["name"].as<std::string>();
+    if (root["timeout_s"]) campaign.timeout_s = root["timeout_s"].as<double>();
+    if (root["jobs"]) campaign.jobs = root["jobs"].as<int>();
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, e.mark.line + 1, "", "expected name: text, timeout_s: number, jobs: integer");
+  }
+  if (!(campaign.timeout_s > 0.0)) {
+    throw InputError(path, lineOf(root["timeout_s"]), "timeout_s", "must be positive");
+  }
+  if (campaign.jobs < 1) throw InputError(path, lineOf(root["jobs"]), "jobs", "must be at least 1");
+
+  YAML::Node base(YAML::NodeType::Map);
+  if (const YAML::Node given = root["base"]; given && !given.IsNull()) {
+    if (!given.IsMap()) throw InputError(path, lineOf(given), "base", "expected a mapping");
+    ExperimentConfig check;  // the base's own errors, with their lines
+    readConfig(given, path, check);
+    base = YAML::Clone(given);
+  }
+
+  // The cases (one empty case without any), then the sweep's lists.
+  std::vector<std::pair<std::string, std::vector<Setting>>> cases;
+  if (const YAML::Node list = root["cases"]) {
+    if (!list.IsSequence() || list.size() == 0) {
+      throw InputError(path, lineOf(list), "cases", "expected a non-empty list of mappings");
+    }
+    campaign.has_cases = true;
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node item = list[i];
+      if (!item.IsMap()) {
+        throw InputError(path, lineOf(item), "cases[" + std::to_string(i) + "]",
+                         "expected a mapping of settings");
+      }
+      std::string name = "case" + std::to_string(i);
+      if (item["name"]) {
+        if (!item["name"].IsScalar()) throw InputError(path, lineOf(item["name"]), "name", "expected text");
+        name = item["name"].Scalar();
+      }
+      if (!names.insert(name).second) {
+        throw InputError(path, lineOf(item), "cases[" + std::to_string(i) + "].name",
+                         "'" + name + "' names two cases");
+      }
+      cases.emplace_back(name, readSettings(item, {"name"}));
+    }
+  } else {
+    cases.emplace_back("", std::vector<Setting>{});
+  }
+  std::vector<Setting> sweep_keys;
+  std::vector<std::vector<YAML::Node>> sweep_values;
+  if (const YAML::Node sweep = root["sweep"]) {
+    if (!sweep.IsMap()) throw InputError(path, lineOf(sweep), "sweep", "expected a mapping of lists");
+    for (const auto& entry : sweep) {
+      const Setting key{entry.first.as<std::string>(), {}, lineOf(entry.first)};
+      if (!entry.second.IsSequence() || entry.second.size() == 0) {
+        throw InputError(path, key.line, "sweep." + key.key, "expected a non-empty list of values");
+      }
+      sweep_keys.push_back(key);
+      std::vector<YAML::Node> values;
+      for (const YAML::Node& v : entry.second) values.push_back(v);
+      sweep_values.push_back(values);
+    }
+  }
+  auto addSwept = [&](const std::string& key) {
+    if (std::find(campaign.swept_keys.begin(), campaign.swept_keys.end(), key) ==
+        campaign.swept_keys.end()) {
+      campaign.swept_keys.push_back(key);
+    }
+  };
+  for (const auto& [name, settings] : cases) {
+    for (const Setting& s : settings) addSwept(s.key);
+  }
+  for (const Setting& s : sweep_keys) addSwept(s.key);
+
+  std::size_t combinations = 1;
+  for (const auto& values : sweep_values) combinations *= values.size();
+  const std::size_t total = cases.size() * combinations;
+  const int digits = std::max<int>(3, static_cast<int>(std::to_string(total - 1).size()));
+  FileChecker files;
+  for (const auto& [name, case_settings] : cases) {
+    for (std::size_t c = 0; c < combinations; ++c) {
+      // The sweep's pick for this combination: the last key changes fastest.
+      std::vector<std::size_t> picks(sweep_keys.size());
+      std::size_t rest = c;
+      for (std::size_t k = sweep_keys.size(); k-- > 0;) {
+        picks[k] = rest % sweep_values[k].size();
+        rest /= sweep_values[k].size();
+      }
+      // (Settings are only ever constructed, never assigned: assigning a YAML::Node writes
+      // through to the node it refers to.)
+      std::vector<Setting> settings = case_settings;
+      for (std::size_t k = 0; k < sweep_keys.size(); ++k) {
+        for (const Setting& s : case_settings) {
+          if (s.key == sweep_keys[k].key) {
+            throw InputError(path, sweep_keys[k].line, s.key,
+                             "set by both case '" + name + "' and the sweep");
+          }
+        }
+        settings.push_back(Setting{sweep_keys[k].key, sweep_values[k][picks[k]], sweep_keys[k].line});
+      }
+      CampaignRun run;
+      std::ostringstream id;
+      id << std::setw(digits) << std::setfill('0') << campaign.runs.size();
+      run.id = id.str();
+      run.name = name;
+      for (const Setting& s : settings) run.settings.emplace_back(s.key, yamlText(s.value));
+
+      YAML::Node node = YAML::Clone(base);
+      for (const Setting& s : settings) setPath(node, splitKey(s, path), 0, s, path);
+      ExperimentConfig config;
+      try {
+        readConfig(node, path, config);
+        validateExperimentConfig(config, path);
+      } catch (const InputError& e) {
+        rethrowForRun(e, settings, run);
+      }
+      config.track = absolutePath(config.track);
+      config.kart = absolutePath(config.kart);
+      config.race.gp_model = absolutePath(config.race.gp_model);
+      files.check(config);
+      run.spec = configToYaml(config);
+      campaign.runs.push_back(std::move(run));
+    }
+  }
+  return campaign;
+}
+
+std::string runDirectory(const std::string& out_dir, const CampaignRun& run) {
+  return (fs::path(out_dir) / "runs" / run.id).string();
+}
+
+RunRecord readRunRecord(const std::string& out_dir, const CampaignRun& run) {
+  RunRecord record;
+  const fs::path dir(runDirectory(out_dir, run));
+  std::ifstream spec_file(dir / "run.yaml");
+  if (!spec_file) return record;
+  std::stringstream spec;
+  spec << spec_file.rdbuf();
+  if (spec.str() != run.spec) return record;
+  std::ifstream result_file(dir / "result.json");
+  if (!result_file) return record;
+  const nlohmann::json result = nlohmann::json::parse(result_file, nullptr, false);
+  if (!result.is_object() || !result.contains("status")) return record;
+  if (result.contains("wall_time_s") && result["wall_time_s"].is_number()) {
+    record.wall_time_s = result["wall_time_s"].get<double>();
+  }
+  if (result["status"] == "ok") {
+    record.state = RunRecord::State::kDone;
+  } else if (result["status"] == "failed") {
+    record.state = RunRecord::State::kFailed;
+    if (result.contains("reason") && result["reason"].is_string()) {
+      record.reason = result["reason"].get<std::string>();
+    }
+  }
+  return record;
+}
+
+void writeFailedRun(const std::string& out_dir, const CampaignRun& run, const std::string& reason,
+                    double wall_time_s) {
+  writeFileAtomically((fs::path(runDirectory(out_dir, run)) / "result.json").string(),
+                      [&](std::ostream& file) {
+                        file << nlohmann::json{{"status", "failed"},
+                                               {"reason", reason},
+                                               {"wall_time_s", wall_time_s}}
+                                    .dump(2)
+                             << '\n';
+                      });
+}
+
+namespace {
+
+/// One row of the campaign table: column name, value as text.
+using TableRow = std::vector<std::pair<std::string, std::string>>;
+
+std::string number(double value, int digits) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
+}
+
+TableRow tableRow(const Campaign& campaign, const std::string& out_dir, const CampaignRun& run) {
+  TableRow row = {{"run", run.id}};
+  if (campaign.has_cases) row.emplace_back("name", run.name);
+  for (const std::string& key : campaign.swept_keys) {
+    std::string value;
+    for (const auto& [k, v] : run.settings) {
+      if (k == key) value = v;
+    }
+    row.emplace_back(key, value);
+  }
+  const RunRecord record = readRunRecord(out_dir, run);
+  const char* status = record.state == RunRecord::State::kDone     ? "ok"
+                       : record.state == RunRecord::State::kFailed ? "failed"
+                                                                   : "pending";
+  row.emplace_back("status", status);
+  const std::vector<std::string> metrics = {
+      "laps_completed", "crashed",       "lap_times_s",   "flying_lap_mean_s",
+      "best_lap_s",    "max_violation_m", "rmse_vy",     "rmse_yaw_rate",
+      "solve_ms_mean", "solve_ms_p99",  "solve_ms_max",  "gp_nn_rmse_dvy",
+      "gp_nn_rmse_dyaw_rate", "wall_time_s", "reason"};
+  std::map<std::string, std::string> m;
+  if (record.state == RunRecord::State::kDone) {
+    const RunSummary s = loadRunSummary((fs::path(runDirectory(out_dir, run)) / "race").string());
+    m["laps_completed"] = std::to_string(s.lap_times_s.size()) + "/" + std::to_string(s.laps_requested);
+    m["crashed"] = s.crashed ? "yes" : "no";
+    for (const double lap : s.lap_times_s) {
+      m["lap_times_s"] += (m["lap_times_s"].empty() ? "" : " ") + number(lap, 2);
+    }
+    if (!s.lap_times_s.empty()) {
+      m["flying_lap_mean_s"] = number(s.flyingLapMean(), 3);
+      m["best_lap_s"] = number(*std::min_element(s.lap_times_s.begin(), s.lap_times_s.end()), 2);
+    }
+    m["max_violation_m"] = number(s.max_track_violation_m, 3);
+    m["rmse_vy"] = number(s.one_step_rmse_vy, 4);
+    m["rmse_yaw_rate"] = number(s.one_step_rmse_yaw_rate, 4);
+    m["solve_ms_mean"] = number(s.solve_ms_mean, 2);
+    m["solve_ms_p99"] = number(s.solve_ms_p99, 2);
+    m["solve_ms_max"] = number(s.solve_ms_max, 2);
+    const fs::path train = fs::path(runDirectory(out_dir, run)) / "gp" / "train_report.json";
+    if (fs::exists(train)) {
+      const nlohmann::json report = readJsonFile(train.string());
+      const JsonFieldReader r(train.string());
+      const nlohmann::json& nn = r.member(r.member(report, "rmse", ""), "nn", "rmse");
+      m["gp_nn_rmse_dvy"] = number(r.number(r.member(nn, "dvy", "rmse.nn"), "rmse.nn.dvy", false), 3);
+      m["gp_nn_rmse_dyaw_rate"] =
+          number(r.number(r.member(nn, "dyaw_rate", "rmse.nn"), "rmse.nn.dyaw_rate", false), 3);
+    }
+  }
+  if (record.state != RunRecord::State::kPending) m["wall_time_s"] = number(record.wall_time_s, 1);
+  m["reason"] = record.reason;
+  for (const std::string& key : metrics) row.emplace_back(key, m[key]);
+  return row;
+}
+
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+std::string markdownField(const std::string& text) {
+  std::string escaped;
+  for (const char c : text) escaped += c == '|' ? std::string("\\|") : std::string(1, c);
+  return escaped.empty() ? "-" : escaped;
+}
+
+}  // namespace
+
+void writeCampaignTable(const Campaign& campaign, const std::string& out_dir) {
+  std::vector<TableRow> rows;
+  for (const CampaignRun& run : campaign.runs) rows.push_back(tableRow(campaign, out_dir, run));
+  writeFileAtomically((fs::path(out_dir) / "table.csv").string(), [&](std::ostream& out) {
+    for (std::size_t c = 0; c < rows.front().size(); ++c) {
+      out << (c ? "," : "") << csvField(rows.front()[c].first);
+    }
+    out << '\n';
+    for (const TableRow& row : rows) {
+      for (std::size_t c = 0; c < row.size(); ++c) out << (c ? "," : "") << csvField(row[c].second);
+      out << '\n';
+    }
+  });
+  writeFileAtomically((fs::path(out_dir) / "table.md").string(), [&](std::ostream& out) {
+    out << "# Campaign " << campaign.name << "\n\n" << campaign.runs.size() << " runs of "
+        << campaign.source << ".\n\n|";
+    for (const auto& [name, value] : rows.front()) out << ' ' << markdownField(name) << " |";
+    out << "\n|";
+    for (std::size_t c = 0; c < rows.front().size(); ++c) out << "---|";
+    out << '\n';
+    for (const TableRow& row : rows) {
+      out << '|';
+      for (const auto& [name, value] : row) out << ' ' << markdownField(value) << " |";
+      out << '\n';
+    }
+  });
+}
+
+}  // namespace kart::experiments

@@ -1,0 +1,96 @@
+#include "experiments/child_process.h"
+
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <stdexcept>
+
+namespace kart::experiments {
+namespace {
+
+ExitStatus fromWaitStatus(int status) {
+  ExitStatus exit;
+  if (WIFSIGNALED(status)) {
+    exit.signal = WTERMSIG(status);
+  } else {
+    exit.code = WEXITSTATUS(status);
+  }
+  return exit;
+}
+
+}  // namespace
+
+std::string ExitStatus::describe() const {
+  if (signal != 0) {
+    return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+  }
+  return "exit code " + std::to_string(code);
+}
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path) {
+  std::vector<char*> args;
+  std::vector<std::string> copies = argv;
+  for (std::string& a : copies) args.push_back(a.data());
+  args.push_back(nullptr);
+  const pid_t parent = getpid();
+  pid_ = fork();
+  if (pid_ < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
+  if (pid_ == 0) {
+    // The child: only async-signal-safe calls until exec.
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(127);  // the parent died before prctl took effect
+    const int null_fd = open("/dev/null", O_RDONLY);
+    if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
+    if (!log_path.empty()) {
+      const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      if (log_fd < 0) _exit(126);
+      dup2(log_fd, STDOUT_FILENO);
+      dup2(log_fd, STDERR_FILENO);
+    }
+    execv(args[0], args.data());
+    const char message[] = "cannot execute the program\n";
+    (void)!write(STDERR_FILENO, message, sizeof message - 1);
+    _exit(127);
+  }
+  setpgid(pid_, pid_);  // also here, so that signalGroup works before the child ran
+}
+
+ChildProcess::~ChildProcess() {
+  if (!status_) {
+    signalGroup(SIGKILL);
+    wait();
+  }
+}
+
+std::optional<ExitStatus> ChildProcess::poll() {
+  if (status_) return status_;
+  int status = 0;
+  const pid_t done = waitpid(pid_, &status, WNOHANG);
+  if (done == pid_) status_ = fromWaitStatus(status);
+  return status_;
+}
+
+ExitStatus ChildProcess::wait() {
+  while (!status_) {
+    int status = 0;
+    const pid_t done = waitpid(pid_, &status, 0);
+    if (done == pid_) {
+      status_ = fromWaitStatus(status);
+    } else if (done < 0 && errno != EINTR) {
+      status_ = ExitStatus{127, 0};
+    }
+  }
+  return *status_;
+}
+
+void ChildProcess::signalGroup(int signal) const {
+  if (!status_) kill(-pid_, signal);
+}
+
+}  // namespace kart::experiments

@@ -1,0 +1,47 @@
+#pragma once
+// A child process for the campaign's local pool: run in its own process group (so that a
+// timeout stops all it started), with its output appended to a log file, and killed if
+// this process dies first (Linux's PR_SET_PDEATHSIG), so that a killed campaign leaves no
+// run writing behind it.
+
+#include <sys/types.h>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kart::experiments {
+
+/// How a child ended.
+struct ExitStatus {
+  int code = 0;    ///< its exit code (when it exited)
+  int signal = 0;  ///< the signal that ended it, 0 if it exited
+
+  bool success() const { return signal == 0 && code == 0; }
+  /// "exit code 2", "killed by signal 9 (Killed)".
+  std::string describe() const;
+};
+
+/// A running program. Destroying a still running one kills its process group.
+class ChildProcess {
+ public:
+  /// Starts argv[0] (a path) with `argv`; stdout and stderr go to `log_path` (appended) or,
+  /// if empty, to this process's. Throws std::runtime_error if it cannot fork.
+  ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  /// Its status if it has ended (reaped), without waiting.
+  std::optional<ExitStatus> poll();
+  /// Waits until it ends.
+  ExitStatus wait();
+  /// Sends `signal` to its process group (SIGTERM to ask, SIGKILL to make it stop).
+  void signalGroup(int signal) const;
+
+ private:
+  pid_t pid_ = -1;
+  std::optional<ExitStatus> status_;
+};
+
+}  // namespace kart::experiments
