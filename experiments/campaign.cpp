@@ -107,7 +107,8 @@ class FileChecker {
       loadTrack(c.track, options);
     }
     if (!c.kart.empty() && karts_.insert(c.kart).second) loadKartParams(c.kart);
-    if (c.collect_laps == 0 && c.race.controller == "gp" && models_.insert(c.race.gp_model).second) {
+    if (c.collect_laps == 0 && c.race.controller == "gp" &&
+        models_.insert(c.race.gp_model).second) {
       loadGpModel(c.race.gp_model);
     }
   }
@@ -128,13 +129,14 @@ std::vector<Setting> readSettings(const YAML::Node& map, const std::set<std::str
 }  // namespace
 
 std::string CampaignRun::label() const {
-  std::string text = id;
   std::string detail = name;
   for (const auto& [key, value] : settings) {
-    if (key == "name") continue;
-    detail += (detail.empty() ? "" : ", ") + key + "=" + value;
+    if (!detail.empty()) detail += ", ";
+    detail += key;
+    detail += '=';
+    detail += value;
   }
-  return detail.empty() ? text : text + ": " + detail;
+  return detail.empty() ? id : id + ": " + detail;
 }
 
 Campaign loadCampaign(const std::string& path) {
@@ -158,7 +160,8 @@ Campaign loadCampaign(const std::string& path) {
     if (root["timeout_s"]) campaign.timeout_s = root["timeout_s"].as<double>();
     if (root["jobs"]) campaign.jobs = root["jobs"].as<int>();
   } catch (const YAML::Exception& e) {
-    throw InputError(path, e.mark.line + 1, "", "expected name: text, timeout_s: number, jobs: integer");
+    throw InputError(path, e.mark.line + 1, "",
+                     "expected name: text, timeout_s: number, jobs: integer");
   }
   if (!(campaign.timeout_s > 0.0)) {
     throw InputError(path, lineOf(root["timeout_s"]), "timeout_s", "must be positive");
@@ -189,7 +192,9 @@ Campaign loadCampaign(const std::string& path) {
       }
       std::string name = "case" + std::to_string(i);
       if (item["name"]) {
-        if (!item["name"].IsScalar()) throw InputError(path, lineOf(item["name"]), "name", "expected text");
+        if (!item["name"].IsScalar()) {
+          throw InputError(path, lineOf(item["name"]), "name", "expected text");
+        }
         name = item["name"].Scalar();
       }
       if (!names.insert(name).second) {
@@ -204,7 +209,9 @@ Campaign loadCampaign(const std::string& path) {
   std::vector<Setting> sweep_keys;
   std::vector<std::vector<YAML::Node>> sweep_values;
   if (const YAML::Node sweep = root["sweep"]) {
-    if (!sweep.IsMap()) throw InputError(path, lineOf(sweep), "sweep", "expected a mapping of lists");
+    if (!sweep.IsMap()) {
+      throw InputError(path, lineOf(sweep), "sweep", "expected a mapping of lists");
+    }
     for (const auto& entry : sweep) {
       const Setting key{entry.first.as<std::string>(), {}, lineOf(entry.first)};
       if (!entry.second.IsSequence() || entry.second.size() == 0) {
@@ -216,16 +223,16 @@ Campaign loadCampaign(const std::string& path) {
       sweep_values.push_back(values);
     }
   }
-  auto addSwept = [&](const std::string& key) {
+  auto add_swept = [&](const std::string& key) {
     if (std::find(campaign.swept_keys.begin(), campaign.swept_keys.end(), key) ==
         campaign.swept_keys.end()) {
       campaign.swept_keys.push_back(key);
     }
   };
   for (const auto& [name, settings] : cases) {
-    for (const Setting& s : settings) addSwept(s.key);
+    for (const Setting& s : settings) add_swept(s.key);
   }
-  for (const Setting& s : sweep_keys) addSwept(s.key);
+  for (const Setting& s : sweep_keys) add_swept(s.key);
 
   std::size_t combinations = 1;
   for (const auto& values : sweep_values) combinations *= values.size();
@@ -251,7 +258,8 @@ Campaign loadCampaign(const std::string& path) {
                              "set by both case '" + name + "' and the sweep");
           }
         }
-        settings.push_back(Setting{sweep_keys[k].key, sweep_values[k][picks[k]], sweep_keys[k].line});
+        settings.push_back(
+            Setting{sweep_keys[k].key, sweep_values[k][picks[k]], sweep_keys[k].line});
       }
       CampaignRun run;
       std::ostringstream id;
@@ -349,14 +357,15 @@ TableRow tableRow(const Campaign& campaign, const std::string& out_dir, const Ca
                                                                    : "pending";
   row.emplace_back("status", status);
   const std::vector<std::string> metrics = {
-      "laps_completed", "crashed",       "lap_times_s",   "flying_lap_mean_s",
-      "best_lap_s",    "max_violation_m", "rmse_vy",     "rmse_yaw_rate",
-      "solve_ms_mean", "solve_ms_p99",  "solve_ms_max",  "gp_nn_rmse_dvy",
-      "gp_nn_rmse_dyaw_rate", "wall_time_s", "reason"};
+      "laps_completed",       "crashed",         "lap_times_s",  "flying_lap_mean_s",
+      "best_lap_s",           "max_violation_m", "rmse_vy",      "rmse_yaw_rate",
+      "solve_ms_mean",        "solve_ms_p99",    "solve_ms_max", "gp_nn_rmse_dvy",
+      "gp_nn_rmse_dyaw_rate", "wall_time_s",     "reason"};
   std::map<std::string, std::string> m;
   if (record.state == RunRecord::State::kDone) {
     const RunSummary s = loadRunSummary((fs::path(runDirectory(out_dir, run)) / "race").string());
-    m["laps_completed"] = std::to_string(s.lap_times_s.size()) + "/" + std::to_string(s.laps_requested);
+    m["laps_completed"] =
+        std::to_string(s.lap_times_s.size()) + "/" + std::to_string(s.laps_requested);
     m["crashed"] = s.crashed ? "yes" : "no";
     for (const double lap : s.lap_times_s) {
       m["lap_times_s"] += (m["lap_times_s"].empty() ? "" : " ") + number(lap, 2);
@@ -376,7 +385,8 @@ TableRow tableRow(const Campaign& campaign, const std::string& out_dir, const Ca
       const nlohmann::json report = readJsonFile(train.string());
       const JsonFieldReader r(train.string());
       const nlohmann::json& nn = r.member(r.member(report, "rmse", ""), "nn", "rmse");
-      m["gp_nn_rmse_dvy"] = number(r.number(r.member(nn, "dvy", "rmse.nn"), "rmse.nn.dvy", false), 3);
+      m["gp_nn_rmse_dvy"] =
+          number(r.number(r.member(nn, "dvy", "rmse.nn"), "rmse.nn.dvy", false), 3);
       m["gp_nn_rmse_dyaw_rate"] =
           number(r.number(r.member(nn, "dyaw_rate", "rmse.nn"), "rmse.nn.dyaw_rate", false), 3);
     }
@@ -416,8 +426,8 @@ void writeCampaignTable(const Campaign& campaign, const std::string& out_dir) {
     }
   });
   writeFileAtomically((fs::path(out_dir) / "table.md").string(), [&](std::ostream& out) {
-    out << "# Campaign " << campaign.name << "\n\n" << campaign.runs.size() << " runs of "
-        << campaign.source << ".\n\n|";
+    out << "# Campaign " << campaign.name << "\n\n"
+        << campaign.runs.size() << " runs of " << campaign.source << ".\n\n|";
     for (const auto& [name, value] : rows.front()) out << ' ' << markdownField(name) << " |";
     out << "\n|";
     for (std::size_t c = 0; c < rows.front().size(); ++c) out << "---|";

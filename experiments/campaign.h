@@ -33,11 +33,11 @@ struct CampaignRun {
 
 /// A campaign as planned from its config file.
 struct Campaign {
-  std::string source;      ///< the config file
-  std::string name;        ///< its `name`, else the file's stem
-  double timeout_s = 3600.0;  ///< a run still going after this is stopped and failed [s]
-  int jobs = 1;               ///< local workers (kart campaign --jobs overrides)
-  bool has_cases = false;     ///< whether the config lists cases (the table shows names)
+  std::string source;                   ///< the config file
+  std::string name;                     ///< its `name`, else the file's stem
+  double timeout_s = 3600.0;            ///< a run still going after this is stopped and failed [s]
+  int jobs = 1;                         ///< local workers (kart campaign --jobs overrides)
+  bool has_cases = false;               ///< whether the config lists cases (the table shows names)
   std::vector<std::string> swept_keys;  ///< every key a case or the sweep sets, in order
   std::vector<CampaignRun> runs;
 };
@@ -67,9 +67,9 @@ void writeFailedRun(const std::string& out_dir, const CampaignRun& run, const st
 
 /// How `runCampaignLocally` runs.
 struct LocalRunOptions {
-  int jobs = 1;             ///< runs at once
-  double timeout_s = 0.0;   ///< > 0: overrides the campaign's timeout_s
-  bool retry_failed = false;  ///< run failed runs again (else they stay recorded as failed)
+  int jobs = 1;                 ///< runs at once
+  double timeout_s = 0.0;       ///< > 0: overrides the campaign's timeout_s
+  bool retry_failed = false;    ///< run failed runs again (else they stay recorded as failed)
   std::string kart_executable;  ///< the `kart` to run `kart experiment` with
   /// Shows progress (tty: a bar with ETA; else a line per finished run).
   bool show_progress = true;
@@ -77,8 +77,8 @@ struct LocalRunOptions {
 
 /// What a local campaign did.
 struct LocalRunSummary {
-  int already_done = 0;  ///< runs found complete (or failed) and skipped
-  int ran = 0, failed = 0;  ///< runs started now, and how many of all runs are failed
+  int already_done = 0;      ///< runs found complete (or failed) and skipped
+  int ran = 0, failed = 0;   ///< runs started now, and how many of all runs are failed
   bool interrupted = false;  ///< stopped by SIGINT/SIGTERM; running runs were stopped
 };
 

@@ -55,11 +55,11 @@ void runCampaign(const CampaignOptions& options) {
       experiments::runCampaignLocally(campaign, options.out, run);
   if (summary.interrupted) throw ExitCode{130};
   const bool figures_ok = !options.figures || drawFigures(campaign, options.out);
-  std::cout << "campaign " << campaign.name << ": " << campaign.runs.size() - summary.failed
-            << "/" << campaign.runs.size() << " runs done (" << summary.ran << " run now, "
-            << summary.already_done << " found done or failed), " << summary.failed
-            << " failed -> " << options.out << "/table.md, table.csv"
-            << (options.figures ? ", figures/" : "") << "\n";
+  std::cout << "campaign " << campaign.name << ": " << campaign.runs.size() - summary.failed << "/"
+            << campaign.runs.size() << " runs done (" << summary.ran << " run now, "
+            << summary.already_done << " found done or failed), " << summary.failed << " failed -> "
+            << options.out << "/table.md, table.csv" << (options.figures ? ", figures/" : "")
+            << "\n";
   if (summary.failed > 0) {
     std::cerr << "kart: campaign: " << summary.failed << " run(s) failed; their reasons are in "
               << options.out << "/table.md (kart campaign --retry-failed runs them again)\n";
@@ -86,16 +86,18 @@ void runExperimentCommand(const ExperimentOptions& options) {
 void registerCampaignCommands(CLI::App& app) {
   auto campaign = std::make_shared<CampaignOptions>();
   CLI::App* command = app.add_subcommand(
-      "campaign", "run a sweep of experiments in parallel, resumable: DIR/table.md, table.csv, "
-                  "figures/");
+      "campaign",
+      "run a sweep of experiments in parallel, resumable: DIR/table.md, table.csv, "
+      "figures/");
   command->add_option("--config", campaign->config, "campaign YAML (docs/campaigns.md)")
       ->required();
   command->add_option("--out", campaign->out, "campaign directory (started again: resumes)")
       ->required();
   command->add_option("--jobs", campaign->jobs, "runs at once (default: the config's jobs, 1)")
       ->check(CLI::PositiveNumber);
-  command->add_option("--timeout", campaign->timeout_s,
-                      "seconds a run may take (default: the config's timeout_s)")
+  command
+      ->add_option("--timeout", campaign->timeout_s,
+                   "seconds a run may take (default: the config's timeout_s)")
       ->check(CLI::PositiveNumber);
   command->add_flag("--retry-failed", campaign->retry_failed, "run the failed runs again");
   command->add_flag("!--no-figures", campaign->figures, "write the table only");

@@ -33,8 +33,9 @@ std::string ExitStatus::describe() const {
 }
 
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path) {
-  std::vector<char*> args;
   std::vector<std::string> copies = argv;
+  std::vector<char*> args;
+  args.reserve(copies.size() + 1);
   for (std::string& a : copies) args.push_back(a.data());
   args.push_back(nullptr);
   const pid_t parent = getpid();

@@ -83,9 +83,8 @@ void runExperiment(const ExperimentConfig& given, const std::string& source,
 
   if (config.collect_laps > 0) {
     const std::string train_dir = (out / "data_train").string();
-    const CollectOutcome train_data = collectData(track, params, config.collect,
-                                                  config.collect_laps, config.collect_seed,
-                                                  train_dir);
+    const CollectOutcome train_data = collectData(
+        track, params, config.collect, config.collect_laps, config.collect_seed, train_dir);
     std::cout << "experiment: collected " << train_data.samples.size() << " samples in "
               << train_data.race.lap_times_s.size() << "/" << config.collect_laps << " laps"
               << std::endl;
@@ -93,10 +92,10 @@ void runExperiment(const ExperimentConfig& given, const std::string& source,
     if (config.validation_laps > 0) {
       const std::string validation_dir = (out / "data_validation").string();
       const CollectOutcome validation =
-          collectData(track, params, config.collect, config.validation_laps,
-                      config.validation_seed, validation_dir);
-      std::cout << "experiment: collected " << validation.samples.size()
-                << " validation samples" << std::endl;
+          collectData(track, params, config.collect, config.validation_laps, config.validation_seed,
+                      validation_dir);
+      std::cout << "experiment: collected " << validation.samples.size() << " validation samples"
+                << std::endl;
       validation_path = validation_dir + "/dataset.csv";
     }
     const TrainReport report = trainGpModel(loadGpData(train_dir + "/dataset.csv"),

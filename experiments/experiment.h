@@ -16,8 +16,8 @@ namespace kart::experiments {
 /// Everything one experiment does. Paths are as given (relative to the working directory).
 struct ExperimentConfig {
   std::string track = "tracks/indoor180.csv";  ///< track file (racetrack-database CSV)
-  std::string kart;                 ///< kart parameter YAML; "": the built-in parameters
-  bool allow_self_crossing = false;  ///< accept a centre line that crosses itself
+  std::string kart;                            ///< kart parameter YAML; "": the built-in parameters
+  bool allow_self_crossing = false;            ///< accept a centre line that crosses itself
   /// How the plant differs from the nominal model: one plant for every stage, so this is
   /// what collect.race.sim.mismatch and race.sim.mismatch are set to (set it here only).
   sim::MismatchConfig mismatch;

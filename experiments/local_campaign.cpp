@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <deque>
 #include <filesystem>
@@ -49,7 +50,7 @@ class StopSignals {
 
  private:
   static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
-  struct sigaction old_[3] {};
+  struct sigaction old_[3]{};
 };
 
 /// An exclusive lock on DIR/.lock for the campaign's lifetime (released by the kernel when
@@ -85,7 +86,7 @@ std::string lastLine(const std::string& path) {
 }
 
 std::string duration(double seconds) {
-  const int s = static_cast<int>(seconds + 0.5);
+  const auto s = static_cast<int>(std::lround(seconds));
   std::ostringstream out;
   if (s >= 3600) out << s / 3600 << " h ";
   if (s >= 60) out << (s / 60) % 60 << " min ";
@@ -220,9 +221,9 @@ LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& 
       }
       ++finished;
       finished_seconds += elapsed;
-      report("campaign: run " + run.label() + (outcome.empty() ? ": done" : ": FAILED, " + outcome) +
-             " (" + duration(elapsed) + ", " + std::to_string(finished) + "/" +
-             std::to_string(to_run) + ")");
+      report("campaign: run " + run.label() +
+             (outcome.empty() ? ": done" : ": FAILED, " + outcome) + " (" + duration(elapsed) +
+             ", " + std::to_string(finished) + "/" + std::to_string(to_run) + ")");
       writeCampaignTable(campaign, out_dir);
       it = active.erase(it);
     }

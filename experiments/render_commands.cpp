@@ -2,10 +2,10 @@
 
 #include <chrono>
 #include <cstdio>
-#include <string>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "common/input_error.h"
 #include "experiments/commands.h"

@@ -190,9 +190,8 @@ void writeTrainOutputs(const TrainReport& report, const std::string& model_path)
   const std::filesystem::path directory = out.parent_path().empty() ? "." : out.parent_path();
   std::filesystem::create_directories(directory);
   saveGpModel(model_path, report.model);
-  writeFileAtomically((directory / "train_report.json").string(), [&](std::ostream& file) {
-    file << trainReportJson(report).dump(2) << '\n';
-  });
+  writeFileAtomically((directory / "train_report.json").string(),
+                      [&](std::ostream& file) { file << trainReportJson(report).dump(2) << '\n'; });
   const std::string markdown = trainReportMarkdown(report);
   writeFileAtomically((directory / "train_report.md").string(),
                       [&](std::ostream& file) { file << markdown; });

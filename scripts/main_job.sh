@@ -1,75 +1,107 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine, builds, and runs the main job (the README's first
-# command): the paper's simulation study on the default track. It describes the track,
-# computes its minimum-curvature reference line, runs the simulator's open-loop manoeuvres
-# (straight-line acceleration, step steer, ramp steer), races three laps with the nominal
-# NMPC, collects GP data and trains the GP (Tab. sim_comp_err), races three laps with the
-# LbNMPC and compares the two (Sec. sim, Tab. RMSE_simulation), all with the default solver
-# (the real-time iteration), races a grey-box GP (nominal model + GP residual) beside them,
-# draws the paper's figures, renders lap videos, races nominal and GP again with Ipopt to
-# compare the solvers, then repeats collect, train, race and compare under a large model
-# mismatch (the nominal controller with either solver); all into results/ (about 20 min,
-# half of it the build).
+# command): the paper's simulation study on the default track, indoor180, into results/.
+#  1. the track's statistics and its minimum-curvature reference line;
+#  2. the simulator's open-loop manoeuvres (straight-line acceleration, step and ramp steer);
+#  3. three laps with the nominal NMPC;
+#  4. GP data: ten randomised laps, and three more with another seed for validation;
+#  5. the GP trained (SoD, NN) with its accelerations RMSE beside the paper's (Tab. sim_comp_err);
+#  6. three laps with the LbNMPC, and with a grey-box GP (nominal model + GP of its residual);
+#  7. the races side by side with the paper's lap times, one-step RMSE, solve times;
+#  8. the paper's figures of the races and of the GP's fit, and lap videos;
+#  9. nominal and GP raced again with Ipopt instead of the real-time iteration;
+# 10. the mismatch study as a campaign on two workers (experiments/configs/mismatch.yaml).
+# About 9 minutes after the build on a 2-core machine (the build: about 8 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh release
 kart=build/release/experiments/kart
+track=tracks/indoor180.csv
 mkdir -p results
-"$kart" track info --track tracks/indoor180.csv
-"$kart" track raceline --track tracks/indoor180.csv --out results/indoor180_raceline.csv
+begin=$(date +%s)
+step=0
+steps=10
+say() {
+  step=$((step + 1))
+  local t=$(($(date +%s) - begin))
+  printf '\n== main job %d/%d (%d:%02d): %s\n' "$step" "$steps" $((t / 60)) $((t % 60)) "$*"
+}
+
+say "the track and its reference line"
+"$kart" track info --track "$track"
+"$kart" track raceline --track "$track" --out results/indoor180_raceline.csv
+
+say "open-loop manoeuvres in the simulator"
 for manoeuvre in straight_acceleration step_steer ramp_steer; do
   "$kart" sim --commands "experiments/manoeuvres/$manoeuvre.csv" --out "results/sim_$manoeuvre"
 done
-"$kart" race --track tracks/indoor180.csv --controller nominal --laps 3 --out results/race_nominal_indoor180
-# The GP: data from ten randomised laps, validation from three more with another seed.
-"$kart" collect --track tracks/indoor180.csv --laps 10 --seed 1 --out results/data_train
-"$kart" collect --track tracks/indoor180.csv --laps 3 --seed 2 --out results/data_validation
+
+say "three laps with the nominal NMPC"
+"$kart" race --track "$track" --controller nominal --laps 3 --out results/race_nominal_indoor180
+
+say "GP data: ten randomised laps (seed 1), three for validation (seed 2)"
+"$kart" collect --track "$track" --laps 10 --seed 1 --out results/data_train
+"$kart" collect --track "$track" --laps 3 --seed 2 --out results/data_validation
+
+say "training the GP (Tab. sim_comp_err)"
 "$kart" train --data results/data_train/dataset.csv --validation results/data_validation/dataset.csv \
   --out results/gp/model.json
-"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --laps 3 \
+
+say "three laps with the LbNMPC, and with the grey box"
+"$kart" race --track "$track" --controller gp --gp results/gp/model.json --laps 3 \
   --out results/race_gp_indoor180
-# Past the paper: the grey box, a GP of what the nominal model gets wrong, on the same data.
 printf 'prior: nominal\n' >results/train_grey_box.yaml
 "$kart" train --data results/data_train/dataset.csv --validation results/data_validation/dataset.csv \
   --config results/train_grey_box.yaml --out results/gp_grey_box/model.json
-"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp_grey_box/model.json \
-  --laps 3 --out results/race_gp_grey_box_indoor180
+"$kart" race --track "$track" --controller gp --gp results/gp_grey_box/model.json --laps 3 \
+  --out results/race_gp_grey_box_indoor180
+
+say "the races beside the paper's (Sec. sim, Tab. RMSE_simulation)"
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
   results/race_gp_grey_box_indoor180 --out results/compare_indoor180.md
-# The paper's figures and tables of the three runs and of the GP's fit, and lap videos
-# (chase camera, 1280x720, 30 fps) of both controllers.
+
+say "the paper's figures, and lap videos (chase camera, 1280x720, 30 fps)"
 "$kart" report --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
   results/race_gp_grey_box_indoor180 --labels nominal "GP (black box)" "GP (grey box)" \
   --model results/gp/model.json --data results/data_validation/dataset.csv \
   --out results/report_indoor180
-for run in race_nominal_indoor180 race_gp_indoor180; do
+for run in race_gp_indoor180 race_nominal_indoor180; do
   "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
 done
-# The solvers: the same two races with Ipopt solving the whole NLP every step.
-"$kart" race --track tracks/indoor180.csv --controller nominal --solver ipopt --laps 3 \
+
+say "the solvers: both controllers again with Ipopt on the whole NLP every step"
+"$kart" race --track "$track" --controller nominal --solver ipopt --laps 3 \
   --out results/race_nominal_ipopt_indoor180
-"$kart" race --track tracks/indoor180.csv --controller gp --gp results/gp/model.json --solver ipopt \
+"$kart" race --track "$track" --controller gp --gp results/gp/model.json --solver ipopt \
   --laps 3 --out results/race_gp_ipopt_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
   results/race_gp_indoor180 results/race_gp_ipopt_indoor180 --out results/compare_solvers_indoor180.md
 
-# The mismatch study: a plant with 15 % less grip and its CoG 5 cm back. The collecting
-# driver believes in less grip so that it survives (configs/collect_large_mismatch.yaml).
-large=(--mismatch configs/mismatch_large.yaml)
-collect_large=(--config configs/collect_large_mismatch.yaml "${large[@]}")
-"$kart" collect --track tracks/indoor180.csv --laps 10 --seed 1 "${collect_large[@]}" \
-  --out results/mismatch_large/data_train
-"$kart" collect --track tracks/indoor180.csv --laps 3 --seed 2 "${collect_large[@]}" \
-  --out results/mismatch_large/data_validation
-"$kart" train --data results/mismatch_large/data_train/dataset.csv \
-  --validation results/mismatch_large/data_validation/dataset.csv --out results/mismatch_large/gp/model.json
-"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --out results/mismatch_large/race_nominal
-"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --solver ipopt \
-  --out results/mismatch_large/race_nominal_ipopt
-"$kart" race --track tracks/indoor180.csv --laps 3 "${large[@]}" --controller gp \
-  --gp results/mismatch_large/gp/model.json --out results/mismatch_large/race_gp
-"$kart" compare --runs results/mismatch_large/race_nominal results/mismatch_large/race_nominal_ipopt \
-  results/mismatch_large/race_gp \
-  --out results/mismatch_large/compare.md
-echo "results are in $(pwd)/results"
+say "the mismatch study, a campaign on two workers"
+# A failed run is in the table; the main job goes on.
+"$kart" campaign --config experiments/configs/mismatch.yaml --out results/campaigns/mismatch \
+  --jobs 2 || echo "main job: a mismatch run failed; see results/campaigns/mismatch/table.md"
+
+t=$(($(date +%s) - begin))
+cat >results/README.md <<INDEX
+# Results of the main job
+
+Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after the build.
+
+| what | where |
+|---|---|
+| the GP's accelerations RMSE beside the paper's (Tab. sim_comp_err) | gp/train_report.md |
+| lap times, one-step RMSE, solve times beside the paper's (Sec. sim, Tab. RMSE_simulation) | compare_indoor180.md |
+| the same races with Ipopt against the real-time iteration | compare_solvers_indoor180.md |
+| the paper's figures (lines, speed, sideslip, commands, gg, a corner, the GP's fit) and tables | report_indoor180/ |
+| lap videos: the LbNMPC, the nominal NMPC | race_gp_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
+| the races (logs, plans, summaries) | race_*_indoor180/ |
+| the GP data and models | data_train/, data_validation/, gp/, gp_grey_box/ |
+| the mismatch study (default and large mismatch, both controllers, both solvers) | campaigns/mismatch/table.md, figures/ |
+| open-loop manoeuvres | sim_*/ |
+| the minimum-curvature reference line | indoor180_raceline.csv |
+INDEX
+echo
+echo "main job: done in $((t / 60)) min $((t % 60)) s after the build; results in $(pwd)/results:"
+sed -n '/^| what/,$p' results/README.md

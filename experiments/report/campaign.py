@@ -37,6 +37,12 @@ def save(figure, path):
     plt.close(figure)
 
 
+def together(rows, a, b):
+    """Whether settings a and b move in step: each value of one comes with one of the other."""
+    pairs = {(row[a], row[b]) for row in rows}
+    return len(pairs) == len({row[a] for row in rows}) == len({row[b] for row in rows})
+
+
 def figure_of(rows, key, others, out_dir):
     values = []
     for row in rows:
@@ -99,12 +105,20 @@ def main():
         if column not in rows[0]:
             fail(f"{args.table}: {column}: no such column")
     os.makedirs(args.out, exist_ok=True)
-    drawn = []
-    for key in variables:
-        if len({row[key] for row in rows}) < 2:
+    varying = [k for k in variables if len({row[k] for row in rows}) > 1]
+    drawn, drawn_keys = [], []
+    for key in varying:
+        # A setting that moves in step with one already drawn (a case's name and the values
+        # it sets) gets no figure of its own; of the others, one per group moving in step
+        # splits the lines.
+        if any(together(rows, key, k) for k in drawn_keys):
             continue
-        others = [k for k in variables if k != key and len({row[k] for row in rows}) > 1]
+        others = []
+        for k in varying:
+            if k != key and not together(rows, key, k) and not any(together(rows, k, o) for o in others):
+                others.append(k)
         drawn.append(figure_of(rows, key, others, args.out))
+        drawn_keys.append(key)
     print(f"campaign figures: {len(drawn)} -> {args.out}/" +
           (" (" + ", ".join(f"{d}.png" for d in drawn) + ")" if drawn else
            " (no setting takes two values)"))

@@ -24,9 +24,10 @@ const std::string kModel = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.
 class CampaignTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kart_campaign_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() /
+        ("kart_campaign_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -52,7 +53,8 @@ TEST_F(CampaignTest, RunsAreTheCasesTimesTheSweepInOrder) {
                                  "\n  laps: 2\n"
                                  "cases:\n"
                                  "  - name: nominal\n"
-                                 "  - {name: gp, race.controller: gp, race.gp_model: " + kModel +
+                                 "  - {name: gp, race.controller: gp, race.gp_model: " +
+                                 kModel +
                                  "}\n"
                                  "sweep:\n"
                                  "  race.sim.sensors.seed: [3, 4]\n"
@@ -87,10 +89,11 @@ TEST_F(CampaignTest, RunsAreTheCasesTimesTheSweepInOrder) {
 }
 
 TEST_F(CampaignTest, AMappingValueAndTheOnePlantReachEveryStage) {
-  const std::string path = write("base: {track: " + kTrack +
-                                 "}\n"
-                                 "sweep:\n"
-                                 "  mismatch: [{tyre_front_peak_scale: 0.85}, {mass_scale: 1.1}]\n");
+  const std::string path =
+      write("base: {track: " + kTrack +
+            "}\n"
+            "sweep:\n"
+            "  mismatch: [{tyre_front_peak_scale: 0.85}, {mass_scale: 1.1}]\n");
   const Campaign campaign = loadCampaign(path);
   ASSERT_EQ(campaign.runs.size(), 2u);
   EXPECT_FALSE(campaign.has_cases);
@@ -121,7 +124,8 @@ TEST_F(CampaignTest, BadConfigsNameTheFileLineAndKey) {
   test::expectInputError([&] { loadCampaign(path); },
                          {path, 3, "race.sim.mismatch", "under `mismatch:`"});
   path = write("base:\n  track: " + kTrack + "\n  race: {solver: qp}\n");
-  test::expectInputError([&] { loadCampaign(path); }, {path + " (race)", 0, "solver", "rti or ipopt"});
+  test::expectInputError([&] { loadCampaign(path); },
+                         {path + " (race)", 0, "solver", "rti or ipopt"});
   path = write("base:\n  track: /nonexistent/track.csv\n");
   test::expectInputError([&] { loadCampaign(path); },
                          {"/nonexistent/track.csv", 0, "", "cannot open"});
@@ -167,6 +171,26 @@ TEST_F(CampaignTest, ARunIsDoneOnlyWithItsOwnSpecAndResult) {
   EXPECT_NE(first.find("timed out after 5 s"), std::string::npos) << first;
   EXPECT_EQ(second.rfind("001,2,pending,", 0), 0u) << second;
   EXPECT_FALSE(std::getline(table, extra));
+}
+
+TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
+  // Their paths are relative to the working directory, as on the command line.
+  const fs::path before = fs::current_path();
+  fs::current_path(KART_SOURCE_DIR);
+  const std::vector<std::pair<std::string, std::size_t>> examples = {
+      {"paper_study", 2}, {"t_nn_sweep", 7}, {"grids", 6}, {"sensor_noise", 3}, {"mismatch", 5}};
+  for (const auto& [name, runs] : examples) {
+    const Campaign campaign = loadCampaign("experiments/configs/" + name + ".yaml");
+    EXPECT_EQ(campaign.name, name);
+    EXPECT_EQ(campaign.runs.size(), runs) << name;
+  }
+  const Campaign mismatch = loadCampaign("experiments/configs/mismatch.yaml");
+  ExperimentConfig large;
+  readConfigText(mismatch.runs[4].spec, "large, gp", large);
+  EXPECT_EQ(large.mismatch.tyre_front_peak_scale, 0.85);  // through a YAML alias
+  EXPECT_EQ(large.collect.randomisation.grip_scale_max, 0.85);
+  EXPECT_EQ(large.collect_laps, 10);
+  fs::current_path(before);
 }
 
 }  // namespace

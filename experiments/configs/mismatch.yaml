@@ -1,0 +1,30 @@
+# The mismatch study: the default plant (small mismatch) and the large one (15 % less grip,
+# CoG 5 cm back; configs/mismatch_large.yaml), each raced by the nominal NMPC and by the
+# LbNMPC trained on that plant, and the large one by the nominal NMPC with Ipopt too. Under the large mismatch the collecting driver believes in
+# less grip so that it survives (configs/collect_large_mismatch.yaml).
+#   kart campaign --config experiments/configs/mismatch.yaml --out results/campaigns/mismatch --jobs 2
+name: mismatch
+timeout_s: 3600
+base:
+  track: tracks/indoor180.csv
+  laps: 3
+cases:
+  - name: default, nominal
+  - name: default, gp
+    race.controller: gp
+    collect_laps: 10
+    validation_laps: 3
+  - name: large, nominal
+    mismatch: &large {yaw_inertia_scale: 1.05, tyre_front_peak_scale: 0.85,
+                      tyre_rear_peak_scale: 0.85, tyre_stiffness_scale: 0.95,
+                      tyre_curvature_e: 0.1, cog_forward_shift_m: -0.05}
+  - name: large, nominal, ipopt
+    mismatch: *large
+    race.solver: ipopt
+  - name: large, gp
+    mismatch: *large
+    race.controller: gp
+    collect_laps: 10
+    validation_laps: 3
+    collect.race.model_grip_scale: 0.8
+    collect.randomisation: {grip_scale_min: 0.7, grip_scale_max: 0.85, line_offset_max_m: 0.3}

@@ -1,0 +1,15 @@
+# The paper's simulation study (Sec. sim) as a campaign: on indoor180, the nominal NMPC and
+# the LbNMPC, whose GP is trained (SoD, local NN GPs of T_NN 30 / 50) on ten randomised,
+# perturbed laps and validated on three more with another seed; three laps each.
+#   kart campaign --config experiments/configs/paper_study.yaml --out results/campaigns/paper --jobs 2
+name: paper_study
+timeout_s: 3600
+base:
+  track: tracks/indoor180.csv
+  laps: 3
+cases:
+  - name: nominal
+  - name: gp
+    race.controller: gp
+    collect_laps: 10
+    validation_laps: 3
