@@ -1,5 +1,6 @@
 #include "controller/gp_interval_models.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "common/input_error.h"
@@ -14,6 +15,25 @@ void validateGpControllerSettings(const GpControllerSettings& s, const std::stri
   if (s.t_nn_dyaw_rate < 0) {
     throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
   }
+}
+
+double fastestDataSpeed(const GpModelFile& model) {
+  double fastest = 0.0;
+  for (const GpOutputModel* output : {&model.dvy, &model.dyaw_rate}) {
+    if (output->sod_inputs.rows() > 0) {
+      fastest = std::max(fastest, output->sod_inputs.col(0).maxCoeff());
+    }
+  }
+  return fastest;
+}
+
+OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
+                          const GpControllerSettings& settings) {
+  if (settings.speed_within_data) {
+    const double fastest = fastestDataSpeed(model);
+    ocp.bounds.vx_max = std::max(std::min(ocp.bounds.vx_max, fastest), 2.0 * ocp.bounds.vx_min);
+  }
+  return ocp;
 }
 
 /// The local GPs of one node: fixed neighbour sets between two selections.

@@ -22,14 +22,32 @@ struct GpControllerSettings {
   std::string mode = "nn";  ///< "nn": local GPs per node; "sod": the SoD GP everywhere
   int t_nn_dvy = 0;         ///< neighbours of the dvy GP; 0: the model file's (30 by default)
   int t_nn_dyaw_rate = 0;   ///< same for d yaw_rate/dt; 0: the file's (50 by default)
+  /// Plans no faster than the fastest vx in the model's data (its SoD inputs): beyond it a
+  /// GP only extrapolates, and a faster plan is one the kart cannot drive (docs/gp.md).
+  bool speed_within_data = true;
+  /// A step whose solve fails is planned with the nominal model instead (from the same warm
+  /// start), rather than by replaying the last plan (NmpcController::setBackup).
+  bool nominal_backup = true;
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("mode", mode, "nn (local GPs per shooting node, the paper's) or sod (the SoD GP)");
     v("t_nn_dvy", t_nn_dvy, "T_NN of dvy/dt; 0: the model file's");
     v("t_nn_dyaw_rate", t_nn_dyaw_rate, "T_NN of d yaw_rate/dt; 0: the model file's");
+    v("speed_within_data", speed_within_data,
+      "cap the OCP's vx_max at the fastest vx of the model's data (ours; false: the paper's)");
+    v("nominal_backup", nominal_backup,
+      "plan a step whose solve fails with the nominal model (ours; false: the paper's)");
   }
 };
+
+/// The fastest vx among the SoD inputs of both outputs of `model` [m/s].
+double fastestDataSpeed(const GpModelFile& model);
+
+/// The OCP settings the LbNMPC plans with: `ocp`, with bounds.vx_max capped at
+/// fastestDataSpeed(model) when settings.speed_within_data (and kept above vx_min).
+OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
+                          const GpControllerSettings& settings);
 
 /// Throws InputError naming `source` and the field for settings that make no GP controller.
 void validateGpControllerSettings(const GpControllerSettings& settings, const std::string& source);

@@ -27,6 +27,8 @@ std::string_view toString(CommandSource source) {
       return "solver";
     case CommandSource::kLaunch:
       return "launch";
+    case CommandSource::kBackup:
+      return "backup";
     case CommandSource::kFallback:
       return "fallback";
     case CommandSource::kSafeStop:
@@ -113,25 +115,43 @@ NmpcStep NmpcController::step(const Observation& observation) {
       last_command_.steer, last_command_.tv, 0.0;
   std::optional<OcpSolution> warm;
   if (previous_) warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
-  const auto begin = std::chrono::steady_clock::now();
-  ocp_.prepare(warm ? warm->primal : ocp_.coldStart(x0));
-  const double prepare_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  const SolveResult result = solver_.solve(ocp_, out.frenet.s, x0, warm ? &*warm : nullptr);
-  out.solve_status = result.status;
-  out.iterations = result.iterations;
-  out.solve_seconds = prepare_seconds + result.solve_seconds;
-  out.feedback_seconds = result.feedback_seconds;
-  out.rescued = result.rescued;
-
+  // Prepares `ocp` around the warm start (or a cold one) and solves it, adding the time and
+  // iterations to the step's.
+  auto solve = [&](Ocp& ocp, OcpSolver& solver) {
+    const auto begin = std::chrono::steady_clock::now();
+    ocp.prepare(warm ? warm->primal : ocp.coldStart(x0));
+    const double prepare_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+    SolveResult result = solver.solve(ocp, out.frenet.s, x0, warm ? &*warm : nullptr);
+    out.iterations += result.iterations;
+    out.solve_seconds += prepare_seconds + result.solve_seconds;
+    out.feedback_seconds += result.feedback_seconds;
+    out.rescued = out.rescued || result.rescued;
+    return result;
+  };
+  const auto usable = [&](const Ocp& ocp, const SolveResult& result) {
+    const bool converged_enough =
+        result.status == SolveStatus::kSolved ||
+        (result.status == SolveStatus::kIterationLimit &&
+         result.constraint_violation <= settings_.unconverged_violation_max);
+    const OcpTrajectory& plan = result.solution.primal;
+    return converged_enough && static_cast<int>(plan.x.size()) == ocp.intervals() + 1 &&
+           static_cast<int>(plan.u.size()) == ocp.intervals();
+  };
+  SolveResult result = solve(ocp_, solver_);
+  out.solve_status = result.status;  // the primary's, also when the backup plans
+  const Ocp* planner = &ocp_;
+  CommandSource source = CommandSource::kSolver;
+  if (!usable(ocp_, result)) {
+    if (backup_ocp_ == nullptr) return fail();
+    result = solve(*backup_ocp_, *backup_solver_);
+    if (!usable(*backup_ocp_, result)) return fail();
+    ++failures_;  // the primary's
+    ++backups_;
+    planner = backup_ocp_;
+    source = CommandSource::kBackup;
+  }
   const OcpTrajectory& plan = result.solution.primal;
-  const bool converged_enough =
-      result.status == SolveStatus::kSolved ||
-      (result.status == SolveStatus::kIterationLimit &&
-       result.constraint_violation <= settings_.unconverged_violation_max);
-  const bool usable = converged_enough && static_cast<int>(plan.x.size()) == ocp_.intervals() + 1 &&
-                      static_cast<int>(plan.u.size()) == ocp_.intervals();
-  if (!usable) return fail();
   consecutive_failures_ = 0;
   last_good_ = result.solution;
   last_good_time_ = observation.time;
@@ -141,10 +161,10 @@ NmpcStep NmpcController::step(const Observation& observation) {
     out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
   }
   out.plan = &last_good_->primal;
-  const StateVector predicted = ocp_.predict(out.frenet.s, x0, plan, settings_.control_period_s);
+  const StateVector predicted =
+      planner->predict(out.frenet.s, x0, plan, settings_.control_period_s);
   out.predicted_velocity = Eigen::Vector3d(predicted(kVx), predicted(kVy), predicted(kYawRate));
-  return finish(planCommand(last_good_->primal, settings_.control_period_s),
-                CommandSource::kSolver);
+  return finish(planCommand(last_good_->primal, settings_.control_period_s), source);
 }
 
 }  // namespace kart

@@ -54,11 +54,12 @@ void validateNmpcSettings(const NmpcSettings& settings, const std::string& sourc
 enum class CommandSource : std::uint8_t {
   kSolver,    ///< a fresh OCP solution
   kLaunch,    ///< the launch rule (below the launch speed)
+  kBackup,    ///< a fresh plan of the backup OCP (the primary's solve failed)
   kFallback,  ///< the last good plan, moved on (the solve failed)
   kSafeStop,  ///< brake, hold the steering (too many failures, or no plan to fall back on)
 };
 
-/// The source as a word for logs ("solver", "launch", "fallback", "safe_stop").
+/// The source as a word for logs ("solver", "launch", "backup", "fallback", "safe_stop").
 std::string_view toString(CommandSource source);
 
 /// What one control step did.
@@ -94,6 +95,17 @@ class NmpcController {
   /// Takes over a kart already moving under `in_force` (the commands are OCP states).
   void takeOver(const Command& in_force) { last_command_ = in_force; }
 
+  /// Plans with `ocp` and `solver` (e.g. the nominal model's, for a learned primary) in a
+  /// step whose primary solve fails, from the same warm start; both must outlive this and
+  /// `ocp` must have the primary's grid. A backup plan counts the primary's failure but not
+  /// towards the safe stop, and the next step warm-starts the primary from it.
+  void setBackup(Ocp& ocp, OcpSolver& solver) {
+    backup_ocp_ = &ocp;
+    backup_solver_ = &solver;
+  }
+  /// Steps the backup planned.
+  int backups() const { return backups_; }
+
   /// Failures so far, in a row, and whether the safe stop is latched.
   int failures() const { return failures_; }
   int consecutiveFailures() const { return consecutive_failures_; }
@@ -118,8 +130,11 @@ class NmpcController {
   double last_good_time_ = 0.0;             ///< the observation time it was made for
   std::optional<double> previous_solve_s_;  ///< s0 of the solution warm starts come from
   std::optional<OcpSolution> previous_;     ///< the solution warm starts come from
+  Ocp* backup_ocp_ = nullptr;
+  OcpSolver* backup_solver_ = nullptr;
   int failures_ = 0;
   int consecutive_failures_ = 0;
+  int backups_ = 0;
   bool safe_stop_ = false;
 };
 

@@ -50,6 +50,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
           {"fallbacks", o.fallbacks},
+          {"backups", o.backups},
           {"rescues", o.rescues},
           {"one_step_rmse",
            {{"vy", o.one_step_rmse(0)},
@@ -172,9 +173,17 @@ struct LapController {
                                  *gp, config.gp, Ocp::intervalCount(config.ocp), &nominal)
                            : nullptr),
         dynamics(wholeModel(), track),
-        ocp(config.ocp, dynamics, line, params, interval_models.get()),
+        ocp(gp ? gpOcpSettings(config.ocp, *gp, config.gp) : config.ocp, dynamics, line, params,
+            interval_models.get()),
         solver(makeSolver(config)),
-        controller(config.nmpc, ocp, *solver, params) {}
+        controller(config.nmpc, ocp, *solver, params) {
+    if (gp && config.gp.nominal_backup) {
+      backup_dynamics = std::make_unique<SpatialDynamics>(nominal, track);
+      backup_ocp = std::make_unique<Ocp>(ocp.settings(), *backup_dynamics, line, params);
+      backup_solver = makeSolver(config);
+      controller.setBackup(*backup_ocp, *backup_solver);
+    }
+  }
 
   static std::unique_ptr<OcpSolver> makeSolver(const RaceConfig& config) {
     if (config.solver == "rti") {
@@ -213,6 +222,10 @@ struct LapController {
   Ocp ocp;
   std::unique_ptr<OcpSolver> solver;
   NmpcController controller;
+  /// The gp controller's backup: the nominal model's OCP on the same grid, and its solver.
+  std::unique_ptr<SpatialDynamics> backup_dynamics;
+  std::unique_ptr<Ocp> backup_ocp;
+  std::unique_ptr<OcpSolver> backup_solver;
 };
 
 }  // namespace
@@ -272,7 +285,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     vehicle.send(step.command);
     have_prediction = step.predicted_velocity.has_value();
     if (have_prediction) prediction = step.predicted_velocity->tail<2>();
-    if (step.source == CommandSource::kSolver && step.plan != nullptr) {
+    if ((step.source == CommandSource::kSolver || step.source == CommandSource::kBackup) &&
+        step.plan != nullptr) {
       for (int j = 0; j <= lap->ocp.intervals(); ++j) {
         const double s = step.frenet.s + lap->ocp.nodeOffset(j);
         const CurveSample c = track.evaluate(s);
@@ -288,6 +302,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       }
     }
     if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
+    if (step.source == CommandSource::kBackup) ++outcome.backups;
     if (step.rescued) ++outcome.rescues;
 
     // Progress and laps from the true pose.

@@ -95,6 +95,7 @@ struct RaceOutcome {
   double max_track_violation_m = 0.0;
   int solver_failures = 0;
   int fallbacks = 0;
+  int backups = 0;  ///< steps the gp controller's nominal backup planned (its solve failed)
   int rescues = 0;  ///< solves the solver's rescue made (Ipopt's exact Hessian; RTI's Ipopt)
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;

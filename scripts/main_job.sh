@@ -6,7 +6,9 @@
 #  3. three laps with the nominal NMPC;
 #  4. GP data: ten randomised laps, and three more with another seed for validation;
 #  5. the GP trained (SoD, NN) with its accelerations RMSE beside the paper's (Tab. sim_comp_err);
-#  6. three laps with the LbNMPC, and with a grey-box GP (nominal model + GP of its residual);
+#  6. three laps with the LbNMPC, with a grey-box GP (nominal model + GP of its residual),
+#     and with the shipped GP model (models/gp/indoor180.json: see docs/gp.md for why a
+#     freshly trained GP may not race);
 #  7. the races side by side with the paper's lap times, one-step RMSE, solve times;
 #  8. the paper's figures of the races and of the GP's fit, and lap videos;
 #  9. nominal and GP raced again with Ipopt instead of the real-time iteration;
@@ -48,7 +50,7 @@ say "training the GP (Tab. sim_comp_err)"
 "$kart" train --data results/data_train/dataset.csv --validation results/data_validation/dataset.csv \
   --out results/gp/model.json
 
-say "three laps with the LbNMPC, and with the grey box"
+say "three laps with the LbNMPC, with the grey box, and with the shipped GP model"
 "$kart" race --track "$track" --controller gp --gp results/gp/model.json --laps 3 \
   --out results/race_gp_indoor180
 printf 'prior: nominal\n' >results/train_grey_box.yaml
@@ -56,17 +58,21 @@ printf 'prior: nominal\n' >results/train_grey_box.yaml
   --config results/train_grey_box.yaml --out results/gp_grey_box/model.json
 "$kart" race --track "$track" --controller gp --gp results/gp_grey_box/model.json --laps 3 \
   --out results/race_gp_grey_box_indoor180
+"$kart" race --track "$track" --controller gp --gp models/gp/indoor180.json --laps 3 \
+  --out results/race_gp_shipped_indoor180
 
 say "the races beside the paper's (Sec. sim, Tab. RMSE_simulation)"
 "$kart" compare --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
-  results/race_gp_grey_box_indoor180 --out results/compare_indoor180.md
+  results/race_gp_grey_box_indoor180 results/race_gp_shipped_indoor180 \
+  --out results/compare_indoor180.md
 
 say "the paper's figures, and lap videos (chase camera, 1280x720, 30 fps)"
 "$kart" report --runs results/race_nominal_indoor180 results/race_gp_indoor180 \
-  results/race_gp_grey_box_indoor180 --labels nominal "GP (black box)" "GP (grey box)" \
+  results/race_gp_grey_box_indoor180 results/race_gp_shipped_indoor180 \
+  --labels nominal "GP (black box)" "GP (grey box)" "GP (shipped model)" \
   --model results/gp/model.json --data results/data_validation/dataset.csv \
   --out results/report_indoor180
-for run in race_gp_indoor180 race_nominal_indoor180; do
+for run in race_gp_indoor180 race_gp_shipped_indoor180 race_nominal_indoor180; do
   "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
 done
 
@@ -95,7 +101,7 @@ Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after t
 | lap times, one-step RMSE, solve times beside the paper's (Sec. sim, Tab. RMSE_simulation) | compare_indoor180.md |
 | the same races with Ipopt against the real-time iteration | compare_solvers_indoor180.md |
 | the paper's figures (lines, speed, sideslip, commands, gg, a corner, the GP's fit) and tables | report_indoor180/ |
-| lap videos: the LbNMPC, the nominal NMPC | race_gp_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
+| lap videos: the LbNMPC (trained now, and the shipped model), the nominal NMPC | race_gp_indoor180/laps.mp4, race_gp_shipped_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
 | the races (logs, plans, summaries) | race_*_indoor180/ |
 | the GP data and models | data_train/, data_validation/, gp/, gp_grey_box/ |
 | the mismatch study (default and large mismatch, both controllers, both solvers) | campaigns/mismatch/table.md, figures/ |

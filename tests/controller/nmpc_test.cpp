@@ -106,6 +106,44 @@ TEST(NmpcController, FailedSolvesFallBackOnTheLastPlanThenLatchASafeStop) {
   EXPECT_EQ(nmpc.failures(), settings.max_consecutive_failures + 1);
 }
 
+TEST(NmpcController, AFailedSolveIsPlannedByTheBackupAndTheNextWarmStartsFromIt) {
+  Fixture f;
+  FailingSolver primary, backup;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, primary, f.params);
+  nmpc.setBackup(f.ocp, backup);
+  ASSERT_EQ(nmpc.step(onStraight(5.0, 8.0, 0.0)).source, CommandSource::kSolver);
+  EXPECT_EQ(backup.calls, 0);  // only when the primary fails
+
+  primary.failing = true;
+  for (int k = 1; k <= 8; ++k) {  // more than max_consecutive_failures (5)
+    const double t = 0.05 * k;
+    const NmpcStep step = nmpc.step(onStraight(5.0 + 8.0 * t, 8.0, t));
+    ASSERT_EQ(step.source, CommandSource::kBackup) << k;
+    ASSERT_TRUE(step.solve_status.has_value());
+    EXPECT_EQ(*step.solve_status, SolveStatus::kFailed);  // the primary's status is logged
+    ASSERT_NE(step.plan, nullptr);
+    const StateVector ahead = f.ocp.stateAtTime(*step.plan, 0.05);
+    EXPECT_DOUBLE_EQ(step.command.acc, ahead(kAcc));
+    EXPECT_TRUE(step.predicted_velocity.has_value());
+  }
+  EXPECT_EQ(nmpc.failures(), 8);
+  EXPECT_EQ(nmpc.backups(), 8);
+  EXPECT_EQ(nmpc.consecutiveFailures(), 0);  // a backup plan is a plan: no safe stop
+  EXPECT_FALSE(nmpc.safeStopLatched());
+
+  // Both failing: the last plan, moved on, as without a backup.
+  backup.failing = true;
+  EXPECT_EQ(nmpc.step(onStraight(9.0, 8.0, 0.45)).source, CommandSource::kFallback);
+  EXPECT_EQ(nmpc.consecutiveFailures(), 1);
+  EXPECT_EQ(nmpc.backups(), 8);
+  // The primary back: it plans again, warm-started from the backup's last plan.
+  primary.failing = false;
+  backup.failing = false;
+  const int backup_calls = backup.calls;
+  EXPECT_EQ(nmpc.step(onStraight(9.4, 8.0, 0.5)).source, CommandSource::kSolver);
+  EXPECT_EQ(backup.calls, backup_calls);
+}
+
 TEST(NmpcController, UsesAnIterationCappedPlanOnlyIfItIsFeasible) {
   Fixture f;
   FailingSolver solver;
