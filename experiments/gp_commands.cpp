@@ -1,6 +1,5 @@
 // `kart train` and `kart gp predict`.
 
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <ostream>
