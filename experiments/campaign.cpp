@@ -232,7 +232,10 @@ Campaign loadCampaign(const std::string& path) {
   for (const auto& [name, settings] : cases) {
     for (const Setting& s : settings) add_swept(s.key);
   }
-  for (const Setting& s : sweep_keys) add_swept(s.key);
+  for (const Setting& s : sweep_keys) {
+    add_swept(s.key);
+    campaign.sweep_keys.push_back(s.key);
+  }
 
   std::size_t combinations = 1;
   for (const auto& values : sweep_values) combinations *= values.size();

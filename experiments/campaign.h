@@ -39,6 +39,7 @@ struct Campaign {
   int jobs = 1;                         ///< local workers (kart campaign --jobs overrides)
   bool has_cases = false;               ///< whether the config lists cases (the table shows names)
   std::vector<std::string> swept_keys;  ///< every key a case or the sweep sets, in order
+  std::vector<std::string> sweep_keys;  ///< of those, the sweep's (its product's)
   std::vector<CampaignRun> runs;
 };
 

@@ -40,6 +40,8 @@ bool drawFigures(const experiments::Campaign& campaign, const std::string& out_d
   args.insert(args.end(), {figureScript(), "--table", out_dir + "/table.csv", "--out",
                            out_dir + "/figures", "--keys"});
   args.insert(args.end(), campaign.swept_keys.begin(), campaign.swept_keys.end());
+  args.emplace_back("--sweep-keys");
+  args.insert(args.end(), campaign.sweep_keys.begin(), campaign.sweep_keys.end());
   experiments::ChildProcess script(args, "");
   return script.wait().success();
 }

@@ -12,7 +12,8 @@
 #  7. the races side by side with the paper's lap times, one-step RMSE, solve times;
 #  8. the paper's figures of the races and of the GP's fit, and lap videos;
 #  9. nominal and GP raced again with Ipopt instead of the real-time iteration;
-# 10. the mismatch study as a campaign on two workers (experiments/configs/mismatch.yaml).
+# 10. campaigns on two workers: the mismatch study (experiments/configs/mismatch.yaml) and
+#     the LbNMPC's T_NN from 10 to 100 (t_nn_sweep.yaml, the shipped model).
 # About 9 minutes after the build on a 2-core machine (the build: about 8 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -84,10 +85,12 @@ say "the solvers: both controllers again with Ipopt on the whole NLP every step"
 "$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
   results/race_gp_indoor180 results/race_gp_ipopt_indoor180 --out results/compare_solvers_indoor180.md
 
-say "the mismatch study, a campaign on two workers"
-# A failed run is in the table; the main job goes on.
-"$kart" campaign --config experiments/configs/mismatch.yaml --out results/campaigns/mismatch \
-  --jobs 2 || echo "main job: a mismatch run failed; see results/campaigns/mismatch/table.md"
+say "campaigns on two workers: the mismatch study, and T_NN from 10 to 100"
+# A failed run is in its table; the main job goes on.
+for campaign in mismatch t_nn_sweep; do
+  "$kart" campaign --config "experiments/configs/$campaign.yaml" --out "results/campaigns/$campaign" \
+    --jobs 2 || echo "main job: a run of $campaign failed; see results/campaigns/$campaign/table.md"
+done
 
 t=$(($(date +%s) - begin))
 cat >results/README.md <<INDEX
@@ -105,6 +108,7 @@ Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after t
 | the races (logs, plans, summaries) | race_*_indoor180/ |
 | the GP data and models | data_train/, data_validation/, gp/, gp_grey_box/ |
 | the mismatch study (default and large mismatch, both controllers, both solvers) | campaigns/mismatch/table.md, figures/ |
+| the LbNMPC's T_NN from 10 to 100: lap and solve times against it | campaigns/t_nn_sweep/table.md, figures/ |
 | open-loop manoeuvres | sim_*/ |
 | the minimum-curvature reference line | indoor180_raceline.csv |
 INDEX

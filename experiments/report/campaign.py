@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Figures of a campaign (kart campaign): for each swept setting, the flying-lap mean and the
-solve time (mean, and p99 dashed) against it, one line per combination of the other settings.
+solve time (mean, and p99 dashed) against it, one line per combination of the sweep's other
+settings (and per case, for a sweep key).
 
-Usage: campaign.py --table DIR/table.csv --out DIR/figures --keys KEY...
+Usage: campaign.py --table DIR/table.csv --out DIR/figures --keys KEY... --sweep-keys KEY...
 Bad input is one line on stderr and exit status 2.
 """
 import argparse
@@ -77,6 +78,7 @@ def figure_of(rows, key, others, out_dir):
         if not numeric:
             axes.set_xticks(range(len(values)))
             axes.set_xticklabels(values, rotation=20, fontsize=8)
+    solve_axes.set_yscale("log")
     solve_axes.set_title("mean (solid), p99 (dashed)", fontsize=9)
     lap_axes.set_title("dotted: a run without a lap", fontsize=9)
     if len(groups) > 1:
@@ -91,7 +93,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--table", required=True)
     parser.add_argument("--out", required=True)
-    parser.add_argument("--keys", nargs="*", default=[])
+    parser.add_argument("--keys", nargs="*", default=[], help="every swept key")
+    parser.add_argument("--sweep-keys", nargs="*", default=[], help="those of the sweep's product")
     args = parser.parse_args()
     try:
         with open(args.table, newline="") as file:
@@ -106,15 +109,18 @@ def main():
             fail(f"{args.table}: {column}: no such column")
     os.makedirs(args.out, exist_ok=True)
     varying = [k for k in variables if len({row[k] for row in rows}) > 1]
+    # Lines are split by the sweep's keys (and by the case, when a sweep key is on the x
+    # axis): a case's own settings name points, not lines.
+    splitters = [k for k in varying if k in args.sweep_keys]
     drawn, drawn_keys = [], []
     for key in varying:
         # A setting that moves in step with one already drawn (a case's name and the values
-        # it sets) gets no figure of its own; of the others, one per group moving in step
-        # splits the lines.
+        # it sets) gets no figure of its own.
         if any(together(rows, key, k) for k in drawn_keys):
             continue
+        candidates = splitters + (["name"] if key in args.sweep_keys and "name" in varying else [])
         others = []
-        for k in varying:
+        for k in candidates:
             if k != key and not together(rows, key, k) and not any(together(rows, k, o) for o in others):
                 others.append(k)
         drawn.append(figure_of(rows, key, others, args.out))

@@ -66,6 +66,8 @@ TEST_F(CampaignTest, RunsAreTheCasesTimesTheSweepInOrder) {
   EXPECT_EQ(campaign.swept_keys,
             (std::vector<std::string>{"race.controller", "race.gp_model", "race.sim.sensors.seed",
                                       "race.ocp.weights.torque_vectoring"}));
+  EXPECT_EQ(campaign.sweep_keys, (std::vector<std::string>{"race.sim.sensors.seed",
+                                                           "race.ocp.weights.torque_vectoring"}));
   // The last sweep key changes fastest; ids count up.
   const std::vector<std::pair<int, double>> expected = {{3, 0.0}, {3, 0.5}, {4, 0.0}, {4, 0.5}};
   for (std::size_t i = 0; i < campaign.runs.size(); ++i) {
