@@ -6,3 +6,9 @@ kart_add_library(kart_controller
           rti_solver.cpp gp_interval_models.cpp nmpc.cpp
   DEPS kart_models kart_tracks kart_common
   PRIVATE_DEPS PkgConfig::IPOPT)
+
+# kart_hardware: what puts the controller on the real kart without any middleware: the
+# safety supervisor and the supervised control loop (the ROS node is built on them).
+kart_add_library(kart_hardware
+  SOURCES hardware/safety_supervisor.cpp hardware/supervised_loop.cpp
+  DEPS kart_controller kart_common)

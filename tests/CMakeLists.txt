@@ -47,6 +47,8 @@ kart_add_test(controller_riccati_test controller/riccati_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_structured_qp_test controller/structured_qp_test.cpp
               DEPS kart_controller kart_allocation_counter)
+kart_add_test(controller_hardware_safety_supervisor_test
+              controller/hardware/safety_supervisor_test.cpp DEPS kart_hardware)
 kart_add_test(controller_rti_solver_test controller/rti_solver_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
@@ -61,6 +63,8 @@ if(KART_HAVE_BULLET)
   kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
   kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
+  kart_add_test(controller_hardware_supervised_loop_test
+                controller/hardware/supervised_loop_test.cpp DEPS kart_hardware kart_sim)
   if(KART_BUILD_CLI)
     kart_add_test(experiments_race_test experiments/race_test.cpp DEPS kart_experiments)
     kart_add_test(experiments_campaign_test experiments/campaign_test.cpp DEPS kart_experiments)

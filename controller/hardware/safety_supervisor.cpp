@@ -1,0 +1,121 @@
+#include "controller/hardware/safety_supervisor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/input_error.h"
+
+namespace kart {
+
+void validateSupervisorSettings(const SupervisorSettings& s, const std::string& source) {
+  requirePositive(s.observation_timeout_s, source, "observation_timeout_s");
+  if (s.max_solver_failures < 1) {
+    throw InputError(source, 0, "max_solver_failures", "must be at least 1");
+  }
+  requirePositive(s.safe_deceleration_mps2, source, "safe_deceleration_mps2");
+  requirePositive(s.max_speed_m_per_s, source, "max_speed_m_per_s");
+  requirePositive(s.max_lateral_speed_m_per_s, source, "max_lateral_speed_m_per_s");
+  requirePositive(s.max_yaw_rate_rad_per_s, source, "max_yaw_rate_rad_per_s");
+  requirePositive(s.max_acceleration_mps2, source, "max_acceleration_mps2");
+  requirePositive(s.max_position_m, source, "max_position_m");
+  requirePositive(s.acc_rate_max, source, "acc_rate_max");
+  requirePositive(s.steer_rate_max, source, "steer_rate_max");
+  requirePositive(s.tv_rate_max, source, "tv_rate_max");
+}
+
+std::string toString(SafeReason reason) {
+  switch (reason) {
+    case SafeReason::kNone:
+      return "none";
+    case SafeReason::kStale:
+      return "stale";
+    case SafeReason::kSolverFailures:
+      return "solver_failures";
+    case SafeReason::kNoCommand:
+      return "no_command";
+  }
+  return "unknown";
+}
+
+SafetySupervisor::SafetySupervisor(const SupervisorSettings& settings, const CommandLimits& limits)
+    : settings_(settings), limits_(limits) {
+  validateSupervisorSettings(settings_, "supervisor settings");
+}
+
+bool SafetySupervisor::inRange(const Observation& o) const {
+  const SupervisorSettings& s = settings_;
+  return std::abs(o.x) <= s.max_position_m && std::abs(o.y) <= s.max_position_m &&
+         std::abs(o.vx) <= s.max_speed_m_per_s && std::abs(o.vy) <= s.max_lateral_speed_m_per_s &&
+         std::abs(o.yaw_rate) <= s.max_yaw_rate_rad_per_s &&
+         std::abs(o.ax) <= s.max_acceleration_mps2 && std::abs(o.ay) <= s.max_acceleration_mps2;
+}
+
+ObservationVerdict SafetySupervisor::offer(const Observation& observation) {
+  if (!isFinite(observation)) {
+    ++events_.not_finite;
+    return ObservationVerdict::kNotFinite;
+  }
+  if (!inRange(observation)) {
+    ++events_.out_of_range;
+    return ObservationVerdict::kOutOfRange;
+  }
+  if (latest_ && observation.time <= latest_->time) {
+    ++events_.not_newer;
+    return ObservationVerdict::kNotNewer;
+  }
+  latest_ = observation;
+  ++events_.accepted;
+  return ObservationVerdict::kAccepted;
+}
+
+std::optional<Observation> SafetySupervisor::fresh(double now) const {
+  if (!latest_ || !(now - latest_->time <= settings_.observation_timeout_s)) return std::nullopt;
+  return latest_;
+}
+
+Command SafetySupervisor::command(double now, const std::optional<Command>& requested,
+                                  bool solver_failed) {
+  if (solver_failed) {
+    ++events_.solver_failures;
+    ++consecutive_failures_;
+  } else {
+    consecutive_failures_ = 0;
+  }
+  last_reason_ = SafeReason::kNone;
+  if (!fresh(now)) {
+    last_reason_ = SafeReason::kStale;
+    ++events_.stale_commands;
+  } else if (consecutive_failures_ >= settings_.max_solver_failures) {
+    last_reason_ = SafeReason::kSolverFailures;
+    ++events_.failure_commands;
+  } else if (!requested || !isFinite(*requested)) {
+    last_reason_ = SafeReason::kNoCommand;
+    ++events_.no_command;
+  }
+  const Command wanted = last_reason_ == SafeReason::kNone
+                             ? *requested
+                             : Command{-settings_.safe_deceleration_mps2, last_sent_.steer, 0.0};
+  CommandCheck check = CommandCheck::kAccepted;
+  Command out = safeCommand(wanted, last_sent_, limits_, &check);
+  if (check == CommandCheck::kClamped) ++events_.clamped;
+  // The rate limits, over the time since the last command (nothing to limit against before
+  // the first; a clock that did not move allows no change).
+  if (last_sent_time_) {
+    const double dt = std::max(0.0, now - *last_sent_time_);
+    const auto limit = [&](double value, double previous, double rate) {
+      return std::clamp(value, previous - rate * dt, previous + rate * dt);
+    };
+    const Command limited{limit(out.acc, last_sent_.acc, settings_.acc_rate_max),
+                          limit(out.steer, last_sent_.steer, settings_.steer_rate_max),
+                          limit(out.tv, last_sent_.tv, settings_.tv_rate_max)};
+    if (limited.acc != out.acc || limited.steer != out.steer || limited.tv != out.tv) {
+      ++events_.rate_limited;
+    }
+    out = limited;
+  }
+  last_sent_ = out;
+  last_sent_time_ = now;
+  return out;
+}
+
+}  // namespace kart

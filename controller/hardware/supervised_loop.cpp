@@ -1,0 +1,55 @@
+#include "controller/hardware/supervised_loop.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "common/input_error.h"
+
+namespace kart {
+
+SupervisedLoop::SupervisedLoop(VehicleInterface& vehicle, NmpcController& controller,
+                               SafetySupervisor& supervisor, double period_s)
+    : vehicle_(vehicle), controller_(controller), supervisor_(supervisor), period_s_(period_s) {
+  requirePositive(period_s, "supervised loop", "period_s");
+}
+
+LoopStep SupervisedLoop::step() {
+  const auto begin = std::chrono::steady_clock::now();
+  LoopStep out;
+  out.time = vehicle_.time();
+  out.verdict = supervisor_.offer(vehicle_.read());
+  std::optional<Command> requested;
+  if (const std::optional<Observation> observation = supervisor_.fresh(out.time)) {
+    out.nmpc = controller_.step(*observation);
+    requested = out.nmpc->command;
+    const CommandSource source = out.nmpc->source;
+    // A failed solve, or the controller's own safe stop (latched after its failures).
+    out.solver_failed = source == CommandSource::kSafeStop ||
+                        (source == CommandSource::kFallback && out.nmpc->solve_status.has_value());
+  }
+  out.sent = supervisor_.command(out.time, requested, out.solver_failed);
+  out.reason = supervisor_.lastReason();
+  // The controller's next initial state holds the commands really in force.
+  controller_.takeOver(out.sent);
+  vehicle_.send(out.sent);
+  out.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  out.deadline_missed = out.compute_s > period_s_;
+  if (out.deadline_missed) ++deadline_misses_;
+  return out;
+}
+
+void SupervisedLoop::run(double end, const std::function<void(const LoopStep&)>& on_step) {
+  // The first tick not before now, and after the last one stepped at.
+  const auto tickAtOrAfter = [&](double t) { return std::ceil(t / period_s_ - 1e-9) * period_s_; };
+  double tick = tickAtOrAfter(vehicle_.time());
+  if (last_tick_) tick = std::max(tick, *last_tick_ + period_s_);
+  while (tick <= end + 1e-9) {
+    vehicle_.waitUntil(tick);
+    const LoopStep s = step();
+    last_tick_ = tick;
+    if (on_step) on_step(s);
+    tick = std::max(tick + period_s_, tickAtOrAfter(vehicle_.time()));
+  }
+}
+
+}  // namespace kart
