@@ -11,6 +11,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "controller/controller_stack.h"
 #include "models/gp_model_file.h"
 #include "models/grey_box_model.h"
 #include "models/nominal_model.h"
@@ -157,78 +158,18 @@ double footprintViolation(const Track& track, const KartParams& params, const Po
   return worst;
 }
 
-namespace {
-
-/// The controller of one lap's settings: reference line, model, OCP, solver, NMPC. `gp` is
-/// the loaded model file of the gp controller (null for the nominal one).
-struct LapController {
-  LapController(const Track& track, const ReferenceLine& optimal, const KartParams& params,
-                const RaceConfig& config, const GpModelFile* gp)
-      : line(shiftedLine(track, optimal, config.line_offset_m)),
-        nominal(believedParams(params, config.model_grip_scale)),
-        sod(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
-        grey_sod(gp && gp->prior == "nominal" ? std::make_unique<GreyBoxModel>(nominal, *sod)
-                                              : nullptr),
-        interval_models(gp ? std::make_unique<GpIntervalModels>(
-                                 *gp, config.gp, Ocp::intervalCount(config.ocp), &nominal)
-                           : nullptr),
-        dynamics(wholeModel(), track),
-        ocp(gp ? gpOcpSettings(config.ocp, *gp, config.gp) : config.ocp, dynamics, line, params,
-            interval_models.get()),
-        solver(makeSolver(config)),
-        controller(config.nmpc, ocp, *solver, params) {
-    if (gp && config.gp.nominal_backup) {
-      backup_dynamics = std::make_unique<SpatialDynamics>(nominal, track);
-      backup_ocp = std::make_unique<Ocp>(ocp.settings(), *backup_dynamics, line, params);
-      backup_solver = makeSolver(config);
-      controller.setBackup(*backup_ocp, *backup_solver);
-    }
-  }
-
-  static std::unique_ptr<OcpSolver> makeSolver(const RaceConfig& config) {
-    if (config.solver == "rti") {
-      return std::make_unique<RtiOcpSolver>(config.rti,
-                                            std::make_unique<IpoptOcpSolver>(config.ipopt));
-    }
-    return std::make_unique<IpoptOcpSolver>(config.ipopt);
-  }
-
-  static KartParams believedParams(KartParams params, double grip_scale) {
-    params.tyre_front.d *= grip_scale;
-    params.tyre_rear.d *= grip_scale;
-    return params;
-  }
-
-  static ReferenceLine shiftedLine(const Track& track, const ReferenceLine& line, double offset) {
-    if (offset == 0.0) return line;
-    std::vector<double> offsets;
-    for (const double s : line.arcLengths()) offsets.push_back(line.lateralOffset(s) + offset);
-    return ReferenceLine(track, line.arcLengths(), offsets);
-  }
-
-  /// The model of the whole horizon: the nominal one, the SoD GP, or the nominal plus it.
-  const AccelerationModel& wholeModel() const {
-    if (grey_sod) return *grey_sod;
-    if (sod) return *sod;
-    return nominal;
-  }
-
-  ReferenceLine line;
-  NominalModel nominal;                    ///< the nominal controller's model, a grey box's prior
-  std::unique_ptr<SodGpModel> sod;         ///< the gp controller's SoD GP
-  std::unique_ptr<GreyBoxModel> grey_sod;  ///< nominal + sod for a grey-box model file
-  std::unique_ptr<GpIntervalModels> interval_models;  ///< the gp controller's local GPs
-  SpatialDynamics dynamics;
-  Ocp ocp;
-  std::unique_ptr<OcpSolver> solver;
-  NmpcController controller;
-  /// The gp controller's backup: the nominal model's OCP on the same grid, and its solver.
-  std::unique_ptr<SpatialDynamics> backup_dynamics;
-  std::unique_ptr<Ocp> backup_ocp;
-  std::unique_ptr<OcpSolver> backup_solver;
-};
-
-}  // namespace
+ControllerSettings controllerSettingsOf(const RaceConfig& config) {
+  ControllerSettings settings;
+  settings.solver = config.solver;
+  settings.ipopt = config.ipopt;
+  settings.rti = config.rti;
+  settings.nmpc = config.nmpc;
+  settings.ocp = config.ocp;
+  settings.gp = config.gp;
+  settings.line_offset_m = config.line_offset_m;
+  settings.model_grip_scale = config.model_grip_scale;
+  return settings;
+}
 
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
                     int laps, const std::string& out_dir, const RaceHooks& hooks) {
@@ -240,8 +181,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   if (config.controller == "gp") gp = loadGpModel(config.gp_model);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
   RaceConfig lap_config = config;
-  auto lap = std::make_unique<LapController>(track, raceline.line, params, lap_config,
-                                             gp ? &*gp : nullptr);
+  auto lap = std::make_unique<ControllerStack>(track, raceline.line, params,
+                                               controllerSettingsOf(lap_config), gp ? &*gp : nullptr);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);
   int earlier_failures = 0;  // of the controllers of earlier laps
@@ -267,7 +208,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     const double now = k * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
     // A latched safe stop ends the race once the kart stands still.
-    if (lap->controller.safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
+    if (lap->controller().safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
     vehicle.waitUntil(now);
     const Observation observation = vehicle.read();
     RaceLogRow row;
@@ -279,7 +220,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       squared_truth += row.one_step_error_truth->cwiseAbs2();
       ++outcome.one_step_predictions;
     }
-    NmpcStep step = lap->controller.step(observation);
+    NmpcStep step = lap->controller().step(observation);
     // A safe stop is never perturbed: it is what keeps a failing run from harm.
     if (hooks.perturb && step.source != CommandSource::kSafeStop) hooks.perturb(now, step.command);
     vehicle.send(step.command);
@@ -287,11 +228,11 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     if (have_prediction) prediction = step.predicted_velocity->tail<2>();
     if ((step.source == CommandSource::kSolver || step.source == CommandSource::kBackup) &&
         step.plan != nullptr) {
-      for (int j = 0; j <= lap->ocp.intervals(); ++j) {
-        const double s = step.frenet.s + lap->ocp.nodeOffset(j);
+      for (int j = 0; j <= lap->ocp().intervals(); ++j) {
+        const double s = step.frenet.s + lap->ocp().nodeOffset(j);
         const CurveSample c = track.evaluate(s);
         const double e_y = step.plan->x[j](kEy);
-        const auto [lower, upper] = lap->ocp.trackBounds(s);
+        const auto [lower, upper] = lap->ocp().trackBounds(s);
         // A point at lateral offset n from the centre line (left positive).
         const auto world = [&](double n) {
           return std::to_string(c.x - n * std::sin(c.heading)) + "," +
@@ -338,10 +279,11 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       lap_index = laps_done;
       hooks.before_lap(lap_index + 1, lap_config);
       validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
-      earlier_failures += lap->controller.failures();
-      lap = std::make_unique<LapController>(track, raceline.line, params, lap_config,
+      earlier_failures += lap->controller().failures();
+      lap = std::make_unique<ControllerStack>(track, raceline.line, params,
+                                              controllerSettingsOf(lap_config),
                                             gp ? &*gp : nullptr);
-      lap->controller.takeOver(step.command);
+      lap->controller().takeOver(step.command);
     }
   }
   // The footprint between control steps: every row of the 100 Hz plant log.
@@ -353,8 +295,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         std::max(outcome.max_track_violation_m, footprintViolation(track, plant, pose, hint));
   }
   outcome.sim_status = std::string(sim::toString(vehicle.status()));
-  outcome.safe_stop = lap->controller.safeStopLatched();
-  outcome.solver_failures = earlier_failures + lap->controller.failures();
+  outcome.safe_stop = lap->controller().safeStopLatched();
+  outcome.solver_failures = earlier_failures + lap->controller().failures();
   outcome.sim_time_s = vehicle.time();
   if (outcome.one_step_predictions > 0) {
     outcome.one_step_rmse = (squared / outcome.one_step_predictions).cwiseSqrt();

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "controller/controller_stack.h"
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
 #include "controller/nmpc.h"
@@ -59,6 +60,9 @@ struct RaceConfig {
     v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
   }
 };
+
+/// The controller settings of a race config (its keys of the same names).
+ControllerSettings controllerSettingsOf(const RaceConfig& config);
 
 /// Throws InputError naming `source` and the field if the config makes no race.
 void validateRaceConfig(const RaceConfig& config, const std::string& source);

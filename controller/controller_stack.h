@@ -1,0 +1,72 @@
+#pragma once
+// One NMPC built from its settings: the reference line (optionally shifted), the prediction
+// model (the nominal one, or a GP model file's: the SoD GP over the whole horizon, local GPs
+// per shooting node, a grey box's nominal prior), the OCP, the solver (the RTI with Ipopt as
+// its rescue, or Ipopt) and the NMPC loop, with the LbNMPC's nominal backup. The race, the
+// data collection and the kart's ROS node all build their controller with it.
+
+#include <memory>
+#include <string>
+
+#include "controller/gp_interval_models.h"
+#include "controller/ipopt_solver.h"
+#include "controller/nmpc.h"
+#include "controller/ocp.h"
+#include "controller/rti_solver.h"
+#include "models/gp_model_file.h"
+#include "models/grey_box_model.h"
+#include "models/nominal_model.h"
+#include "models/spatial_dynamics.h"
+#include "tracks/reference_line.h"
+
+namespace kart {
+
+/// The settings of one NMPC (the race config's keys of the same names).
+struct ControllerSettings {
+  std::string solver = "rti";  ///< "rti" or "ipopt"
+  IpoptSolverSettings ipopt;
+  RtiSolverSettings rti;
+  NmpcSettings nmpc;
+  OcpSettings ocp;
+  GpControllerSettings gp;     ///< how a GP model file is used (with one)
+  double line_offset_m = 0.0;  ///< a constant lateral shift of the reference line, left positive
+  double model_grip_scale = 1.0;  ///< scales the nominal model's tyre peaks D (belief only)
+};
+
+/// The controller. Holds references to the track, which must outlive it.
+class ControllerStack {
+ public:
+  /// With `gp` (a loaded model file; copied where needed) the LbNMPC, else the nominal NMPC.
+  ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
+                  const ControllerSettings& settings, const GpModelFile* gp);
+  ControllerStack(const ControllerStack&) = delete;
+  ControllerStack& operator=(const ControllerStack&) = delete;
+
+  NmpcController& controller() { return controller_; }
+  const NmpcController& controller() const { return controller_; }
+  const Ocp& ocp() const { return ocp_; }
+  const ReferenceLine& line() const { return line_; }
+
+ private:
+  /// The model of the whole horizon: the nominal one, the SoD GP, or the nominal plus it.
+  const AccelerationModel& wholeModel() const;
+
+  ReferenceLine line_;
+  NominalModel nominal_;                    ///< the nominal controller's model, a grey box's prior
+  std::unique_ptr<SodGpModel> sod_;         ///< the gp controller's SoD GP
+  std::unique_ptr<GreyBoxModel> grey_sod_;  ///< nominal + sod for a grey-box model file
+  std::unique_ptr<GpIntervalModels> interval_models_;  ///< the gp controller's local GPs
+  SpatialDynamics dynamics_;
+  Ocp ocp_;
+  std::unique_ptr<OcpSolver> solver_;
+  NmpcController controller_;
+  /// The gp controller's backup: the nominal model's OCP on the same grid, and its solver.
+  std::unique_ptr<SpatialDynamics> backup_dynamics_;
+  std::unique_ptr<Ocp> backup_ocp_;
+  std::unique_ptr<OcpSolver> backup_solver_;
+};
+
+/// The solver a controller's settings name: the RTI with Ipopt as its rescue, or Ipopt.
+std::unique_ptr<OcpSolver> makeOcpSolver(const ControllerSettings& settings);
+
+}  // namespace kart
