@@ -48,4 +48,5 @@ if(KART_BUILD_TESTS)
 endif()
 
 message(STATUS "kart: tests=${KART_BUILD_TESTS} benchmarks=${KART_BUILD_BENCHMARKS} "
-               "cli=${KART_BUILD_CLI} bullet=${KART_HAVE_BULLET} osmesa=${KART_HAVE_OSMESA}")
+               "cli=${KART_BUILD_CLI} bullet=${KART_HAVE_BULLET} osmesa=${KART_HAVE_OSMESA} "
+               "ros=${KART_HAVE_ROS}")

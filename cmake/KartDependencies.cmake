@@ -43,3 +43,25 @@ if(KART_WITH_RENDER)
     set(KART_HAVE_OSMESA ON)
   endif()
 endif()
+
+# ROS 1 (the real kart's middleware): the adapter in controller/hardware/ros and the
+# simulator's node. catkin's CMake files run Python with catkin_pkg, which only Debian's
+# interpreter has (a python3 first on the PATH, e.g. pyenv's, lacks it). A missing or
+# broken ROS leaves the adapter out, nothing else.
+option(KART_WITH_ROS "Build the ROS 1 adapter when roscpp is found" ON)
+set(KART_HAVE_ROS OFF)
+if(KART_WITH_ROS AND EXISTS /usr/lib/x86_64-linux-gnu/cmake/roscpp/roscppConfig.cmake)
+  if(EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python for catkin's CMake files")
+  endif()
+  find_package(roscpp CONFIG QUIET)
+  find_package(nav_msgs CONFIG QUIET)
+  find_package(sensor_msgs CONFIG QUIET)
+  find_package(std_msgs CONFIG QUIET)
+  if(roscpp_FOUND AND nav_msgs_FOUND AND sensor_msgs_FOUND AND std_msgs_FOUND)
+    set(KART_HAVE_ROS ON)
+    add_library(kart_ros_deps INTERFACE)
+    target_include_directories(kart_ros_deps SYSTEM INTERFACE ${roscpp_INCLUDE_DIRS})
+    target_link_libraries(kart_ros_deps INTERFACE ${roscpp_LIBRARIES})
+  endif()
+endif()

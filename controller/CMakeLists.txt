@@ -12,3 +12,16 @@ kart_add_library(kart_controller
 kart_add_library(kart_hardware
   SOURCES hardware/safety_supervisor.cpp hardware/supervised_loop.cpp
   DEPS kart_controller kart_common)
+
+# The ROS 1 adapter (when roscpp is found): the vehicle interface over ROS topics and the
+# kart's node. Built in the deploy preset too.
+if(KART_HAVE_ROS)
+  kart_add_library(kart_ros_vehicle SOURCES hardware/ros/ros_vehicle.cpp hardware/ros/ros_plant_endpoint.cpp
+    DEPS kart_controller kart_ros_deps)
+  # The generated ROS 1 message headers use std::allocator<void>::rebind, which C++20
+  # removed: the one file that includes them is C++17.
+  set_target_properties(kart_ros_vehicle PROPERTIES CXX_STANDARD 17)
+  add_executable(kart_node hardware/ros/kart_node.cpp)
+  target_link_libraries(kart_node PRIVATE kart_ros_vehicle kart_hardware kart_common CLI11::CLI11)
+  kart_set_warnings(kart_node)
+endif()

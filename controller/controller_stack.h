@@ -28,9 +28,22 @@ struct ControllerSettings {
   RtiSolverSettings rti;
   NmpcSettings nmpc;
   OcpSettings ocp;
-  GpControllerSettings gp;     ///< how a GP model file is used (with one)
-  double line_offset_m = 0.0;  ///< a constant lateral shift of the reference line, left positive
+  GpControllerSettings gp;        ///< how a GP model file is used (with one)
+  double line_offset_m = 0.0;     ///< a constant lateral shift of the reference line, left positive
   double model_grip_scale = 1.0;  ///< scales the nominal model's tyre peaks D (belief only)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("solver", solver, "OCP solver: rti (the real-time iteration) or ipopt");
+    v("ipopt", ipopt, "");
+    v("rti", rti, "");
+    v("nmpc", nmpc, "");
+    v("ocp", ocp, "");
+    v("gp", gp, "how the gp controller uses the model");
+    v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]");
+    v("model_grip_scale", model_grip_scale,
+      "scales the tyre peaks D the nominal model believes in");
+  }
 };
 
 /// The controller. Holds references to the track, which must outlive it.

@@ -96,6 +96,15 @@ if(KART_BUILD_CLI)
   endif()
 endif()
 
+# The deployed kart_node against the simulator's node through a real roscore.
+if(KART_HAVE_ROS AND KART_HAVE_BULLET)
+  add_test(NAME ros_kart_node
+           COMMAND ${CMAKE_COMMAND} -E env KART_NODE=$<TARGET_FILE:kart_node>
+                   KART_SIM_NODE=$<TARGET_FILE:kart_sim_node> KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/controller/hardware/ros_test.sh)
+  set_tests_properties(ros_kart_node PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()
+
 if(KART_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -51,6 +51,11 @@ bool SafetySupervisor::inRange(const Observation& o) const {
 }
 
 ObservationVerdict SafetySupervisor::offer(const Observation& observation) {
+  // "Nothing yet" (a vehicle with no message so far stamps its observation -infinity).
+  if (std::isinf(observation.time) && observation.time < 0.0) {
+    ++events_.not_newer;
+    return ObservationVerdict::kNotNewer;
+  }
   if (!isFinite(observation)) {
     ++events_.not_finite;
     return ObservationVerdict::kNotFinite;

@@ -15,9 +15,10 @@ namespace kart {
 
 /// What the supervisor accepts and enforces.
 struct SupervisorSettings {
-  /// An observation older than this is stale [s]. 1.5 control periods at 20 Hz: the second
-  /// period without a new one sends the safe command.
-  double observation_timeout_s = 0.075;
+  /// An observation older than this is stale [s]. It must exceed the state estimate's period
+  /// (with its jitter); with estimates at 100 Hz and control at 20 Hz, 0.06 s makes the safe
+  /// command go out at the latest two control periods after the first missing message.
+  double observation_timeout_s = 0.06;
   /// Solver failures in a row that make the safe command (the controller's own fallback
   /// drives until then).
   int max_solver_failures = 3;
@@ -55,7 +56,9 @@ enum class ObservationVerdict {
   kAccepted,    ///< the new latest observation
   kNotFinite,   ///< a NaN or infinite field: rejected
   kOutOfRange,  ///< a field beyond its believable range: rejected
-  kNotNewer,    ///< not newer than the latest accepted one: ignored (a repeat, or time going back)
+  /// Not newer than the latest accepted one (a repeat, time going back, or stamped -infinity:
+  /// nothing received yet): ignored.
+  kNotNewer,
 };
 
 /// Why a command was not the controller's own.

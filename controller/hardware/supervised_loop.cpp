@@ -19,8 +19,9 @@ LoopStep SupervisedLoop::step() {
   out.time = vehicle_.time();
   out.verdict = supervisor_.offer(vehicle_.read());
   std::optional<Command> requested;
-  if (const std::optional<Observation> observation = supervisor_.fresh(out.time)) {
-    out.nmpc = controller_.step(*observation);
+  out.observation = supervisor_.fresh(out.time);
+  if (out.observation) {
+    out.nmpc = controller_.step(*out.observation);
     requested = out.nmpc->command;
     const CommandSource source = out.nmpc->source;
     // A failed solve, or the controller's own safe stop (latched after its failures).

@@ -18,9 +18,10 @@ namespace kart {
 struct LoopStep {
   double time = 0.0;  ///< the vehicle clock at the step [s]
   ObservationVerdict verdict = ObservationVerdict::kAccepted;  ///< of the observation read
-  std::optional<NmpcStep> nmpc;  ///< the controller's step, if a fresh observation ran it
-  bool solver_failed = false;    ///< the solve failed (no fresh plan), or the controller stopped
-  Command sent;                  ///< what went to the vehicle
+  std::optional<Observation> observation;  ///< the fresh observation the controller ran on
+  std::optional<NmpcStep> nmpc;            ///< the controller's step, if a fresh observation ran it
+  bool solver_failed = false;  ///< the solve failed (no fresh plan), or the controller stopped
+  Command sent;                ///< what went to the vehicle
   SafeReason reason = SafeReason::kNone;  ///< why that was the safe command, if it was
   double compute_s = 0.0;                 ///< wall time of the step [s]
   bool deadline_missed = false;           ///< compute_s longer than the period

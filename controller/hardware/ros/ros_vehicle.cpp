@@ -1,0 +1,76 @@
+#include "controller/hardware/ros/ros_vehicle.h"
+
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/Imu.h>
+#include <std_msgs/Float64MultiArray.h>
+
+#include <cmath>
+#include <limits>
+
+namespace kart {
+
+double yawOfQuaternion(double w, double x, double y, double z) {
+  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+
+RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics) {
+  odometry_sub_ = node.subscribe<nav_msgs::Odometry>(
+      topics.odometry, 1, [this](const nav_msgs::Odometry::ConstPtr& m) {
+        Observation o;
+        o.time = m->header.stamp.toSec();
+        o.x = m->pose.pose.position.x;
+        o.y = m->pose.pose.position.y;
+        const auto& q = m->pose.pose.orientation;
+        o.yaw = yawOfQuaternion(q.w, q.x, q.y, q.z);
+        o.vx = m->twist.twist.linear.x;
+        o.vy = m->twist.twist.linear.y;
+        o.yaw_rate = m->twist.twist.angular.z;
+        const std::lock_guard<std::mutex> lock(mutex_);
+        latest_ = o;
+        ++odometry_messages_;
+      });
+  imu_sub_ =
+      node.subscribe<sensor_msgs::Imu>(topics.imu, 1, [this](const sensor_msgs::Imu::ConstPtr& m) {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        ax_ = m->linear_acceleration.x;
+        ay_ = m->linear_acceleration.y;
+      });
+  command_pub_ = node.advertise<std_msgs::Float64MultiArray>(topics.command, 1);
+}
+
+Observation RosVehicle::read() {
+  ros::spinOnce();
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (!latest_) {
+    Observation none;
+    none.time = -std::numeric_limits<double>::infinity();
+    return none;
+  }
+  Observation o = *latest_;
+  o.ax = ax_;
+  o.ay = ay_;
+  return o;
+}
+
+void RosVehicle::send(const Command& command) {
+  std_msgs::Float64MultiArray message;
+  message.layout.dim.resize(1);
+  message.layout.dim[0].label = "acc,steer,tv";
+  message.layout.dim[0].size = 3;
+  message.layout.dim[0].stride = 3;
+  message.data = {command.acc, command.steer, command.tv};
+  command_pub_.publish(message);
+}
+
+double RosVehicle::time() const { return ros::Time::now().toSec(); }
+
+void RosVehicle::waitUntil(double t) {
+  while (ros::ok()) {
+    ros::spinOnce();
+    const double left = t - time();
+    if (left <= 0.0) return;
+    ros::WallDuration(std::min(left, 0.001)).sleep();
+  }
+}
+
+}  // namespace kart

@@ -1,0 +1,152 @@
+// kart_sim_node: the Bullet simulator behind the real kart's topics, in real time, so that
+// the deployed kart_node is tested end to end through a real roscore. It publishes the
+// simulated sensors (odometry and IMU) at publish_rate_hz, applies the commands that
+// arrive, counts laps, and can pause its odometry or corrupt it (NaN, out of range) for a
+// while, to test the node's supervisor. At the end it writes a summary (JSON).
+//
+//   kart_sim_node --config sim_node.yaml [ROS remappings]
+
+#include <ros/ros.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "common/atomic_file.h"
+#include "common/config.h"
+#include "common/input_error.h"
+#include "controller/hardware/ros/ros_plant_endpoint.h"
+#include "sim/sim_vehicle.h"
+#include "tracks/track.h"
+
+namespace kart {
+namespace {
+
+/// A window of sim time in which the published odometry is withheld or corrupted.
+struct FaultWindow {
+  double start_s = -1.0;    ///< sim time it begins [s]; < 0: never
+  double duration_s = 0.0;  ///< [s]
+
+  bool active(double t) const { return start_s >= 0.0 && t >= start_s && t < start_s + duration_s; }
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("start_s", start_s, "sim time it begins [s]; < 0: never");
+    v("duration_s", duration_s, "how long [s]");
+  }
+};
+
+struct SimNodeConfig {
+  std::string track = "tracks/indoor180.csv";
+  std::string kart;  ///< kart parameter YAML; "": the built-in parameters
+  sim::SimConfig sim;
+  RosTopics topics;
+  double publish_rate_hz = 100.0;  ///< odometry and IMU messages per second
+  int laps = 1;                    ///< stop after this many laps
+  double max_seconds = 120.0;      ///< stop after this much sim time [s]
+  FaultWindow pause;               ///< no odometry at all
+  FaultWindow nan;                 ///< odometry with vy NaN
+  FaultWindow out_of_range;        ///< odometry with vx 120 m/s
+  std::string summary;             ///< the summary JSON written at the end; "": none
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("track", track, "track file");
+    v("kart", kart, "kart parameter YAML; empty: the built-in parameters");
+    v("sim", sim, "");
+    v("topics", topics, "");
+    v("publish_rate_hz", publish_rate_hz, "odometry and IMU messages per second");
+    v("laps", laps, "stop after this many laps");
+    v("max_seconds", max_seconds, "stop after this much sim time [s]");
+    v("pause", pause, "a window without odometry");
+    v("nan", nan, "a window of odometry with vy NaN");
+    v("out_of_range", out_of_range, "a window of odometry with vx 120 m/s");
+    v("summary", summary, "summary JSON written at the end; empty: none");
+  }
+};
+
+int runSimNode(const SimNodeConfig& config, const std::string& source) {
+  requirePositive(config.publish_rate_hz, source, "publish_rate_hz");
+  sim::validateSimConfig(config.sim, source + " (sim)");
+  const Track track = loadTrack(config.track);
+  const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
+  const CurveSample start = track.evaluate(0.0);
+  sim::SimVehicle vehicle(params, config.sim, {{start.x, start.y, start.heading}, 0.0}, &track);
+  ros::NodeHandle node;
+  RosPlantEndpoint endpoint(node, config.topics);
+  ros::WallDuration(0.5).sleep();  // let the subscribers connect
+
+  const double t0 = ros::Time::now().toSec();
+  const double period = 1.0 / config.publish_rate_hz;
+  double progress = 0.0, true_s = 0.0, lap_start = 0.0, pause_stamp = -1.0;
+  std::vector<double> laps;
+  int published = 0;
+  for (int k = 0; ros::ok() && vehicle.status() == sim::SimStatus::kRunning; ++k) {
+    const double t = k * period;
+    if (t > config.max_seconds || static_cast<int>(laps.size()) >= config.laps) break;
+    // Real time: the physics runs up to t, then waits for the wall clock to get there.
+    vehicle.waitUntil(t);
+    ros::Time::sleepUntil(ros::Time(t0 + t));
+    if (const std::optional<Command> command = endpoint.takeCommand()) vehicle.send(*command);
+    Observation o = vehicle.read();
+    if (config.nan.active(t)) o.vy = std::numeric_limits<double>::quiet_NaN();
+    if (config.out_of_range.active(t)) o.vx = 120.0;
+    if (config.pause.active(t)) {
+      if (pause_stamp < 0.0) pause_stamp = t0 + t;
+    } else {
+      endpoint.publish(o, t0 + o.time);
+      ++published;
+    }
+    // Laps from the true pose, as the race counts them.
+    const sim::PlantState& truth = vehicle.truth();
+    const FrenetPose frenet = track.toFrenet({truth.x, truth.y, truth.yaw}, true_s);
+    progress += track.centreLine().arcDistance(true_s, frenet.s);
+    true_s = frenet.s;
+    if (progress >= static_cast<double>(laps.size() + 1) * track.length()) {
+      laps.push_back(t - lap_start);
+      lap_start = t;
+      std::cout << "kart_sim_node: lap " << laps.size() << " in " << laps.back() << " s"
+                << std::endl;
+    }
+  }
+  const nlohmann::json summary = {{"laps_completed", laps.size()},
+                                  {"lap_times_s", laps},
+                                  {"sim_status", std::string(sim::toString(vehicle.status()))},
+                                  {"sim_time_s", vehicle.time()},
+                                  {"messages_published", published},
+                                  {"commands_received", endpoint.commandsReceived()},
+                                  {"pause_stamp", pause_stamp},
+                                  {"start_stamp", t0}};
+  std::cout << "kart_sim_node: " << summary.dump() << std::endl;
+  if (!config.summary.empty()) {
+    writeFileAtomically(config.summary, [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace kart
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "kart_sim");
+  CLI::App app{"kart_sim_node: the simulated kart behind the kart's ROS topics"};
+  std::string config_path;
+  app.add_option("--config", config_path, "sim node config YAML")->required();
+  try {
+    app.parse(argc, argv);
+    kart::SimNodeConfig config;
+    kart::loadConfigFile(config_path, config);
+    return kart::runSimNode(config, config_path);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const kart::InputError& e) {
+    std::cerr << "kart_sim_node: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "kart_sim_node: failed: " << e.what() << "\n";
+    return 1;
+  }
+}
