@@ -8,9 +8,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 
-if(KART_BUILD_CLI)
-  find_package(CLI11 REQUIRED)
-endif()
+find_package(CLI11 REQUIRED)  # the kart command line and the ROS nodes
 
 if(KART_BUILD_TESTS)
   find_package(GTest REQUIRED)
