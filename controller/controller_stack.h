@@ -21,9 +21,12 @@
 
 namespace kart {
 
-/// The settings of one NMPC (the race config's keys of the same names).
+/// The settings of one NMPC (a race config's and the kart node's `control` keys).
 struct ControllerSettings {
-  std::string solver = "rti";  ///< "rti" or "ipopt"
+  /// The OCP solver: "rti" (the real-time iteration: two QPs a step for the nominal model,
+  /// three for the GP; 40-100 times faster than Ipopt and as reliable on the studies) or
+  /// "ipopt" (the full NLP solved every step; docs/controller.md).
+  std::string solver = "rti";
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
   NmpcSettings nmpc;

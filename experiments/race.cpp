@@ -158,19 +158,6 @@ double footprintViolation(const Track& track, const KartParams& params, const Po
   return worst;
 }
 
-ControllerSettings controllerSettingsOf(const RaceConfig& config) {
-  ControllerSettings settings;
-  settings.solver = config.solver;
-  settings.ipopt = config.ipopt;
-  settings.rti = config.rti;
-  settings.nmpc = config.nmpc;
-  settings.ocp = config.ocp;
-  settings.gp = config.gp;
-  settings.line_offset_m = config.line_offset_m;
-  settings.model_grip_scale = config.model_grip_scale;
-  return settings;
-}
-
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
                     int laps, const std::string& out_dir, const RaceHooks& hooks) {
   validateRaceConfig(config, "race config");
@@ -181,8 +168,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   if (config.controller == "gp") gp = loadGpModel(config.gp_model);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
   RaceConfig lap_config = config;
-  auto lap = std::make_unique<ControllerStack>(track, raceline.line, params,
-                                               controllerSettingsOf(lap_config), gp ? &*gp : nullptr);
+  auto lap = std::make_unique<ControllerStack>(track, raceline.line, params, lap_config,
+                                               gp ? &*gp : nullptr);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);
   int earlier_failures = 0;  // of the controllers of earlier laps
@@ -280,9 +267,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       hooks.before_lap(lap_index + 1, lap_config);
       validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
       earlier_failures += lap->controller().failures();
-      lap = std::make_unique<ControllerStack>(track, raceline.line, params,
-                                              controllerSettingsOf(lap_config),
-                                            gp ? &*gp : nullptr);
+      lap = std::make_unique<ControllerStack>(track, raceline.line, params, lap_config,
+                                              gp ? &*gp : nullptr);
       lap->controller().takeOver(step.command);
     }
   }

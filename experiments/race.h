@@ -22,47 +22,27 @@
 
 namespace kart::experiments {
 
-/// Everything a race needs besides the track, the kart and the lap count.
-struct RaceConfig {
+/// Everything a race needs besides the track, the kart and the lap count: the controller's
+/// settings (ControllerSettings, whose keys sit at the top level of a race config) and the
+/// race's own.
+struct RaceConfig : ControllerSettings {
   /// The prediction model: "nominal" (the physics model) or "gp" (the LbNMPC on gp_model).
   std::string controller = "nominal";
   std::string gp_model;  ///< the kart-gp/1 model file of the gp controller
-  GpControllerSettings gp;
-  NmpcSettings nmpc;
-  OcpSettings ocp;
-  /// The OCP solver: "rti" (the real-time iteration: two QPs a step for the nominal model,
-  /// three for the GP; 40-100 times faster than Ipopt and as reliable on the studies) or
-  /// "ipopt" (the full NLP solved every step; docs/controller.md).
-  std::string solver = "rti";
-  IpoptSolverSettings ipopt;
-  RtiSolverSettings rti;
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
-  double line_offset_m = 0.0;          ///< a constant lateral shift of that line, left positive
-  double model_grip_scale = 1.0;       ///< scales the nominal model's tyre peaks D (belief only)
   double max_seconds_per_lap = 120.0;  ///< a run ends after laps x this of sim time
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("controller", controller, "prediction model: nominal or gp");
     v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
-    v("gp", gp, "how the gp controller uses the model");
-    v("nmpc", nmpc, "");
-    v("ocp", ocp, "");
-    v("solver", solver, "OCP solver: rti (one QP per step) or ipopt");
-    v("ipopt", ipopt, "");
-    v("rti", rti, "");
+    ControllerSettings::visit(v);
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");
-    v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]");
-    v("model_grip_scale", model_grip_scale,
-      "scales the tyre peaks D the nominal model believes in (the plant keeps its own)");
     v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
   }
 };
-
-/// The controller settings of a race config (its keys of the same names).
-ControllerSettings controllerSettingsOf(const RaceConfig& config);
 
 /// Throws InputError naming `source` and the field if the config makes no race.
 void validateRaceConfig(const RaceConfig& config, const std::string& source);

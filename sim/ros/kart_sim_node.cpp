@@ -8,7 +8,6 @@
 
 #include <ros/ros.h>
 
-#include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -18,6 +17,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "controller/hardware/ros/ros_main.h"
 #include "controller/hardware/ros/ros_plant_endpoint.h"
 #include "sim/sim_vehicle.h"
 #include "tracks/track.h"
@@ -131,22 +131,7 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
 }  // namespace kart
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "kart_sim");
-  CLI::App app{"kart_sim_node: the simulated kart behind the kart's ROS topics"};
-  std::string config_path;
-  app.add_option("--config", config_path, "sim node config YAML")->required();
-  try {
-    app.parse(argc, argv);
-    kart::SimNodeConfig config;
-    kart::loadConfigFile(config_path, config);
-    return kart::runSimNode(config, config_path);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const kart::InputError& e) {
-    std::cerr << "kart_sim_node: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "kart_sim_node: failed: " << e.what() << "\n";
-    return 1;
-  }
+  return kart::rosNodeMain<kart::SimNodeConfig>(
+      argc, argv, "kart_sim_node", "kart_sim_node: the simulated kart behind the kart's ROS topics",
+      kart::runSimNode);
 }

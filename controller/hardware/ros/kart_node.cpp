@@ -6,7 +6,6 @@
 
 #include <ros/ros.h>
 
-#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -18,6 +17,7 @@
 #include "common/config.h"
 #include "common/input_error.h"
 #include "controller/controller_stack.h"
+#include "controller/hardware/ros/ros_main.h"
 #include "controller/hardware/ros/ros_vehicle.h"
 #include "controller/hardware/safety_supervisor.h"
 #include "controller/hardware/supervised_loop.h"
@@ -123,22 +123,7 @@ int runNode(const NodeConfig& config, const std::string& source) {
 }  // namespace kart
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "kart_controller");
-  CLI::App app{"kart_node: the NMPC on the kart, through ROS 1 (docs/hardware.md)"};
-  std::string config_path;
-  app.add_option("--config", config_path, "node config YAML")->required();
-  try {
-    app.parse(argc, argv);
-    kart::NodeConfig config;
-    kart::loadConfigFile(config_path, config);
-    return kart::runNode(config, config_path);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const kart::InputError& e) {
-    std::cerr << "kart_node: error: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "kart_node: failed: " << e.what() << "\n";
-    return 1;
-  }
+  return kart::rosNodeMain<kart::NodeConfig>(
+      argc, argv, "kart_node", "kart_node: the NMPC on the kart, through ROS 1 (docs/hardware.md)",
+      kart::runNode);
 }
