@@ -11,10 +11,11 @@
 #     freshly trained GP may not race);
 #  7. the races side by side with the paper's lap times, one-step RMSE, solve times;
 #  8. the paper's figures of the races and of the GP's fit, and lap videos;
-#  9. nominal and GP raced again with Ipopt instead of the real-time iteration;
+#  9. the nominal and the shipped GP controller raced again with Ipopt instead of the
+#     real-time iteration;
 # 10. campaigns on two workers: the mismatch study (experiments/configs/mismatch.yaml) and
 #     the LbNMPC's T_NN from 10 to 100 (t_nn_sweep.yaml, the shipped model).
-# About 9 minutes after the build on a 2-core machine (the build: about 8 from scratch).
+# About 11 minutes after the build on a 2-core machine (the build: about 7 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -77,13 +78,15 @@ for run in race_gp_indoor180 race_gp_shipped_indoor180 race_nominal_indoor180; d
   "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
 done
 
-say "the solvers: both controllers again with Ipopt on the whole NLP every step"
+say "the solvers: the nominal and the shipped GP controller again with Ipopt on the whole NLP"
+# (The shipped model: a GP that races makes a comparison of solvers, one that crashes not.)
 "$kart" race --track "$track" --controller nominal --solver ipopt --laps 3 \
   --out results/race_nominal_ipopt_indoor180
-"$kart" race --track "$track" --controller gp --gp results/gp/model.json --solver ipopt \
-  --laps 3 --out results/race_gp_ipopt_indoor180
+"$kart" race --track "$track" --controller gp --gp models/gp/indoor180.json --solver ipopt \
+  --laps 3 --out results/race_gp_shipped_ipopt_indoor180
 "$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
-  results/race_gp_indoor180 results/race_gp_ipopt_indoor180 --out results/compare_solvers_indoor180.md
+  results/race_gp_shipped_indoor180 results/race_gp_shipped_ipopt_indoor180 \
+  --out results/compare_solvers_indoor180.md
 
 say "campaigns on two workers: the mismatch study, and T_NN from 10 to 100"
 # A failed run is in its table; the main job goes on.
