@@ -41,15 +41,17 @@ LoopStep SupervisedLoop::step() {
 
 void SupervisedLoop::run(double end, const std::function<void(const LoopStep&)>& on_step) {
   // The first tick not before now, and after the last one stepped at.
-  const auto tickAtOrAfter = [&](double t) { return std::ceil(t / period_s_ - 1e-9) * period_s_; };
-  double tick = tickAtOrAfter(vehicle_.time());
+  const auto tick_at_or_after = [&](double t) {
+    return std::ceil(t / period_s_ - 1e-9) * period_s_;
+  };
+  double tick = tick_at_or_after(vehicle_.time());
   if (last_tick_) tick = std::max(tick, *last_tick_ + period_s_);
   while (tick <= end + 1e-9) {
     vehicle_.waitUntil(tick);
     const LoopStep s = step();
     last_tick_ = tick;
     if (on_step) on_step(s);
-    tick = std::max(tick + period_s_, tickAtOrAfter(vehicle_.time()));
+    tick = std::max(tick + period_s_, tick_at_or_after(vehicle_.time()));
   }
 }
 

@@ -20,22 +20,26 @@ namespace kart {
 template <class Config, class Run>
 int rosNodeMain(int argc, char** argv, const std::string& name, const std::string& description,
                 const Run& run) {
-  ros::init(argc, argv, name);
-  CLI::App app{description};
-  std::string config_path;
-  app.add_option("--config", config_path, "node config YAML (docs/hardware.md)")->required();
   try {
-    app.parse(argc, argv);
+    ros::init(argc, argv, name);
+    CLI::App app{description};
+    std::string config_path;
+    app.add_option("--config", config_path, "node config YAML (docs/hardware.md)")->required();
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
     Config config;
     loadConfigFile(config_path, config);
     return run(config, config_path);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
   } catch (const InputError& e) {
     std::cerr << name << ": error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << name << ": failed: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
     return 1;
   }
 }
