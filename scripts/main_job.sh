@@ -89,8 +89,10 @@ say "the solvers: the nominal and the shipped GP controller again with Ipopt on 
   --out results/compare_solvers_indoor180.md
 
 say "campaigns on two workers: the mismatch study, and T_NN from 10 to 100"
-# A failed run is in its table; the main job goes on.
+# A failed run is in its table; the main job goes on. Each starts afresh: a campaign
+# resumes the runs its directory holds, and this run of the main job may be of other code.
 for campaign in mismatch t_nn_sweep; do
+  rm -rf "results/campaigns/$campaign"
   "$kart" campaign --config "experiments/configs/$campaign.yaml" --out "results/campaigns/$campaign" \
     --jobs 2 || echo "main job: a run of $campaign failed; see results/campaigns/$campaign/table.md"
 done
