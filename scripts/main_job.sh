@@ -80,10 +80,13 @@ done
 
 say "the solvers: the nominal and the shipped GP controller again with Ipopt on the whole NLP"
 # (The shipped model: a GP that races makes a comparison of solvers, one that crashes not.)
+# The two races at once, one per core (each is single-threaded).
 "$kart" race --track "$track" --controller nominal --solver ipopt --laps 3 \
-  --out results/race_nominal_ipopt_indoor180
+  --out results/race_nominal_ipopt_indoor180 &
+nominal_ipopt=$!
 "$kart" race --track "$track" --controller gp --gp models/gp/indoor180.json --solver ipopt \
   --laps 3 --out results/race_gp_shipped_ipopt_indoor180
+wait "$nominal_ipopt"
 "$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
   results/race_gp_shipped_indoor180 results/race_gp_shipped_ipopt_indoor180 \
   --out results/compare_solvers_indoor180.md
