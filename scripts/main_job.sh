@@ -80,7 +80,8 @@ done
 
 say "the solvers: the nominal and the shipped GP controller again with Ipopt on the whole NLP"
 # (The shipped model: a GP that races makes a comparison of solvers, one that crashes not.)
-# The two races at once, one per core (each is single-threaded).
+# The two races at once, one per core (each is single-threaded; their solve times are then
+# taken side by side, not alone: tests/bench/nmpc_bench is the reference for speed).
 "$kart" race --track "$track" --controller nominal --solver ipopt --laps 3 \
   --out results/race_nominal_ipopt_indoor180 &
 nominal_ipopt=$!
