@@ -161,18 +161,21 @@ void readConfigText(const std::string& text, const std::string& source, Config& 
   readConfig(node, source, config);
 }
 
-/// Loads a YAML file into `config`; throws InputError if it cannot be read.
-template <typename Config>
-void loadConfigFile(const std::string& path, Config& config) {
-  YAML::Node node;
+/// Parses the YAML file at `path`. Throws InputError if it cannot be opened or parsed.
+inline YAML::Node loadYamlFile(const std::string& path) {
   try {
-    node = YAML::LoadFile(path);
+    return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
     throw InputError(path, 0, "", "cannot open file");
   } catch (const YAML::ParserException& e) {
     throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
   }
-  readConfig(node, path, config);
+}
+
+/// Loads a YAML file into `config`; throws InputError if it cannot be read.
+template <typename Config>
+void loadConfigFile(const std::string& path, Config& config) {
+  readConfig(loadYamlFile(path), path, config);
 }
 
 /// The config as commented YAML text.

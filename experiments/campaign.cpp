@@ -39,16 +39,6 @@ std::string yamlText(const YAML::Node& value) {
   return out.c_str();
 }
 
-YAML::Node loadYamlFile(const std::string& path) {
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path, 0, "", "cannot open file");
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path, e.mark.line + 1, "", "not valid YAML: " + e.msg);
-  }
-}
-
 std::vector<std::string> splitKey(const Setting& s, const std::string& source) {
   std::vector<std::string> parts;
   std::stringstream in(s.key);

@@ -33,10 +33,7 @@ std::string figureScript() {
 
 /// Draws DIR/figures/ from DIR/table.csv; false if the script failed (it said why).
 bool drawFigures(const experiments::Campaign& campaign, const std::string& out_dir) {
-  const std::string python =
-      std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "/usr/bin/env";
-  std::vector<std::string> args = {python};
-  if (python == "/usr/bin/env") args.emplace_back("python3");
+  std::vector<std::string> args = {figurePython()};
   args.insert(args.end(), {figureScript(), "--table", out_dir + "/table.csv", "--out",
                            out_dir + "/figures", "--keys"});
   args.insert(args.end(), campaign.swept_keys.begin(), campaign.swept_keys.end());

@@ -54,7 +54,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
       dup2(log_fd, STDOUT_FILENO);
       dup2(log_fd, STDERR_FILENO);
     }
-    execv(args[0], args.data());
+    execvp(args[0], args.data());
     const char message[] = "cannot execute the program\n";
     (void)!write(STDERR_FILENO, message, sizeof message - 1);
     _exit(127);

@@ -25,8 +25,9 @@ struct ExitStatus {
 /// A running program. Destroying a still running one kills its process group.
 class ChildProcess {
  public:
-  /// Starts argv[0] (a path) with `argv`; stdout and stderr go to `log_path` (appended) or,
-  /// if empty, to this process's. Throws std::runtime_error if it cannot fork.
+  /// Starts argv[0] (a path, or a name looked up on the PATH) with `argv`; stdout and stderr go to
+  /// `log_path` (appended) or, if empty, to this process's. Throws std::runtime_error if it cannot
+  /// fork.
   ChildProcess(const std::vector<std::string>& argv, const std::string& log_path);
   ~ChildProcess();
   ChildProcess(const ChildProcess&) = delete;

@@ -4,6 +4,7 @@
 // input, which main() turns into one line on stderr and exit status 2.
 
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace kart::cli {
 
@@ -29,6 +30,10 @@ void registerCompareCommands(CLI::App& app);
 
 /// `kart render` (built only with the renderer, i.e. when OSMesa is found).
 void registerRenderCommands(CLI::App& app);
+
+/// The Python the figure scripts run with: Debian's (which has python3-matplotlib) before
+/// whatever `python3` is first on the PATH (e.g. a pyenv's without it).
+std::string figurePython();
 
 /// `kart report` (runs experiments/report/report.py; built always).
 void registerReportCommands(CLI::App& app);

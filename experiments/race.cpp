@@ -17,6 +17,7 @@
 #include "models/nominal_model.h"
 #include "models/spatial_dynamics.h"
 #include "sim/sim_vehicle.h"
+#include "tracks/lap_counter.h"
 
 namespace kart::experiments {
 namespace {
@@ -184,8 +185,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   std::vector<std::string> horizon_rows;
   const double period = config.nmpc.control_period_s;
   const double max_time = laps * config.max_seconds_per_lap;
-  const double length = track.length();
-  double progress = 0.0, true_s = 0.0, lap_start = 0.0;
+  LapCounter laps_counted(track);  // from the plant's true pose
   Eigen::Vector2d squared = Eigen::Vector2d::Zero(), squared_truth = Eigen::Vector2d::Zero();
   // The last plan's vy and yaw rate one period ahead, if the solver made the last command.
   // (A flag beside the vector: GCC 12 misreads std::optional<Eigen::Vector2d> as uninitialised.)
@@ -236,19 +236,12 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     // Progress and laps from the true pose.
     const sim::PlantState& truth = vehicle.truth();
     const Pose2 pose{truth.x, truth.y, truth.yaw};
-    const FrenetPose frenet = track.toFrenet(pose, true_s);
-    progress += track.centreLine().arcDistance(true_s, frenet.s);
-    true_s = frenet.s;
-    const double completed = std::floor(progress / length);
-    if (completed > static_cast<double>(outcome.lap_times_s.size())) {
-      outcome.lap_times_s.push_back(now - lap_start);
-      lap_start = now;
-    }
+    if (laps_counted.update(pose, now)) outcome.lap_times_s = laps_counted.lapTimes();
 
     row.time = now;
     row.measured = observation;
     row.frenet = step.frenet;
-    row.progress_m = progress;
+    row.progress_m = laps_counted.progress();
     row.command = step.command;
     row.source = step.source;
     if (step.solve_status) row.solve_status = std::string(toString(*step.solve_status));
@@ -256,7 +249,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.solve_ms = 1e3 * step.solve_seconds;
     row.feedback_ms = 1e3 * step.feedback_seconds;
     row.max_slack_m = step.max_slack;
-    row.footprint_violation_m = footprintViolation(track, plant, pose, true_s);
+    row.footprint_violation_m = footprintViolation(track, plant, pose, laps_counted.s());
     outcome.log.push_back(row);
     if (hooks.after_step) hooks.after_step(row, truth);
 

@@ -27,12 +27,6 @@ std::string reportScript() {
   return KART_REPORT_SCRIPT;
 }
 
-/// Debian's interpreter (which has python3-matplotlib) before whatever `python3` is first
-/// on the PATH.
-std::string python() {
-  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-}
-
 [[noreturn]] void runReport(const ReportOptions& o) {
   const std::string script = reportScript();
   if (!std::filesystem::exists(script)) {
@@ -41,7 +35,7 @@ std::string python() {
   if (!o.corner.empty() && o.corner.size() != 2) {
     throw InputError("--corner", 0, "", "give two arc lengths, S0 S1");
   }
-  std::vector<std::string> args = {python(), script, "--out", o.out, "--runs"};
+  std::vector<std::string> args = {figurePython(), script, "--out", o.out, "--runs"};
   args.insert(args.end(), o.runs.begin(), o.runs.end());
   if (!o.labels.empty()) {
     args.emplace_back("--labels");
@@ -62,6 +56,10 @@ std::string python() {
 }
 
 }  // namespace
+
+std::string figurePython() {
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
 
 void registerReportCommands(CLI::App& app) {
   auto options = std::make_shared<ReportOptions>();

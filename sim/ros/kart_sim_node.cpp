@@ -20,6 +20,7 @@
 #include "controller/hardware/ros/ros_main.h"
 #include "controller/hardware/ros/ros_plant_endpoint.h"
 #include "sim/sim_vehicle.h"
+#include "tracks/lap_counter.h"
 #include "tracks/track.h"
 
 namespace kart {
@@ -81,12 +82,12 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
 
   const double t0 = ros::Time::now().toSec();
   const double period = 1.0 / config.publish_rate_hz;
-  double progress = 0.0, true_s = 0.0, lap_start = 0.0, pause_stamp = -1.0;
-  std::vector<double> laps;
+  double pause_stamp = -1.0;
+  LapCounter laps(track);  // from the plant's true pose
   int published = 0;
   for (int k = 0; ros::ok() && vehicle.status() == sim::SimStatus::kRunning; ++k) {
     const double t = k * period;
-    if (t > config.max_seconds || static_cast<int>(laps.size()) >= config.laps) break;
+    if (t > config.max_seconds || static_cast<int>(laps.lapTimes().size()) >= config.laps) break;
     // Real time: the physics runs up to t, then waits for the wall clock to get there.
     vehicle.waitUntil(t);
     ros::Time::sleepUntil(ros::Time(t0 + t));
@@ -100,20 +101,14 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
       endpoint.publish(o, t0 + o.time);
       ++published;
     }
-    // Laps from the true pose, as the race counts them.
     const sim::PlantState& truth = vehicle.truth();
-    const FrenetPose frenet = track.toFrenet({truth.x, truth.y, truth.yaw}, true_s);
-    progress += track.centreLine().arcDistance(true_s, frenet.s);
-    true_s = frenet.s;
-    if (progress >= static_cast<double>(laps.size() + 1) * track.length()) {
-      laps.push_back(t - lap_start);
-      lap_start = t;
-      std::cout << "kart_sim_node: lap " << laps.size() << " in " << laps.back() << " s"
-                << std::endl;
+    if (laps.update({truth.x, truth.y, truth.yaw}, t)) {
+      std::cout << "kart_sim_node: lap " << laps.lapTimes().size() << " in "
+                << laps.lapTimes().back() << " s" << std::endl;
     }
   }
-  const nlohmann::json summary = {{"laps_completed", laps.size()},
-                                  {"lap_times_s", laps},
+  const nlohmann::json summary = {{"laps_completed", laps.lapTimes().size()},
+                                  {"lap_times_s", laps.lapTimes()},
                                   {"sim_status", std::string(sim::toString(vehicle.status()))},
                                   {"sim_time_s", vehicle.time()},
                                   {"messages_published", published},

@@ -180,8 +180,8 @@ TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
   const fs::path before = fs::current_path();
   fs::current_path(KART_SOURCE_DIR);
   const std::vector<std::pair<std::string, std::size_t>> examples = {
-      {"paper_study", 2}, {"t_nn_sweep", 7}, {"grids", 6},
-      {"sensor_noise", 3}, {"mismatch", 5},    {"gp_seeds", 12}};
+      {"paper_study", 2},  {"t_nn_sweep", 7}, {"grids", 6},
+      {"sensor_noise", 3}, {"mismatch", 5},   {"gp_seeds", 12}};
   for (const auto& [name, runs] : examples) {
     const Campaign campaign = loadCampaign("experiments/configs/" + name + ".yaml");
     EXPECT_EQ(campaign.name, name);

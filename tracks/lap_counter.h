@@ -1,0 +1,43 @@
+#pragma once
+// Laps of a closed track counted from successive poses: the distance driven along the
+// centre line (unwrapped over laps), and a lap each time it passes a multiple of the
+// track's length. The race and the simulator's ROS node count laps with it.
+
+#include <vector>
+
+#include "tracks/track.h"
+
+namespace kart {
+
+class LapCounter {
+ public:
+  /// Holds a reference to `track`, which must outlive it; the kart starts at s = 0.
+  explicit LapCounter(const Track& track) : track_(track) {}
+
+  /// Moves on to `pose` at time `t` [s]; true if that completed a lap.
+  bool update(const Pose2& pose, double t) {
+    const FrenetPose frenet = track_.toFrenet(pose, s_);
+    progress_ += track_.centreLine().arcDistance(s_, frenet.s);
+    s_ = frenet.s;
+    if (progress_ < static_cast<double>(lap_times_.size() + 1) * track_.length()) return false;
+    lap_times_.push_back(t - lap_start_);
+    lap_start_ = t;
+    return true;
+  }
+
+  /// Distance driven along the centre line since the start [m].
+  double progress() const { return progress_; }
+  /// Arc length of the last pose [m], in [0, length).
+  double s() const { return s_; }
+  /// The completed laps' times [s].
+  const std::vector<double>& lapTimes() const { return lap_times_; }
+
+ private:
+  const Track& track_;
+  double progress_ = 0.0;
+  double s_ = 0.0;
+  double lap_start_ = 0.0;
+  std::vector<double> lap_times_;
+};
+
+}  // namespace kart
