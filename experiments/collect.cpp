@@ -19,23 +19,6 @@ double rmse(const std::vector<DataSample>& samples, double DataSample::*estimate
   return samples.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(samples.size()));
 }
 
-/// Sampled signals of one run, on the control grid.
-struct Signals {
-  std::vector<double> vx, vy, yaw_rate, ay;
-};
-
-/// The sensor pipeline: vy smoothed with the IMU's ay - r vx as its rate, the yaw rate
-/// smoothed alone.
-std::pair<SmoothedSignal, SmoothedSignal> smoothTargets(const Signals& signals, double dt,
-                                                        const CollectConfig& config) {
-  std::vector<double> vy_rate(signals.vy.size());
-  for (std::size_t k = 0; k < vy_rate.size(); ++k) {
-    vy_rate[k] = signals.ay[k] - signals.yaw_rate[k] * signals.vx[k];
-  }
-  return {smoothSignal(signals.vy, vy_rate, dt, config.vy_smoother),
-          smoothSignal(signals.yaw_rate, {}, dt, config.yaw_rate_smoother)};
-}
-
 }  // namespace
 
 CollectConfig::CollectConfig() {
@@ -48,14 +31,6 @@ CollectConfig::CollectConfig() {
   // A collecting driver rides out more failed solves on its last plan than a racing one:
   // a ten-lap run with randomised settings safe-stopped (and slid off) after five.
   race.nmpc.max_consecutive_failures = 10;
-}
-
-const std::vector<std::string>& datasetColumns() {
-  static const std::vector<std::string> columns = {
-      "t",     "lap",       "x",       "y",        "yaw",           "s",        "e_y",
-      "e_psi", "vx",        "vy",      "yaw_rate", "acc_cmd",       "steer",    "tv",
-      "dvy",   "dyaw_rate", "true_vx", "true_vy",  "true_yaw_rate", "true_dvy", "true_dyaw_rate"};
-  return columns;
 }
 
 CollectOutcome collectData(const Track& track, const KartParams& params,
@@ -76,7 +51,7 @@ CollectOutcome collectData(const Track& track, const KartParams& params,
   Command perturbation;
 
   CollectOutcome outcome;
-  Signals measured, true_signals;
+  SampledSignals measured, true_signals;
   Command in_force;  // the command sent at the previous step: the actuators' target now
   int lap = 1;
   RaceHooks hooks;
@@ -111,31 +86,19 @@ CollectOutcome collectData(const Track& track, const KartParams& params,
     d.true_dvy = truth.dvy_dt, d.true_dyaw_rate = truth.dyaw_rate_dt;
     outcome.samples.push_back(d);
     in_force = row.command;
-    measured.vx.push_back(row.measured.vx);
-    measured.vy.push_back(row.measured.vy);
-    measured.yaw_rate.push_back(row.measured.yaw_rate);
-    measured.ay.push_back(row.measured.ay);
-    true_signals.vx.push_back(truth.vx);
-    true_signals.vy.push_back(truth.vy);
-    true_signals.yaw_rate.push_back(truth.yaw_rate);
-    true_signals.ay.push_back(truth.ay);
+    measured.push(row.time, row.measured.vx, row.measured.vy, row.measured.yaw_rate,
+                  row.measured.ay);
+    true_signals.push(row.time, truth.vx, truth.vy, truth.yaw_rate, truth.ay);
   };
   outcome.race = runRace(track, params, race, laps, out_dir, hooks);
   if (outcome.samples.size() < 2) throw std::runtime_error("collect: the run gave no data");
 
   // The sensor pipeline on the samples, and the same pipeline on the truth (noise off).
-  const auto [vy_smoothed, yaw_rate_smoothed] = smoothTargets(measured, period, config);
-  const auto [vy_noise_free, yaw_rate_noise_free] = smoothTargets(true_signals, period, config);
   std::vector<DataSample> noise_free = outcome.samples;
-  for (std::size_t k = 0; k < outcome.samples.size(); ++k) {
-    DataSample& d = outcome.samples[k];
-    d.vy = vy_smoothed.value[k];
-    d.dvy = vy_smoothed.rate[k];
-    d.yaw_rate = yaw_rate_smoothed.value[k];
-    d.dyaw_rate = yaw_rate_smoothed.rate[k];
-    noise_free[k].dvy = vy_noise_free.rate[k];
-    noise_free[k].dyaw_rate = yaw_rate_noise_free.rate[k];
-  }
+  applyTargets(smoothTargets(measured, period, config.targets), outcome.samples.data(),
+               outcome.samples.size());
+  applyTargets(smoothTargets(true_signals, period, config.targets), noise_free.data(),
+               noise_free.size());
   outcome.rmse_dvy = rmse(outcome.samples, &DataSample::dvy, &DataSample::true_dvy);
   outcome.rmse_dyaw_rate =
       rmse(outcome.samples, &DataSample::dyaw_rate, &DataSample::true_dyaw_rate);
@@ -145,19 +108,7 @@ CollectOutcome collectData(const Track& track, const KartParams& params,
 
   if (!out_dir.empty()) {
     const std::filesystem::path out(out_dir);
-    writeFileAtomically((out / "dataset.csv").string(), [&](std::ostream& file) {
-      const auto& columns = datasetColumns();
-      for (std::size_t i = 0; i < columns.size(); ++i) file << (i ? "," : "") << columns[i];
-      file << '\n';
-      file.precision(10);
-      for (const DataSample& d : outcome.samples) {
-        file << d.time << ',' << d.lap << ',' << d.x << ',' << d.y << ',' << d.yaw << ',' << d.s
-             << ',' << d.e_y << ',' << d.e_psi << ',' << d.vx << ',' << d.vy << ',' << d.yaw_rate
-             << ',' << d.acc_cmd << ',' << d.steer << ',' << d.tv << ',' << d.dvy << ','
-             << d.dyaw_rate << ',' << d.true_vx << ',' << d.true_vy << ',' << d.true_yaw_rate << ','
-             << d.true_dvy << ',' << d.true_dyaw_rate << '\n';
-      }
-    });
+    writeDataset((out / "dataset.csv").string(), outcome.samples);
     const nlohmann::json summary = {
         {"track", track.name()},
         {"laps_requested", laps},

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "experiments/race.h"
-#include "models/rts_smoother.h"
+#include "models/dataset.h"
 
 namespace kart::experiments {
 
@@ -49,8 +49,7 @@ struct CollectConfig {
   RaceConfig race;
   PerturbationConfig perturbation;
   LapRandomisation randomisation;
-  SmootherSettings vy_smoother{40.0, 0.02, 0.3};         ///< vy [m/s], IMU-fused rate
-  SmootherSettings yaw_rate_smoother{40.0, 0.005, 1.0};  ///< yaw rate [rad/s]
+  TargetSmoothing targets;  ///< the sensor pipeline
 
   CollectConfig();
 
@@ -59,21 +58,8 @@ struct CollectConfig {
     v("race", race, "the driver and the plant (sensor noise on by default)");
     v("perturbation", perturbation, "");
     v("randomisation", randomisation, "");
-    v("vy_smoother", vy_smoother, "RTS smoother of vy (rates from the IMU: ay - r vx)");
-    v("yaw_rate_smoother", yaw_rate_smoother, "RTS smoother of the yaw rate");
+    targets.visit(v);  // vy_smoother, yaw_rate_smoother at this level
   }
-};
-
-/// One sample of the data set (20 Hz).
-struct DataSample {
-  double time = 0.0;
-  int lap = 1;
-  double x = 0.0, y = 0.0, yaw = 0.0, s = 0.0, e_y = 0.0, e_psi = 0.0;
-  double vx = 0.0, vy = 0.0, yaw_rate = 0.0;    ///< the pipeline's (smoothed) estimates
-  double acc_cmd = 0.0, steer = 0.0, tv = 0.0;  ///< the commands in force
-  double dvy = 0.0, dyaw_rate = 0.0;            ///< the pipeline's targets
-  double true_vx = 0.0, true_vy = 0.0, true_yaw_rate = 0.0;
-  double true_dvy = 0.0, true_dyaw_rate = 0.0;
 };
 
 /// What a collection gives.
@@ -90,8 +76,5 @@ struct CollectOutcome {
 CollectOutcome collectData(const Track& track, const KartParams& params,
                            const CollectConfig& config, int laps, int seed,
                            const std::string& out_dir);
-
-/// The data set's column names, in order.
-const std::vector<std::string>& datasetColumns();
 
 }  // namespace kart::experiments

@@ -2,5 +2,5 @@
 # spatial dynamics, and the GPs (dense, Subset of Data, nearest-neighbour local, model file).
 kart_add_library(kart_models
   SOURCES kart_params.cpp nominal_model.cpp spatial_dynamics.cpp gaussian_process.cpp
-          local_gp.cpp gp_model_file.cpp rts_smoother.cpp
+          local_gp.cpp gp_model_file.cpp rts_smoother.cpp dataset.cpp
   DEPS kart_tracks kart_common Eigen3::Eigen nlohmann_json::nlohmann_json)

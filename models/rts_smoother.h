@@ -1,5 +1,5 @@
 #pragma once
-// A forward-backward (Rauch-Tung-Striebel) smoother for one signal on a uniform time grid:
+// A forward-backward (Rauch-Tung-Striebel) smoother for one signal on a time grid:
 // the state [q, dq/dt] follows a white-noise-acceleration model, measurements of q (and, where
 // a sensor gives it, of dq/dt) come with their own noise. The smoothed dq/dt is how the data
 // pipeline estimates accelerations from sampled velocities, as on the real kart.
@@ -34,5 +34,11 @@ struct SmoothedSignal {
 /// mismatched sizes, fewer than two samples or non-positive settings.
 SmoothedSignal smoothSignal(const std::vector<double>& values, const std::vector<double>& rates,
                             double dt, const SmootherSettings& settings);
+
+/// The same on samples at `times` [s] (increasing; one per value), spaced unevenly (the
+/// real kart's observations reach the control loop with the jitter of the estimate's grid).
+/// Throws std::invalid_argument also for times not increasing.
+SmoothedSignal smoothSignalAt(const std::vector<double>& times, const std::vector<double>& values,
+                              const std::vector<double>& rates, const SmootherSettings& settings);
 
 }  // namespace kart

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace kart {
@@ -51,6 +52,42 @@ TEST(RtsSmoother, EstimatesTheRateOfANoisySineBetterThanDifferences) {
   settings.rate_noise = 0.03;
   const SmoothedSignal fused = smoothSignal(values, rates, dt, settings);
   EXPECT_LT(rms(fused.rate, truth_rate, 5), smoothed_error);
+}
+
+// The real kart's samples: the 20 Hz loop reads a 100 Hz estimate, so each sample is up to
+// 10 ms older than its tick. Smoothed on their own times the rates are as good as on a
+// uniform grid; taken as uniform, they are much worse.
+TEST(RtsSmoother, UsesUnevenSampleTimes) {
+  std::mt19937 random(5);
+  std::uniform_int_distribution<int> late(0, 1);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::vector<double> times, values, truth_rate, uniform, uniform_values, uniform_rate;
+  for (int k = 0; k < 400; ++k) {
+    const double tick = 0.05 * k, t = tick - 0.01 * late(random), e = noise(random);
+    times.push_back(t);
+    values.push_back(std::sin(3.0 * t) + e);
+    truth_rate.push_back(3.0 * std::cos(3.0 * t));
+    uniform.push_back(tick);
+    uniform_values.push_back(std::sin(3.0 * tick) + e);
+    uniform_rate.push_back(3.0 * std::cos(3.0 * tick));
+  }
+  SmootherSettings settings;
+  settings.acceleration_noise = 5.0;
+  settings.value_noise = 0.005;
+  const double at_times = rms(smoothSignalAt(times, values, {}, settings).rate, truth_rate, 5);
+  const double as_uniform = rms(smoothSignal(values, {}, 0.05, settings).rate, truth_rate, 5);
+  const double no_jitter =
+      rms(smoothSignal(uniform_values, {}, 0.05, settings).rate, uniform_rate, 5);
+  EXPECT_LT(at_times, 1.25 * no_jitter);
+  EXPECT_GT(as_uniform, 1.5 * at_times);
+  // On a uniform grid the two agree.
+  const SmoothedSignal a = smoothSignalAt(uniform, values, {}, settings);
+  const SmoothedSignal b = smoothSignal(values, {}, 0.05, settings);
+  for (std::size_t k = 0; k < values.size(); ++k) EXPECT_NEAR(a.rate[k], b.rate[k], 1e-9);
+  EXPECT_THROW(smoothSignalAt({0.0, 0.0}, {1.0, 2.0}, {}, settings), std::invalid_argument);
+  EXPECT_THROW(smoothSignalAt({0.0}, {1.0, 2.0}, {}, settings), std::invalid_argument);
+  std::printf("rate RMSE: at the sample times %.4f, taken as uniform %.4f, no jitter %.4f\n",
+              at_times, as_uniform, no_jitter);
 }
 
 TEST(RtsSmoother, RefusesMismatchedInput) {
