@@ -8,9 +8,11 @@ kart_add_library(kart_controller
   PRIVATE_DEPS PkgConfig::IPOPT)
 
 # kart_hardware: what puts the controller on the real kart without any middleware: the
-# safety supervisor and the supervised control loop (the ROS node is built on them).
+# safety supervisor, the supervised control loop, the data set recorder, fault injection
+# and real-time scheduling (the ROS node is built on them).
 kart_add_library(kart_hardware
-  SOURCES hardware/safety_supervisor.cpp hardware/supervised_loop.cpp
+  SOURCES hardware/safety_supervisor.cpp hardware/supervised_loop.cpp hardware/dataset_recorder.cpp
+          hardware/realtime.cpp
   DEPS kart_controller kart_common)
 
 # The ROS 1 adapter (when roscpp is found): the vehicle interface over ROS topics and the

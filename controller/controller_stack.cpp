@@ -30,7 +30,7 @@ std::unique_ptr<OcpSolver> makeOcpSolver(const ControllerSettings& settings) {
 
 ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optimal,
                                  const KartParams& params, const ControllerSettings& settings,
-                                 const GpModelFile* gp)
+                                 const GpModelFile* gp, const SolverWrapper& wrap)
     : line_(shiftedLine(track, optimal, settings.line_offset_m)),
       nominal_(believedParams(params, settings.model_grip_scale)),
       sod_(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
@@ -42,12 +42,12 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       dynamics_(wholeModel(), track),
       ocp_(gp ? gpOcpSettings(settings.ocp, *gp, settings.gp) : settings.ocp, dynamics_, line_,
            params, interval_models_.get()),
-      solver_(makeOcpSolver(settings)),
+      solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
     backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params);
-    backup_solver_ = makeOcpSolver(settings);
+    backup_solver_ = wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings);
     controller_.setBackup(*backup_ocp_, *backup_solver_);
   }
 }

@@ -5,6 +5,7 @@
 // its rescue, or Ipopt) and the NMPC loop, with the LbNMPC's nominal backup. The race, the
 // data collection and the kart's ROS node all build their controller with it.
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -52,9 +53,14 @@ struct ControllerSettings {
 /// The controller. Holds references to the track, which must outlive it.
 class ControllerStack {
  public:
+  /// Wraps a solver of the stack (fault injection, instrumentation).
+  using SolverWrapper = std::function<std::unique_ptr<OcpSolver>(std::unique_ptr<OcpSolver>)>;
+
   /// With `gp` (a loaded model file; copied where needed) the LbNMPC, else the nominal NMPC.
+  /// `wrap`, if given, wraps each solver the stack makes (the NMPC's and its backup's).
   ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
-                  const ControllerSettings& settings, const GpModelFile* gp);
+                  const ControllerSettings& settings, const GpModelFile* gp,
+                  const SolverWrapper& wrap = {});
   ControllerStack(const ControllerStack&) = delete;
   ControllerStack& operator=(const ControllerStack&) = delete;
 

@@ -478,14 +478,16 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
   const IpoptSolverSettings& settings = impl_->settings;
   SolveResult result = impl_->run(ocp, s0, x0, warm_start, settings.hessian,
                                   settings.max_iterations, settings.max_seconds);
+  // The rescue gets what is left of the time cap (a deployed controller's cap is its deadline).
+  const double left = settings.max_seconds - result.solve_seconds;
   if (result.status != SolveStatus::kSolved && settings.hessian != "exact" &&
-      settings.exact_rescue) {
+      settings.exact_rescue && left > 0.0 && result.status != SolveStatus::kTimeLimit) {
     // Gauss-Newton stalls where the multipliers times the dynamics' curvature matter: start
     // again from where it stopped with the exact Hessian.
     const bool resume = result.solution.has_duals && result.status != SolveStatus::kFailed;
     const OcpSolution from = resume ? result.solution : OcpSolution{};
     SolveResult rescue = impl_->run(ocp, s0, x0, resume ? &from : warm_start, "exact",
-                                    settings.rescue_max_iterations, settings.max_seconds);
+                                    settings.rescue_max_iterations, left);
     rescue.iterations += result.iterations;
     rescue.solve_seconds += result.solve_seconds;
     rescue.rescued = true;

@@ -17,8 +17,9 @@ struct IpoptSolverSettings {
   /// `max_iter`: the cap. A Gauss-Newton solve not done in 30 rarely converges; the exact
   /// rescue then finishes it in a few (mean solve 72 ms instead of 120 ms at a cap of 100).
   int max_iterations = 30;
-  /// `max_cpu_time`: a guard, not the deadline (CPU time in Ipopt 3.11). It must not bind in
-  /// simulation, or results would depend on the machine's load; deadline misses are counted.
+  /// `max_cpu_time` of a solve and its exact rescue together (CPU time in Ipopt 3.11). In
+  /// simulation a guard that must not bind, or results would depend on the machine's load
+  /// (deadline misses are counted); on the kart (kart_node) the deadline, below the period.
   double max_seconds = 5.0;
   /// "gauss_newton" (the cost's Hessian, plus the curvature of each interval's time h/s_dot
   /// times its multiplier, plus a proximal term) or "exact" (plus the multipliers times the

@@ -49,6 +49,8 @@ kart_add_test(controller_structured_qp_test controller/structured_qp_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_hardware_safety_supervisor_test
               controller/hardware/safety_supervisor_test.cpp DEPS kart_hardware)
+kart_add_test(controller_hardware_dataset_recorder_test
+              controller/hardware/dataset_recorder_test.cpp DEPS kart_hardware)
 kart_add_test(controller_rti_solver_test controller/rti_solver_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
@@ -100,9 +102,10 @@ endif()
 if(KART_HAVE_ROS AND KART_HAVE_BULLET)
   add_test(NAME ros_kart_node
            COMMAND ${CMAKE_COMMAND} -E env KART_NODE=$<TARGET_FILE:kart_node>
-                   KART_SIM_NODE=$<TARGET_FILE:kart_sim_node> KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   KART_SIM_NODE=$<TARGET_FILE:kart_sim_node> KART_CLI=$<TARGET_FILE:kart>
+                   KART_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                    bash ${CMAKE_CURRENT_SOURCE_DIR}/controller/hardware/ros_test.sh)
-  set_tests_properties(ros_kart_node PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+  set_tests_properties(ros_kart_node PROPERTIES TIMEOUT 600 RUN_SERIAL ON)
 endif()
 
 if(KART_BUILD_BENCHMARKS)

@@ -39,20 +39,25 @@ LoopStep SupervisedLoop::step() {
   return out;
 }
 
-void SupervisedLoop::run(double end, const std::function<void(const LoopStep&)>& on_step) {
+void runOnTicks(VehicleInterface& vehicle, double period_s, std::optional<double>* last_tick,
+                double end, const std::function<void()>& step) {
   // The first tick not before now, and after the last one stepped at.
-  const auto tick_at_or_after = [&](double t) {
-    return std::ceil(t / period_s_ - 1e-9) * period_s_;
-  };
-  double tick = tick_at_or_after(vehicle_.time());
-  if (last_tick_) tick = std::max(tick, *last_tick_ + period_s_);
+  const auto tick_at_or_after = [&](double t) { return std::ceil(t / period_s - 1e-9) * period_s; };
+  double tick = tick_at_or_after(vehicle.time());
+  if (*last_tick) tick = std::max(tick, **last_tick + period_s);
   while (tick <= end + 1e-9) {
-    vehicle_.waitUntil(tick);
-    const LoopStep s = step();
-    last_tick_ = tick;
-    if (on_step) on_step(s);
-    tick = std::max(tick + period_s_, tick_at_or_after(vehicle_.time()));
+    vehicle.waitUntil(tick);
+    step();
+    *last_tick = tick;
+    tick = std::max(tick + period_s, tick_at_or_after(vehicle.time()));
   }
+}
+
+void SupervisedLoop::run(double end, const std::function<void(const LoopStep&)>& on_step) {
+  runOnTicks(vehicle_, period_s_, &last_tick_, end, [&] {
+    const LoopStep s = step();
+    if (on_step) on_step(s);
+  });
 }
 
 }  // namespace kart

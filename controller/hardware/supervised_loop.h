@@ -27,6 +27,12 @@ struct LoopStep {
   bool deadline_missed = false;           ///< compute_s longer than the period
 };
 
+/// Calls `step` at every tick (multiple of `period_s` on the vehicle clock) after
+/// `*last_tick` (or from now, if none) until the clock reaches `end` [s], waiting for each,
+/// and sets `*last_tick`; a step that overran skips the ticks it missed.
+void runOnTicks(VehicleInterface& vehicle, double period_s, std::optional<double>* last_tick,
+                double end, const std::function<void()>& step);
+
 /// Runs an NMPC behind a supervisor. Holds references to all three, which must outlive it.
 class SupervisedLoop {
  public:

@@ -9,14 +9,17 @@
 #include <ros/ros.h>
 
 #include <cmath>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <vector>
 
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "controller/hardware/fault_injection.h"
 #include "controller/hardware/ros/ros_main.h"
 #include "controller/hardware/ros/ros_plant_endpoint.h"
 #include "sim/sim_vehicle.h"
@@ -26,20 +29,6 @@
 namespace kart {
 namespace {
 
-/// A window of sim time in which the published odometry is withheld or corrupted.
-struct FaultWindow {
-  double start_s = -1.0;    ///< sim time it begins [s]; < 0: never
-  double duration_s = 0.0;  ///< [s]
-
-  bool active(double t) const { return start_s >= 0.0 && t >= start_s && t < start_s + duration_s; }
-
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("start_s", start_s, "sim time it begins [s]; < 0: never");
-    v("duration_s", duration_s, "how long [s]");
-  }
-};
-
 struct SimNodeConfig {
   std::string track = "tracks/indoor180.csv";
   std::string kart;  ///< kart parameter YAML; "": the built-in parameters
@@ -48,10 +37,11 @@ struct SimNodeConfig {
   double publish_rate_hz = 100.0;  ///< odometry and IMU messages per second
   int laps = 1;                    ///< stop after this many laps
   double max_seconds = 120.0;      ///< stop after this much sim time [s]
-  FaultWindow pause;               ///< no odometry at all
+  FaultWindow pause;               ///< no odometry at all (sim time)
   FaultWindow nan;                 ///< odometry with vy NaN
   FaultWindow out_of_range;        ///< odometry with vx 120 m/s
   std::string summary;             ///< the summary JSON written at the end; "": none
+  std::string truth;  ///< the plant's true state at each odometry message (CSV); "": none
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -66,6 +56,7 @@ struct SimNodeConfig {
     v("nan", nan, "a window of odometry with vy NaN");
     v("out_of_range", out_of_range, "a window of odometry with vx 120 m/s");
     v("summary", summary, "summary JSON written at the end; empty: none");
+    v("truth", truth, "the true state at each odometry message (CSV), written at the end");
   }
 };
 
@@ -85,6 +76,8 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
   double pause_stamp = -1.0;
   LapCounter laps(track);  // from the plant's true pose
   int published = 0;
+  std::ostringstream truth_rows;  // ROS time of the sim clock, the true velocities, accelerations
+  truth_rows << std::fixed;
   for (int k = 0; ros::ok() && vehicle.status() == sim::SimStatus::kRunning; ++k) {
     const double t = k * period;
     if (t > config.max_seconds || static_cast<int>(laps.lapTimes().size()) >= config.laps) break;
@@ -102,6 +95,11 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
       ++published;
     }
     const sim::PlantState& truth = vehicle.truth();
+    if (!config.truth.empty()) {
+      truth_rows << std::setprecision(4) << t0 + vehicle.time() << std::setprecision(6) << ','
+                 << truth.vx << ',' << truth.vy << ',' << truth.yaw_rate << ',' << truth.dvy_dt
+                 << ',' << truth.dyaw_rate_dt << '\n';
+    }
     if (laps.update({truth.x, truth.y, truth.yaw}, t)) {
       std::cout << "kart_sim_node: lap " << laps.lapTimes().size() << " in "
                 << laps.lapTimes().back() << " s" << std::endl;
@@ -116,6 +114,11 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
                                   {"pause_stamp", pause_stamp},
                                   {"start_stamp", t0}};
   std::cout << "kart_sim_node: " << summary.dump() << std::endl;
+  if (!config.truth.empty()) {
+    writeFileAtomically(config.truth, [&](std::ostream& out) {
+      out << "stamp,vx,vy,yaw_rate,dvy,dyaw_rate\n" << truth_rows.str();
+    });
+  }
   if (!config.summary.empty()) {
     writeFileAtomically(config.summary, [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
   }

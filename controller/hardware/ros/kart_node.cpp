@@ -1,6 +1,8 @@
 // kart_node: the controller on the real kart. It subscribes to the kart's state estimate and
 // IMU, runs the NMPC (nominal or LbNMPC) behind the safety supervisor at the control rate,
-// publishes the commands, and at shutdown writes its log (docs/hardware.md).
+// publishes the commands, and at shutdown writes its log and the data set `kart train`
+// reads (docs/hardware.md). In record mode it drives nothing: it records the observations
+// with the commands someone else drives with (a driver's), for the GP's training.
 //
 //   kart_node --config node.yaml [ROS remappings]
 
@@ -17,6 +19,9 @@
 #include "common/config.h"
 #include "common/input_error.h"
 #include "controller/controller_stack.h"
+#include "controller/hardware/dataset_recorder.h"
+#include "controller/hardware/fault_injection.h"
+#include "controller/hardware/realtime.h"
 #include "controller/hardware/ros/ros_main.h"
 #include "controller/hardware/ros/ros_vehicle.h"
 #include "controller/hardware/safety_supervisor.h"
@@ -26,8 +31,23 @@
 namespace kart {
 namespace {
 
+/// Faults the node injects into itself, for tests of the supervisor.
+struct NodeFaults {
+  /// The OCP solver fails in this window, in seconds after the first accepted observation.
+  FaultWindow solver_failure;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("solver_failure", solver_failure,
+      "the solver fails in this window [s after the first accepted observation]; for tests");
+  }
+};
+
 /// Everything the node needs.
 struct NodeConfig {
+  /// "drive": the NMPC drives. "record": only records (the commands heard on the command
+  /// topic, e.g. a driver's, are the data set's).
+  std::string mode = "drive";
   std::string track = "tracks/indoor180.csv";  ///< the track driven
   std::string kart;                            ///< kart parameter YAML; "": the built-in parameters
   std::string controller = "nominal";          ///< "nominal" or "gp"
@@ -38,9 +58,23 @@ struct NodeConfig {
   RosTopics topics;
   double duration_s = 0.0;  ///< > 0: stop after this long [s]; else at shutdown
   std::string log;          ///< the control-rate log (CSV), written at the end; "": none
+  std::string dataset;      ///< the data set (CSV, `kart train`'s), written at the end; "": none
+  RecorderSettings recorder;
+  RealtimeSettings realtime;
+  NodeFaults faults;
+
+  NodeConfig() {
+    // On the kart the solver's time cap bounds how long the loop can block: the RTI's Ipopt
+    // rescue (or Ipopt itself) stops within two 50 ms periods, as the supervisor's own
+    // reaction does, and the supervisor takes a failed solve from there. (The race's 5 s cap
+    // let one rescue run 3 s through ROS, the kart off the track; a 30 ms cap made every
+    // rescue after a paused estimate fail, the kart safe-stopped off the track.)
+    control.ipopt.max_seconds = 0.1;
+  }
 
   template <class Visitor>
   void visit(Visitor& v) {
+    v("mode", mode, "drive (the NMPC drives) or record (records the commands heard)");
     v("track", track, "track file");
     v("kart", kart, "kart parameter YAML; empty: the built-in parameters");
     v("controller", controller, "nominal or gp");
@@ -51,6 +85,10 @@ struct NodeConfig {
     v("topics", topics, "");
     v("duration_s", duration_s, "> 0: stop after this long [s]");
     v("log", log, "control-rate log (CSV) written at the end; empty: none");
+    v("dataset", dataset, "the data set kart train reads (CSV), written at the end; empty: none");
+    v("recorder", recorder, "how the observations become the data set");
+    v("realtime", realtime, "scheduling of the control loop's thread");
+    v("faults", faults, "faults injected on purpose (tests of the supervisor)");
   }
 };
 
@@ -74,7 +112,89 @@ std::string row(const LoopStep& s) {
   return out.str();
 }
 
+/// The log's header, for row().
+constexpr const char* kLogHeader =
+    "t,verdict,observation_t,x,y,yaw,vx,vy,yaw_rate,ax,ay,acc,steer,tv,source,safe_reason,"
+    "solver_failed,compute_ms,deadline_missed";
+
+/// Drives with the NMPC behind the supervisor until the duration or shutdown; each step is
+/// logged and each newly accepted observation recorded with the commands in force.
+int drive(const NodeConfig& config, const Track& track, const KartParams& params,
+          RosVehicle& vehicle, SafetySupervisor& supervisor, DatasetRecorder& recorder,
+          std::vector<std::string>& rows) {
+  std::optional<GpModelFile> gp;
+  if (config.controller == "gp") gp = loadGpModel(config.gp_model);
+  const ReferenceLine line = computeMinCurvatureLine(track, config.raceline).line;
+  std::optional<double> first_accepted;  // ROS time
+  ControllerStack::SolverWrapper inject;
+  if (config.faults.solver_failure.start_s >= 0.0) {
+    inject = [&](std::unique_ptr<OcpSolver> inner) -> std::unique_ptr<OcpSolver> {
+      return std::make_unique<FaultInjectingSolver>(std::move(inner), [&] {
+        return first_accepted &&
+               config.faults.solver_failure.active(vehicle.time() - *first_accepted);
+      });
+    };
+    ROS_WARN("kart_node: solver failures injected from %.2f s for %.2f s",
+             config.faults.solver_failure.start_s, config.faults.solver_failure.duration_s);
+  }
+  ControllerStack stack(track, line, params, config.control, gp ? &*gp : nullptr, inject);
+  SupervisedLoop loop(vehicle, stack.controller(), supervisor,
+                      config.control.nmpc.control_period_s);
+  const std::string scheduling = applyRealtimeSettings(config.realtime);
+  ROS_INFO("kart_node: %s controller on %s at %.0f Hz, %s", config.controller.c_str(),
+           track.name().c_str(), 1.0 / loop.period(), scheduling.c_str());
+  const double begin = vehicle.time();
+  Command in_force;  // sent at the previous step
+  while (ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s)) {
+    loop.run(vehicle.time() + 0.5, [&](const LoopStep& s) {
+      rows.push_back(row(s));
+      if (s.verdict == ObservationVerdict::kAccepted && s.observation) {
+        if (!first_accepted) first_accepted = s.observation->time;
+        recorder.add(*s.observation, in_force);
+      } else if (s.verdict != ObservationVerdict::kNotNewer) {
+        recorder.interrupt();
+      }
+      in_force = s.sent;
+    });
+  }
+  return loop.deadlineMisses();
+}
+
+/// Records the observations with the commands heard on the command topic, at the control
+/// rate, until the duration or shutdown.
+void record(const NodeConfig& config, RosVehicle& vehicle, SafetySupervisor& supervisor,
+            DatasetRecorder& recorder, std::vector<std::string>& rows) {
+  const double period = config.control.nmpc.control_period_s;
+  const std::string scheduling = applyRealtimeSettings(config.realtime);
+  ROS_INFO("kart_node: recording at %.0f Hz, %s", 1.0 / period, scheduling.c_str());
+  const double begin = vehicle.time();
+  std::optional<double> last_tick;
+  while (ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s)) {
+    runOnTicks(vehicle, period, &last_tick, vehicle.time() + 0.5, [&] {
+      LoopStep s;
+      s.time = vehicle.time();
+      s.verdict = supervisor.offer(vehicle.read());
+      const std::optional<Command> heard = vehicle.heardCommand();
+      if (heard) s.sent = *heard;
+      if (s.verdict == ObservationVerdict::kAccepted) {
+        s.observation = supervisor.fresh(s.time);
+        if (s.observation && heard) {
+          recorder.add(*s.observation, *heard);
+        } else {
+          recorder.interrupt();
+        }
+      } else if (s.verdict != ObservationVerdict::kNotNewer) {
+        recorder.interrupt();
+      }
+      rows.push_back(row(s));
+    });
+  }
+}
+
 int runNode(const NodeConfig& config, const std::string& source) {
+  if (config.mode != "drive" && config.mode != "record") {
+    throw InputError(source, 0, "mode", "must be drive or record, not '" + config.mode + "'");
+  }
   if (config.controller != "nominal" && config.controller != "gp") {
     throw InputError(source, 0, "controller", "must be nominal or gp");
   }
@@ -82,40 +202,47 @@ int runNode(const NodeConfig& config, const std::string& source) {
     throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file");
   }
   validateSupervisorSettings(config.supervisor, source + " (supervisor)");
+  validateRecorderSettings(config.recorder, source + " (recorder)");
+  validateRealtimeSettings(config.realtime, source + " (realtime)");
+  requirePositive(config.control.nmpc.control_period_s, source, "control.nmpc.control_period_s");
+  if (config.control.ipopt.max_seconds > 2.0 * config.control.nmpc.control_period_s) {
+    ROS_WARN(
+        "kart_node: control.ipopt.max_seconds %.3f s is more than two control periods: a "
+        "solve may block the loop that long",
+        config.control.ipopt.max_seconds);
+  }
   const Track track = loadTrack(config.track);
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
-  std::optional<GpModelFile> gp;
-  if (config.controller == "gp") gp = loadGpModel(config.gp_model);
-  const ReferenceLine line = computeMinCurvatureLine(track, config.raceline).line;
-  ControllerStack stack(track, line, params, config.control, gp ? &*gp : nullptr);
 
   ros::NodeHandle node;
-  RosVehicle vehicle(node, config.topics);
+  const bool driving = config.mode == "drive";
+  RosVehicle vehicle(node, config.topics,
+                     driving ? RosVehicle::Role::kDrive : RosVehicle::Role::kListen);
   SafetySupervisor supervisor(config.supervisor, commandLimitsOf(params));
-  SupervisedLoop loop(vehicle, stack.controller(), supervisor,
-                      config.control.nmpc.control_period_s);
+  DatasetRecorder recorder(track, config.control.nmpc.control_period_s, config.recorder);
   std::vector<std::string> rows;
-  const double begin = vehicle.time();
-  ROS_INFO("kart_node: %s controller on %s at %.0f Hz", config.controller.c_str(),
-           track.name().c_str(), 1.0 / loop.period());
-  while (ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s)) {
-    loop.run(vehicle.time() + 0.5, [&](const LoopStep& s) { rows.push_back(row(s)); });
+  int deadline_misses = 0;
+  if (driving) {
+    deadline_misses = drive(config, track, params, vehicle, supervisor, recorder, rows);
+  } else {
+    record(config, vehicle, supervisor, recorder, rows);
   }
   const SupervisorEvents& e = supervisor.events();
+  const std::vector<DataSample> dataset = recorder.dataset();
   std::printf(
       "kart_node: %zu steps, %d deadline misses; observations accepted %d, not finite %d, out "
       "of range %d, not newer %d; safe commands: stale %d, solver failures %d, no command %d; "
-      "clamped %d, rate limited %d; solver failures %d\n",
-      rows.size(), loop.deadlineMisses(), e.accepted, e.not_finite, e.out_of_range, e.not_newer,
+      "clamped %d, rate limited %d; solver failures %d; data set %zu samples in %d stretches\n",
+      rows.size(), deadline_misses, e.accepted, e.not_finite, e.out_of_range, e.not_newer,
       e.stale_commands, e.failure_commands, e.no_command, e.clamped, e.rate_limited,
-      e.solver_failures);
+      e.solver_failures, dataset.size(), recorder.stretches());
   if (!config.log.empty()) {
     writeFileAtomically(config.log, [&](std::ostream& out) {
-      out << "t,verdict,observation_t,x,y,yaw,vx,vy,yaw_rate,ax,ay,acc,steer,tv,source,"
-             "safe_reason,solver_failed,compute_ms,deadline_missed\n";
+      out << kLogHeader << '\n';
       for (const std::string& r : rows) out << r << '\n';
     });
   }
+  if (!config.dataset.empty()) writeDataset(config.dataset, dataset, /*with_truth=*/false);
   return 0;
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace kart {
 
@@ -13,7 +14,7 @@ double yawOfQuaternion(double w, double x, double y, double z) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
-RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics) {
+RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics, Role role) : role_(role) {
   odometry_sub_ = node.subscribe<nav_msgs::Odometry>(
       topics.odometry, 1, [this](const nav_msgs::Odometry::ConstPtr& m) {
         Observation o;
@@ -35,7 +36,21 @@ RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics) {
         ax_ = m->linear_acceleration.x;
         ay_ = m->linear_acceleration.y;
       });
-  command_pub_ = node.advertise<std_msgs::Float64MultiArray>(topics.command, 1);
+  if (role == Role::kDrive) {
+    command_pub_ = node.advertise<std_msgs::Float64MultiArray>(topics.command, 1);
+    return;
+  }
+  command_sub_ = node.subscribe<std_msgs::Float64MultiArray>(
+      topics.command, 1, [this](const std_msgs::Float64MultiArray::ConstPtr& m) {
+        if (m->data.size() != 3) return;  // not the [acc, steer, tv] contract
+        const std::lock_guard<std::mutex> lock(mutex_);
+        heard_ = Command{m->data[0], m->data[1], m->data[2]};
+      });
+}
+
+std::optional<Command> RosVehicle::heardCommand() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return heard_;
 }
 
 Observation RosVehicle::read() {
@@ -53,6 +68,8 @@ Observation RosVehicle::read() {
 }
 
 void RosVehicle::send(const Command& command) {
+  if (role_ != Role::kDrive)
+    throw std::logic_error("RosVehicle: a listening vehicle sends nothing");
   std_msgs::Float64MultiArray message;
   message.layout.dim.resize(1);
   message.layout.dim[0].label = "acc,steer,tv";

@@ -35,24 +35,33 @@ double yawOfQuaternion(double w, double x, double y, double z);
 /// The ROS vehicle. Its clock is ROS time (wall time without /use_sim_time).
 class RosVehicle final : public VehicleInterface {
  public:
-  RosVehicle(ros::NodeHandle& node, const RosTopics& topics);
+  /// kDrive: publishes commands. kListen: publishes nothing and hears the commands someone
+  /// else drives with on the command topic (a driver's inputs, as the kart reports them).
+  enum class Role { kDrive, kListen };
+
+  RosVehicle(ros::NodeHandle& node, const RosTopics& topics, Role role = Role::kDrive);
 
   /// The latest odometry and IMU as one observation; before any odometry, an observation
   /// stamped -infinity (which the supervisor never takes as fresh).
   Observation read() override;
+  /// Publishes `command`; throws std::logic_error for a listening vehicle.
   void send(const Command& command) override;
   double time() const override;
   /// Sleeps (handling messages) until ROS time reaches `t`, or ROS shuts down.
   void waitUntil(double t) override;
 
   int odometryMessages() const { return odometry_messages_; }
+  /// kListen: the latest command heard on the command topic, if any yet.
+  std::optional<Command> heardCommand();
 
  private:
-  ros::Subscriber odometry_sub_, imu_sub_;
+  Role role_;
+  ros::Subscriber odometry_sub_, imu_sub_, command_sub_;
   ros::Publisher command_pub_;
   std::mutex mutex_;
   std::optional<Observation> latest_;  ///< from the odometry, ax/ay from the IMU
   double ax_ = 0.0, ay_ = 0.0;
+  std::optional<Command> heard_;
   int odometry_messages_ = 0;
 };
 

@@ -3,12 +3,16 @@
 # simulator behind the kart's topics (kart_sim_node), and kart_node. One lap of indoor180
 # driven through ROS; then the odometry paused (the safe command follows within two control
 # periods of the first missing message), NaN and out-of-range odometry (rejected and
-# counted, never a NaN command). Skipped, saying so, where roscore cannot start. KEEP=1
-# keeps the scratch directory (logs, summaries) for a look.
+# counted, never a NaN command), and failing solves (the safe command after the third). Then
+# the real-kart workflow: a lap recorded (by the driving node, and by a second node that only
+# listens, as it would to a human driver), `kart train` on the recording, and the trained GP
+# deployed. Skipped, saying so, where roscore cannot start. KEEP=1 keeps the scratch
+# directory (logs, summaries) for a look.
 set -u
 node=${KART_NODE:?set KART_NODE to kart_node}
 sim_node=${KART_SIM_NODE:?set KART_SIM_NODE to kart_sim_node}
 root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
+kart=${KART_CLI:?set KART_CLI to the kart command line}
 work=$(mktemp -d)
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
@@ -18,6 +22,7 @@ export ROS_MASTER_URI=http://127.0.0.1:$port ROS_HOSTNAME=127.0.0.1 ROS_LOG_DIR=
 export PYTHONPATH=""  # roscore is Debian's Python; a pyenv's must not shadow its modules
 cleanup() {
   pkill -INT -f "kart_node --config $work/" 2>/dev/null
+  pkill -INT -f "kart_sim_node --config $work/" 2>/dev/null
   [ -n "${core:-}" ] && kill "$core" 2>/dev/null
   wait 2>/dev/null
   [ -z "${KEEP:-}" ] && rm -rf "$work"
@@ -38,10 +43,11 @@ if ! grep -q "started core service" "$work/roscore.log"; then
   exit 0
 fi
 
-# run_pair NAME SIM_YAML_EXTRA: kart_node against the sim node until the sim node ends.
+# run_pair NAME SIM_YAML_EXTRA [NODE_YAML_EXTRA]: kart_node against the sim node until the
+# sim node ends.
 run_pair() {
-  local name=$1 extra=$2
-  printf 'track: %s/tracks/indoor180.csv\nlog: %s/%s_node.csv\n' "$root" "$work" "$name" >"$work/${name}_node.yaml"
+  local name=$1 extra=$2 node_extra=${3:-}
+  printf 'track: %s/tracks/indoor180.csv\nlog: %s/%s_node.csv\n%s\n' "$root" "$work" "$name" "$node_extra" >"$work/${name}_node.yaml"
   printf 'track: %s/tracks/indoor180.csv\nsummary: %s/%s_sim.json\n%s\n' "$root" "$work" "$name" "$extra" >"$work/${name}_sim.yaml"
   "$node" --config "$work/${name}_node.yaml" >"$work/${name}_node.out" 2>&1 &
   local pid=$!
@@ -51,9 +57,19 @@ run_pair() {
   wait "$pid" || fail "$name: kart_node exited $?: $(tail -3 "$work/${name}_node.out")"
 }
 
-# One lap through ROS.
+# One lap through ROS; the loop at SCHED_FIFO with its memory locked where this machine
+# allows it (root, CAP_SYS_NICE).
+realtime=""
+if chrt -f 10 true 2>/dev/null; then
+  realtime="realtime: {priority: 10, lock_memory: true}"
+else
+  echo "note: SCHED_FIFO not permitted here; the lap runs at normal priority"
+fi
 run_pair lap "laps: 1
-max_seconds: 60"
+max_seconds: 60" "$realtime"
+if [ -n "$realtime" ]; then
+  grep -q "at 20 Hz, SCHED_FIFO priority 10, memory locked" "$work/lap_node.out" || fail "lap: not real-time: $(head -3 "$work/lap_node.out")"
+fi
 /usr/bin/python3 - "$work/lap_sim.json" "$work/lap_node.csv" <<'PY' || fail "lap: $(cat "$work/lap_sim.json")"
 import csv, json, math, sys
 sim = json.load(open(sys.argv[1]))
@@ -99,6 +115,128 @@ PY
 line=$(tail -1 "$work/faults_node.out")
 echo "$line" | grep -Eq "not finite [1-9][0-9]*, out of range [1-9][0-9]*" || fail "faults not counted: $line"
 echo "$line" | grep -Eq "stale [1-9][0-9]*" || fail "no stale safe commands counted: $line"
+
+# Solver failures injected for 1 s, 5 s after the first accepted observation.
+run_pair solver "laps: 5
+max_seconds: 10" "faults: {solver_failure: {start_s: 5.0, duration_s: 1.0}}"
+/usr/bin/python3 - "$work/solver_sim.json" "$work/solver_node.csv" <<'PY' || fail "solver failures: see above"
+import csv, json, math, sys
+sim = json.load(open(sys.argv[1]))
+assert sim["sim_status"] == "running", sim
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["observation_t"]]  # while the sim ran
+failed = [k for k, r in enumerate(rows) if r["solver_failed"] == "1"]
+first = failed[0]
+assert failed == list(range(first, len(rows))), "from the first failure on, every step failed"
+# The first two failures ride on the last plan; from the third (the supervisor's
+# max_solver_failures) on, the safe command: braking, no torque vectoring. From the fifth,
+# the NMPC's own safe stop (after its max_consecutive_failures, 5), which latches: it still brakes
+# after the window's end, down to a stop.
+assert [rows[first + i]["safe_reason"] for i in range(3)] == ["none", "none", "solver_failures"]
+safe = rows[first + 2:]
+assert len(safe) > 40, len(safe)
+assert all(r["safe_reason"] == "solver_failures" for r in safe), [r["safe_reason"] for r in safe]
+assert all(float(r["acc"]) < 0.0 and float(r["tv"]) == 0.0 for r in safe), safe[:3]
+assert all(r["source"] == "safe_stop" for r in rows[first + 5:]), rows[first + 5]["source"]
+vx = [float(r["vx"]) for r in safe]
+assert vx[-1] < vx[0] - 3.0, (vx[0], vx[-1])
+for r in rows:
+    for k in ("acc", "steer", "tv"):
+        assert math.isfinite(float(r[k])), r
+PY
+line=$(tail -1 "$work/solver_node.out")
+echo "$line" | grep -Eq "solver failures [1-9][0-9]*, no command" || fail "solver failures not counted: $line"
+
+# The real-kart workflow. One lap with the sensors as noisy as `kart collect`'s, the driving
+# node writing its data set, a second node only listening (as to a human driver) writing its.
+noise='sim:
+  sensors:
+    seed: 4
+    pose: {noise_std: 0.02, angle_noise_std: 0.005}
+    velocity: {noise_std: 0.02, angle_noise_std: 0.005}
+    imu: {noise_std: 0.1}'
+printf 'mode: record\ntrack: %s/tracks/indoor180.csv\nlog: %s/listen_node.csv\ndataset: %s/listen_dataset.csv\n' "$root" "$work" "$work" >"$work/listen_node.yaml"
+"$node" --config "$work/listen_node.yaml" __name:=kart_recorder >"$work/listen_node.out" 2>&1 &
+listener=$!
+run_pair record "laps: 1
+max_seconds: 60
+truth: $work/record_truth.csv
+$noise" "dataset: $work/record_dataset.csv"
+kill -INT "$listener"
+wait "$listener" || fail "listening kart_node exited $?: $(tail -3 "$work/listen_node.out")"
+/usr/bin/python3 - "$work" <<'PY' || fail "record: see above"
+import bisect, csv, json, math, sys
+work = sys.argv[1]
+sim = json.load(open(f"{work}/record_sim.json"))
+assert sim["laps_completed"] == 1, sim
+drive = list(csv.DictReader(open(f"{work}/record_dataset.csv")))
+listen = list(csv.DictReader(open(f"{work}/listen_dataset.csv")))
+columns = "t,lap,x,y,yaw,s,e_y,e_psi,vx,vy,yaw_rate,acc_cmd,steer,tv,dvy,dyaw_rate".split(",")
+assert list(drive[0].keys()) == columns and list(listen[0].keys()) == columns
+assert len(drive) > 500 and len(listen) > 500, (len(drive), len(listen))
+# The targets against the plant's true accelerations at the same instant.
+truth = list(csv.DictReader(open(f"{work}/record_truth.csv")))
+stamps = [float(r["stamp"]) for r in truth]
+def rmse(data, key):
+    total = 0.0
+    for d in data:
+        t = float(d["t"])
+        k = min(range(max(0, bisect.bisect(stamps, t) - 1), min(len(stamps), bisect.bisect(stamps, t) + 1)),
+                key=lambda i: abs(stamps[i] - t))
+        assert abs(stamps[k] - t) < 0.006, (t, stamps[k])
+        total += (float(d[key]) - float(truth[k][key])) ** 2
+    return math.sqrt(total / len(data))
+for name, data in (("drive", drive), ("listen", listen)):
+    e_dvy, e_dyaw = rmse(data, "dvy"), rmse(data, "dyaw_rate")
+    print(f"{name}: {len(data)} samples, target RMSE dvy {e_dvy:.3f} m/s^2, dyaw_rate {e_dyaw:.3f} rad/s^2")
+    # kart collect's pipeline on these sensors, one lap in process: 0.115 / 0.14; through
+    # ROS (a different drive, the loop's uneven grid) 0.110-0.121 / 0.17-0.32.
+    assert e_dvy < 0.25 and e_dyaw < 0.5, (e_dvy, e_dyaw)
+# What the listener heard is what the driver sent: the driver's command in force at the same
+# tick (its sample within 15 ms: the two nodes may read different 100 Hz messages), or the
+# one the driver sent at that tick, if it arrived first.
+drive_t = [float(d["t"]) for d in drive]
+command = lambda d: tuple(float(d[k]) for k in ("acc_cmd", "steer", "tv"))
+matched = ok = 0
+for d in listen:
+    t = float(d["t"])
+    k = min(range(len(drive)), key=lambda i: abs(drive_t[i] - t))
+    if abs(drive_t[k] - t) > 0.015 or k + 1 >= len(drive):
+        continue
+    matched += 1
+    heard = command(d)
+    ok += any(all(abs(a - b) < 1e-6 for a, b in zip(heard, command(drive[j]))) for j in (k, k + 1))
+assert matched > 550, matched
+assert ok > 0.95 * matched, (ok, matched)
+print(f"listener: {ok} of {matched} samples with the driver's command in force")
+PY
+
+# Train on the driving node's recording (validated on the listener's), then deploy it. One
+# lap of one driver's line is thin data: the black box trained on it leaves the track within
+# 7 s, the grey box (the nominal model plus a GP of its residual) drives 150 m of the lap
+# before a safe stop (kart race, in process). The grey box, deployed through ROS, must drive
+# the first 10 s on its own solves.
+printf 'prior: nominal\n' >"$work/train.yaml"
+"$kart" train --data "$work/record_dataset.csv" --validation "$work/listen_dataset.csv" \
+  --config "$work/train.yaml" --out "$work/gp/model.json" >"$work/train.out" 2>&1 ||
+  fail "kart train: $(tail -3 "$work/train.out")"
+grep -q "^| nominal + GP, NN" "$work/gp/train_report.md" || fail "kart train: no report"
+run_pair deploy "laps: 1
+max_seconds: 10" "controller: gp
+gp_model: $work/gp/model.json"
+/usr/bin/python3 - "$work/deploy_sim.json" "$work/deploy_node.csv" <<'PY' || fail "deploy: see above"
+import csv, json, sys
+sim = json.load(open(sys.argv[1]))
+assert sim["sim_status"] == "running", sim
+rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["observation_t"]]
+assert len(rows) > 180, len(rows)
+assert all(r["safe_reason"] == "none" and r["solver_failed"] == "0" for r in rows), "no safe command"
+# The launch rule below 3 m/s, then every step on a solve of its own.
+first = next(k for k, r in enumerate(rows) if r["source"] == "solver")
+assert all(r["source"] == "launch" for r in rows[:first]), "launch first"
+assert all(r["source"] == "solver" for r in rows[first:]), {r["source"] for r in rows[first:]}
+assert first < 60 and len(rows) - first > 120, (first, len(rows))
+print(f"the recorded grey box through ROS: {len(rows) - first} of {len(rows)} steps on its solves")
+PY
 
 if [ "$failures" -gt 0 ]; then
   echo "$failures failure(s)"

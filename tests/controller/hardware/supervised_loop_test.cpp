@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 
+#include "controller/hardware/fault_injection.h"
 #include "controller/ipopt_solver.h"
 #include "controller/rti_solver.h"
 #include "models/nominal_model.h"
@@ -43,19 +44,6 @@ class FaultyFeed final : public VehicleInterface {
   Observation last_;
 };
 
-/// The RTI until told to fail.
-class SwitchableSolver final : public OcpSolver {
- public:
-  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
-                    const OcpSolution* warm_start) override {
-    if (failing) return SolveResult{};
-    return rti.solve(ocp, s0, x0, warm_start);
-  }
-  std::string name() const override { return "switchable"; }
-  RtiOcpSolver rti{RtiSolverSettings{}, std::make_unique<IpoptOcpSolver>()};
-  bool failing = false;
-};
-
 struct Rig {
   Rig()
       : track(loadTrack(std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv")),
@@ -80,7 +68,10 @@ struct Rig {
   NominalModel model;
   SpatialDynamics dynamics;
   Ocp ocp;
-  SwitchableSolver solver;
+  bool failing = false;  ///< the solver fails while set
+  FaultInjectingSolver solver{
+      std::make_unique<RtiOcpSolver>(RtiSolverSettings{}, std::make_unique<IpoptOcpSolver>()),
+      [this] { return failing; }};
   NmpcController controller;
   sim::SimVehicle vehicle;
   FaultyFeed feed;
@@ -154,7 +145,7 @@ TEST(SupervisedLoop, NaNAndOutOfRangeMessagesAreRejectedAndCounted) {
 TEST(SupervisedLoop, RepeatedSolverFailuresMakeTheSafeCommand) {
   Rig rig;
   runUntil(rig, 6.0);
-  rig.solver.failing = true;
+  rig.failing = true;
   const std::vector<LoopStep> failing = runUntil(rig, rig.vehicle.time() + 0.5);
   // Two periods on the controller's own fallback (its last plan), then the supervisor's
   // safe command from the third failure on.
