@@ -232,10 +232,11 @@ int runNode(const NodeConfig& config, const std::string& source) {
   std::printf(
       "kart_node: %zu steps, %d deadline misses; observations accepted %d, not finite %d, out "
       "of range %d, not newer %d; safe commands: stale %d, solver failures %d, no command %d; "
-      "clamped %d, rate limited %d; solver failures %d; data set %zu samples in %d stretches\n",
+      "clamped %d, rate limited %d; solver failures %d; wrong frame %d; data set %zu samples "
+      "in %d stretches\n",
       rows.size(), deadline_misses, e.accepted, e.not_finite, e.out_of_range, e.not_newer,
       e.stale_commands, e.failure_commands, e.no_command, e.clamped, e.rate_limited,
-      e.solver_failures, dataset.size(), recorder.stretches());
+      e.solver_failures, vehicle.wrongFrameMessages(), dataset.size(), recorder.stretches());
   if (!config.log.empty()) {
     writeFileAtomically(config.log, [&](std::ostream& out) {
       out << kLogHeader << '\n';

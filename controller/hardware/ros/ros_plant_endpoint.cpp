@@ -8,7 +8,8 @@
 
 namespace kart {
 
-RosPlantEndpoint::RosPlantEndpoint(ros::NodeHandle& node, const RosTopics& topics) {
+RosPlantEndpoint::RosPlantEndpoint(ros::NodeHandle& node, const RosTopics& topics)
+    : map_frame_(topics.map_frame), body_frame_(topics.body_frame) {
   odometry_pub_ = node.advertise<nav_msgs::Odometry>(topics.odometry, 10);
   imu_pub_ = node.advertise<sensor_msgs::Imu>(topics.imu, 10);
   command_sub_ = node.subscribe<std_msgs::Float64MultiArray>(
@@ -23,8 +24,8 @@ RosPlantEndpoint::RosPlantEndpoint(ros::NodeHandle& node, const RosTopics& topic
 void RosPlantEndpoint::publish(const Observation& o, double stamp) {
   nav_msgs::Odometry odometry;
   odometry.header.stamp = ros::Time(stamp);
-  odometry.header.frame_id = "map";
-  odometry.child_frame_id = "base_link";
+  odometry.header.frame_id = map_frame_;
+  odometry.child_frame_id = body_frame_;
   odometry.pose.pose.position.x = o.x;
   odometry.pose.pose.position.y = o.y;
   odometry.pose.pose.orientation.w = std::cos(0.5 * o.yaw);
@@ -35,7 +36,7 @@ void RosPlantEndpoint::publish(const Observation& o, double stamp) {
   odometry_pub_.publish(odometry);
   sensor_msgs::Imu imu;
   imu.header = odometry.header;
-  imu.header.frame_id = "base_link";
+  imu.header.frame_id = body_frame_;
   imu.orientation_covariance[0] = -1.0;  // no orientation estimate
   imu.angular_velocity.z = o.yaw_rate;
   imu.linear_acceleration.x = o.ax;

@@ -25,6 +25,7 @@ class RosPlantEndpoint {
   int commandsReceived() const { return commands_; }
 
  private:
+  std::string map_frame_, body_frame_;  ///< of the messages published
   ros::Publisher odometry_pub_, imu_pub_;
   ros::Subscriber command_sub_;
   std::mutex mutex_;

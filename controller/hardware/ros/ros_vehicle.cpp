@@ -14,9 +14,24 @@ double yawOfQuaternion(double w, double x, double y, double z) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
+namespace {
+
+/// `frame` is `expected`, or any frame is.
+bool frameIs(const std::string& frame, const std::string& expected) {
+  return expected.empty() || frame == expected;
+}
+
+}  // namespace
+
 RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics, Role role) : role_(role) {
   odometry_sub_ = node.subscribe<nav_msgs::Odometry>(
-      topics.odometry, 1, [this](const nav_msgs::Odometry::ConstPtr& m) {
+      topics.odometry, 1, [this, topics](const nav_msgs::Odometry::ConstPtr& m) {
+        if (!frameIs(m->header.frame_id, topics.map_frame) ||
+            !frameIs(m->child_frame_id, topics.body_frame)) {
+          const std::lock_guard<std::mutex> lock(mutex_);
+          ++wrong_frame_messages_;
+          return;
+        }
         Observation o;
         o.time = m->header.stamp.toSec();
         o.x = m->pose.pose.position.x;
@@ -30,9 +45,13 @@ RosVehicle::RosVehicle(ros::NodeHandle& node, const RosTopics& topics, Role role
         latest_ = o;
         ++odometry_messages_;
       });
-  imu_sub_ =
-      node.subscribe<sensor_msgs::Imu>(topics.imu, 1, [this](const sensor_msgs::Imu::ConstPtr& m) {
+  imu_sub_ = node.subscribe<sensor_msgs::Imu>(
+      topics.imu, 1, [this, topics](const sensor_msgs::Imu::ConstPtr& m) {
         const std::lock_guard<std::mutex> lock(mutex_);
+        if (!frameIs(m->header.frame_id, topics.body_frame)) {
+          ++wrong_frame_messages_;
+          return;
+        }
         ax_ = m->linear_acceleration.x;
         ay_ = m->linear_acceleration.y;
       });

@@ -3,7 +3,8 @@
 // nav_msgs/Odometry, the IMU as sensor_msgs/Imu, and commands leave as a
 // std_msgs/Float64MultiArray [acc, steer, tv] (docs/hardware.md has the mapping). The
 // latest message of each is kept; read() combines them into one Observation stamped with
-// the odometry's time.
+// the odometry's time. Messages in frames other than the configured ones are dropped and
+// counted.
 
 #include <ros/ros.h>
 
@@ -20,12 +21,18 @@ struct RosTopics {
   std::string odometry = "/kart/odometry";  ///< nav_msgs/Odometry: pose (map), twist (body)
   std::string imu = "/kart/imu";            ///< sensor_msgs/Imu: linear acceleration (body)
   std::string command = "/kart/command";    ///< std_msgs/Float64MultiArray: acc, steer, tv
+  /// The frames the messages must be in (empty: any): the odometry's header.frame_id
+  /// (its pose's) and child_frame_id (its twist's), and the IMU's header.frame_id.
+  std::string map_frame = "map";
+  std::string body_frame = "base_link";
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("odometry", odometry, "nav_msgs/Odometry: x, y, yaw (map frame), vx, vy, yaw rate (body)");
     v("imu", imu, "sensor_msgs/Imu: ax, ay (body frame, at the CoG)");
     v("command", command, "std_msgs/Float64MultiArray out: [acc m/s^2, steer rad, tv m/s^2]");
+    v("map_frame", map_frame, "the odometry's header.frame_id; empty: any");
+    v("body_frame", body_frame, "the odometry's child_frame_id and the IMU's frame_id; empty: any");
   }
 };
 
@@ -51,6 +58,8 @@ class RosVehicle final : public VehicleInterface {
   void waitUntil(double t) override;
 
   int odometryMessages() const { return odometry_messages_; }
+  /// Messages dropped because their frames were not the configured ones.
+  int wrongFrameMessages() const { return wrong_frame_messages_; }
   /// kListen: the latest command heard on the command topic, if any yet.
   std::optional<Command> heardCommand();
 
@@ -63,6 +72,7 @@ class RosVehicle final : public VehicleInterface {
   double ax_ = 0.0, ay_ = 0.0;
   std::optional<Command> heard_;
   int odometry_messages_ = 0;
+  int wrong_frame_messages_ = 0;
 };
 
 }  // namespace kart

@@ -3,7 +3,8 @@
 # simulator behind the kart's topics (kart_sim_node), and kart_node. One lap of indoor180
 # driven through ROS; then the odometry paused (the safe command follows within two control
 # periods of the first missing message), NaN and out-of-range odometry (rejected and
-# counted, never a NaN command), and failing solves (the safe command after the third). Then
+# counted, never a NaN command), messages in the wrong frame (dropped and counted), and
+# failing solves (the safe command after the third). Then
 # the real-kart workflow: a lap recorded (by the driving node, and by a second node that only
 # listens, as it would to a human driver), `kart train` on the recording, and the trained GP
 # deployed. Skipped, saying so, where roscore cannot start. KEEP=1 keeps the scratch
@@ -115,6 +116,19 @@ PY
 line=$(tail -1 "$work/faults_node.out")
 echo "$line" | grep -Eq "not finite [1-9][0-9]*, out of range [1-9][0-9]*" || fail "faults not counted: $line"
 echo "$line" | grep -Eq "stale [1-9][0-9]*" || fail "no stale safe commands counted: $line"
+
+# The simulator's odometry and IMU in a frame the node does not expect: every message dropped
+# and counted, only safe commands.
+run_pair frames "laps: 1
+max_seconds: 2
+topics: {body_frame: base_footprint}"
+line=$(tail -1 "$work/frames_node.out")
+echo "$line" | grep -Eq "observations accepted 0,.*wrong frame [1-9][0-9]+;" || fail "wrong frames: $line"
+/usr/bin/python3 - "$work/frames_node.csv" <<'PY' || fail "wrong frames: not the safe command"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert rows and all(r["safe_reason"] == "stale" and not r["observation_t"] for r in rows)
+PY
 
 # Solver failures injected for 1 s, 5 s after the first accepted observation.
 run_pair solver "laps: 5
