@@ -18,6 +18,7 @@
 #include <cmath>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common/input_error.h"
@@ -84,11 +85,16 @@ class YamlReader {
   void read(const YAML::Node& value, const std::string& key, std::string& field) const {
     field = scalar<std::string>(value, key, "a string");
   }
-  void read(const YAML::Node& value, const std::string& key, std::vector<double>& field) const {
-    if (!value.IsSequence()) fail(value, key, "expected a list of numbers");
+  template <typename T>
+  void read(const YAML::Node& value, const std::string& key, std::vector<T>& field) const {
+    if (!value.IsSequence()) {
+      fail(value, key,
+           std::is_same_v<T, std::string> ? "expected a list of strings"
+                                          : "expected a list of numbers");
+    }
     field.clear();
     for (std::size_t i = 0; i < value.size(); ++i) {
-      double element = 0.0;
+      T element{};
       read(value[i], key + "[" + std::to_string(i) + "]", element);
       field.push_back(element);
     }
@@ -125,7 +131,10 @@ class YamlWriter {
   void write(int value) { out_ << value; }
   void write(bool value) { out_ << value; }
   void write(const std::string& value) { out_ << value; }
-  void write(const std::vector<double>& value) { out_ << YAML::Flow << value; }
+  template <typename T>
+  void write(const std::vector<T>& value) {
+    out_ << YAML::Flow << value;
+  }
   template <typename T>
   void write(const T& value) {
     T copy = value;  // visit() is not const: it also serves the reader

@@ -133,13 +133,13 @@ Campaign loadCampaign(const std::string& path) {
   const YAML::Node root = loadYamlFile(path);
   if (!root.IsMap()) throw InputError(path, lineOf(root), "", "expected a mapping");
   const std::set<std::string> known = {"name", "description", "timeout_s", "jobs",
-                                       "base", "sweep",       "cases"};
+                                       "base", "sweep",       "cases",     "slurm"};
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
     if (known.count(key) == 0) {
       throw InputError(path, lineOf(entry.first), key,
-                       "unknown key (known here: base, cases, description, jobs, name, sweep, "
-                       "timeout_s)");
+                       "unknown key (known here: base, cases, description, jobs, name, slurm, "
+                       "sweep, timeout_s)");
     }
   }
   Campaign campaign;
@@ -157,6 +157,14 @@ Campaign loadCampaign(const std::string& path) {
     throw InputError(path, lineOf(root["timeout_s"]), "timeout_s", "must be positive");
   }
   if (campaign.jobs < 1) throw InputError(path, lineOf(root["jobs"]), "jobs", "must be at least 1");
+  if (const YAML::Node slurm = root["slurm"]; slurm && !slurm.IsNull()) {
+    try {
+      readConfig(slurm, path, campaign.slurm);
+    } catch (const InputError& e) {
+      throw InputError(e.source(), e.line(), "slurm." + e.field(), e.reason());
+    }
+    validateSlurmSettings(campaign.slurm, path, lineOf(slurm));
+  }
 
   YAML::Node base(YAML::NodeType::Map);
   if (const YAML::Node given = root["base"]; given && !given.IsNull()) {
@@ -279,6 +287,98 @@ Campaign loadCampaign(const std::string& path) {
     }
   }
   return campaign;
+}
+
+void validateSlurmSettings(const SlurmSettings& slurm, const std::string& source, int line) {
+  if (slurm.time_limit_min < 0) {
+    throw InputError(source, line, "slurm.time_limit_min", "must be 0 (from timeout_s) or more");
+  }
+  if (slurm.cpus_per_task < 1) {
+    throw InputError(source, line, "slurm.cpus_per_task", "must be at least 1");
+  }
+  if (slurm.max_parallel < 0) {
+    throw InputError(source, line, "slurm.max_parallel", "must be 0 (no limit) or more");
+  }
+  for (const std::string& option : slurm.sbatch_options) {
+    if (option.rfind("--", 0) != 0 || option.find('\n') != std::string::npos) {
+      throw InputError(source, line, "slurm.sbatch_options",
+                       "'" + option + "' is not one sbatch option such as --account=kart");
+    }
+  }
+}
+
+RunSelection selectRuns(const Campaign& campaign, const std::string& out_dir, bool retry_failed) {
+  RunSelection selection;
+  for (const CampaignRun& run : campaign.runs) {
+    const RunRecord record = readRunRecord(out_dir, run);
+    if (record.state == RunRecord::State::kDone ||
+        (record.state == RunRecord::State::kFailed && !retry_failed)) {
+      ++selection.already_done;
+      selection.failed += record.state == RunRecord::State::kFailed ? 1 : 0;
+    } else {
+      selection.to_run.push_back(&run);
+    }
+  }
+  return selection;
+}
+
+void prepareCampaignDirectory(const Campaign& campaign, const std::string& out_dir) {
+  std::error_code error;
+  fs::create_directories(fs::path(out_dir) / "runs", error);
+  if (error) throw InputError(out_dir, 0, "", "cannot create the directory: " + error.message());
+  std::ifstream source(campaign.source);
+  std::stringstream text;
+  text << source.rdbuf();
+  writeFileAtomically((fs::path(out_dir) / "campaign.yaml").string(),
+                      [&](std::ostream& out) { out << text.str(); });
+  const nlohmann::json where = {{"config", absolutePath(campaign.source)},
+                                {"working_directory", fs::current_path().string()}};
+  writeFileAtomically((fs::path(out_dir) / "campaign.json").string(),
+                      [&](std::ostream& out) { out << where.dump(2) << '\n'; });
+}
+
+Campaign loadCampaignOf(const std::string& out_dir) {
+  const std::string path = (fs::path(out_dir) / "campaign.json").string();
+  const nlohmann::json where = readJsonFile(path);
+  if (!where.contains("config") || !where["config"].is_string() ||
+      !where.contains("working_directory") || !where["working_directory"].is_string()) {
+    throw InputError(path, 0, "config", "not a campaign directory's record");
+  }
+  // Relative paths in the config are the working directory's, as when it was planned.
+  const fs::path before = fs::current_path();
+  std::error_code error;
+  fs::current_path(where["working_directory"].get<std::string>(), error);
+  if (error) {
+    throw InputError(path, 0, "working_directory", "cannot enter it: " + error.message());
+  }
+  try {
+    Campaign campaign = loadCampaign(where["config"].get<std::string>());
+    fs::current_path(before);
+    return campaign;
+  } catch (...) {
+    fs::current_path(before);
+    throw;
+  }
+}
+
+std::vector<std::string> prepareRun(const std::string& out_dir, const CampaignRun& run,
+                                    const std::string& kart_executable) {
+  const fs::path dir(runDirectory(out_dir, run));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string spec_path = (dir / "run.yaml").string();
+  writeFileAtomically(spec_path, [&](std::ostream& out) { out << run.spec; });
+  return {kart_executable, "experiment", "--config", spec_path, "--out", dir.string()};
+}
+
+std::string lastLogLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  }
+  const std::size_t cut = last.rfind('\r');  // a progress bar's last redraw
+  return cut == std::string::npos ? last : last.substr(cut + 1);
 }
 
 std::string runDirectory(const std::string& out_dir, const CampaignRun& run) {

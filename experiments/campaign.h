@@ -31,6 +31,31 @@ struct CampaignRun {
   std::string label() const;
 };
 
+/// What each Slurm array task asks for (the campaign's `slurm` section; flags override).
+struct SlurmSettings {
+  std::string partition;  ///< "": the cluster's default partition
+  /// Wall-time limit of a task [min]; 0: the campaign's timeout_s, rounded up.
+  int time_limit_min = 0;
+  int cpus_per_task = 1;
+  std::string memory;    ///< sbatch --mem, e.g. "4G"; "": the cluster's default
+  int max_parallel = 0;  ///< > 0: at most this many tasks at once (--array=...%N)
+  /// More sbatch options, verbatim (e.g. "--account=kart", "--qos=short").
+  std::vector<std::string> sbatch_options;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("partition", partition, "partition of the tasks; empty: the cluster's default");
+    v("time_limit_min", time_limit_min, "wall-time limit per task [min]; 0: from timeout_s");
+    v("cpus_per_task", cpus_per_task, "CPUs per task");
+    v("memory", memory, "memory per task (sbatch --mem, e.g. 4G); empty: the default");
+    v("max_parallel", max_parallel, "> 0: at most this many tasks at once");
+    v("sbatch_options", sbatch_options, "more sbatch options, verbatim");
+  }
+};
+
+/// Throws InputError (at `source`:`line`) for settings Slurm cannot take.
+void validateSlurmSettings(const SlurmSettings& slurm, const std::string& source, int line);
+
 /// A campaign as planned from its config file.
 struct Campaign {
   std::string source;                   ///< the config file
@@ -40,6 +65,7 @@ struct Campaign {
   bool has_cases = false;               ///< whether the config lists cases (the table shows names)
   std::vector<std::string> swept_keys;  ///< every key a case or the sweep sets, in order
   std::vector<std::string> sweep_keys;  ///< of those, the sweep's (its product's)
+  SlurmSettings slurm;                  ///< for kart campaign --backend slurm
   std::vector<CampaignRun> runs;
 };
 
@@ -66,6 +92,32 @@ RunRecord readRunRecord(const std::string& out_dir, const CampaignRun& run);
 void writeFailedRun(const std::string& out_dir, const CampaignRun& run, const std::string& reason,
                     double wall_time_s);
 
+/// The runs a start of the campaign runs: the pending ones, and the failed ones if
+/// `retry_failed`; the others are counted.
+struct RunSelection {
+  std::vector<const CampaignRun*> to_run;
+  int already_done = 0;  ///< runs found done or failed (and not retried)
+  int failed = 0;        ///< of those, the failed
+};
+RunSelection selectRuns(const Campaign& campaign, const std::string& out_dir, bool retry_failed);
+
+/// Creates DIR/runs and writes DIR/campaign.yaml (a copy of the config) and
+/// DIR/campaign.json (the config's absolute path and the working directory it was planned
+/// in, for kart campaign --status). Throws InputError if `out_dir` is unusable.
+void prepareCampaignDirectory(const Campaign& campaign, const std::string& out_dir);
+
+/// Plans the campaign recorded in DIR/campaign.json again (from its working directory),
+/// as `kart campaign --status` and the Slurm back-end's last job do.
+Campaign loadCampaignOf(const std::string& out_dir);
+
+/// Empties the run's directory (a half-written run, a failed one retried, another config's)
+/// and writes its run.yaml; the `kart experiment` command line that runs it.
+std::vector<std::string> prepareRun(const std::string& out_dir, const CampaignRun& run,
+                                    const std::string& kart_executable);
+
+/// The last non-empty line of a log file, for a failed run's reason ("" if none).
+std::string lastLogLine(const std::string& path);
+
 /// How `runCampaignLocally` runs.
 struct LocalRunOptions {
   int jobs = 1;                 ///< runs at once
@@ -89,6 +141,47 @@ struct LocalRunSummary {
 /// same directory is refused (a lock file). Throws InputError if `out_dir` is unusable.
 LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& out_dir,
                                    const LocalRunOptions& options);
+
+/// How `submitCampaignToSlurm` submits.
+struct SlurmSubmitOptions {
+  SlurmSettings slurm;          ///< the task's resources (the campaign's, with flags applied)
+  double timeout_s = 0.0;       ///< > 0: overrides the campaign's timeout_s (for the time limit)
+  bool retry_failed = false;    ///< submit the failed runs again
+  bool figures = true;          ///< the last job draws the figures
+  std::string kart_executable;  ///< the `kart` the tasks run (on a shared file system)
+};
+
+/// What a submission did.
+struct SlurmSubmission {
+  std::string array_job;   ///< the job array's id ("" if nothing was left to run)
+  std::string finish_job;  ///< the job that gathers the table after the array
+  int submitted = 0;       ///< runs submitted (one array task each)
+  int already_done = 0;    ///< runs found done or failed (and not retried)
+};
+
+/// Submits the campaign's pending runs to Slurm as one job array, one task per run
+/// (`kart experiment`, as a local worker runs it), plus a job, after the whole array, that
+/// records the tasks that ended without a result as failed and writes the table (and
+/// figures): `kart campaign --finish DIR`. The job scripts are DIR/slurm/*.sh, the
+/// submissions DIR/slurm/submissions.json. Refused (InputError) while an earlier
+/// submission of the directory is queued or running, and if sbatch fails.
+SlurmSubmission submitCampaignToSlurm(const Campaign& campaign, const std::string& out_dir,
+                                      const SlurmSubmitOptions& options);
+
+/// Whether any job of the directory's Slurm submissions is still queued or running.
+bool slurmJobsActive(const std::string& out_dir);
+
+/// Records the runs the latest Slurm submission gave no result for as failed (with the
+/// reason: the task's exit status and its log's last line, or that it was stopped before it
+/// ended), and writes the table. The number of failed runs of the campaign.
+int finishSlurmCampaign(const Campaign& campaign, const std::string& out_dir);
+
+/// Where each run of a campaign directory stands, for kart campaign --status.
+struct CampaignStatus {
+  int done = 0, failed = 0, running = 0, queued = 0, pending = 0;
+  std::vector<std::string> details;  ///< one line per running, queued or failed run
+};
+CampaignStatus campaignStatus(const Campaign& campaign, const std::string& out_dir);
 
 /// Writes DIR/table.csv and DIR/table.md (atomically): one row per run with its settings,
 /// status, laps, lap times, violation, one-step RMSE, solve times, GP RMSE and wall time.

@@ -1,10 +1,14 @@
-// `kart campaign` (a sweep of experiments, run on a local pool) and `kart experiment` (one
-// of its runs: collect, train, race as its config says).
+// `kart campaign` (a sweep of experiments, run on a local pool or submitted to Slurm, and
+// the status of a campaign directory) and `kart experiment` (one of its runs: collect,
+// train, race as its config says).
 
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/config.h"
@@ -19,11 +23,19 @@ namespace {
 
 struct CampaignOptions {
   std::string config, out;
+  std::string backend = "local";
   int jobs = 0;
   double timeout_s = 0.0;
   bool retry_failed = false;
   bool figures = true;
+  // Slurm: flags over the config's `slurm` section.
+  std::string partition, memory;
+  int time_limit_min = 0, cpus_per_task = 0, max_parallel = -1;
+  bool wait = false;
+  std::string status_dir, finish_dir;
 };
+
+std::string kartExecutable() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
 
 /// The figure script: $KART_CAMPAIGN_SCRIPT, else the source tree's.
 std::string figureScript() {
@@ -43,31 +55,115 @@ bool drawFigures(const experiments::Campaign& campaign, const std::string& out_d
   return script.wait().success();
 }
 
-void runCampaign(const CampaignOptions& options) {
-  const experiments::Campaign campaign = experiments::loadCampaign(options.config);
-  experiments::LocalRunOptions run;
-  run.jobs = options.jobs > 0 ? options.jobs : campaign.jobs;
-  run.timeout_s = options.timeout_s;
-  run.retry_failed = options.retry_failed;
-  run.kart_executable = std::filesystem::read_symlink("/proc/self/exe").string();
-  const experiments::LocalRunSummary summary =
-      experiments::runCampaignLocally(campaign, options.out, run);
-  if (summary.interrupted) throw ExitCode{130};
-  const bool figures_ok = !options.figures || drawFigures(campaign, options.out);
-  std::cout << "campaign " << campaign.name << ": " << campaign.runs.size() - summary.failed << "/"
-            << campaign.runs.size() << " runs done (" << summary.ran << " run now, "
-            << summary.already_done << " found done or failed), " << summary.failed << " failed -> "
-            << options.out << "/table.md, table.csv" << (options.figures ? ", figures/" : "")
-            << "\n";
-  if (summary.failed > 0) {
-    std::cerr << "kart: campaign: " << summary.failed << " run(s) failed; their reasons are in "
-              << options.out << "/table.md (kart campaign --retry-failed runs them again)\n";
+/// The summary line of a finished campaign and its exit status: 1 if runs failed or the
+/// figures did.
+void finishMessage(const experiments::Campaign& campaign, const std::string& out_dir, int failed,
+                   const std::string& how, bool figures, bool figures_ok) {
+  std::cout << "campaign " << campaign.name << ": " << campaign.runs.size() - failed << "/"
+            << campaign.runs.size() << " runs done (" << how << "), " << failed << " failed -> "
+            << out_dir << "/table.md, table.csv" << (figures ? ", figures/" : "") << "\n";
+  if (failed > 0) {
+    std::cerr << "kart: campaign: " << failed << " run(s) failed; their reasons are in " << out_dir
+              << "/table.md (kart campaign --retry-failed runs them again)\n";
     throw ExitCode{1};
   }
   if (!figures_ok) {
     std::cerr << "kart: campaign: the figures failed (the table is written)\n";
     throw ExitCode{1};
   }
+}
+
+void printStatus(const experiments::Campaign& campaign, const std::string& out_dir) {
+  const experiments::CampaignStatus status = experiments::campaignStatus(campaign, out_dir);
+  for (const std::string& line : status.details) std::cout << "  " << line << "\n";
+  std::cout << "campaign " << campaign.name << ": " << campaign.runs.size()
+            << " runs: " << status.done << " done, " << status.running << " running, "
+            << status.queued << " queued, " << status.failed << " failed, " << status.pending
+            << " pending -> " << out_dir << "\n";
+}
+
+void submitToSlurm(const experiments::Campaign& campaign, const CampaignOptions& options) {
+  experiments::SlurmSubmitOptions submit;
+  submit.slurm = campaign.slurm;
+  if (!options.partition.empty()) submit.slurm.partition = options.partition;
+  if (!options.memory.empty()) submit.slurm.memory = options.memory;
+  if (options.time_limit_min > 0) submit.slurm.time_limit_min = options.time_limit_min;
+  if (options.cpus_per_task > 0) submit.slurm.cpus_per_task = options.cpus_per_task;
+  if (options.max_parallel >= 0) submit.slurm.max_parallel = options.max_parallel;
+  submit.timeout_s = options.timeout_s;
+  submit.retry_failed = options.retry_failed;
+  submit.figures = options.figures;
+  submit.kart_executable = kartExecutable();
+  const experiments::SlurmSubmission submission =
+      experiments::submitCampaignToSlurm(campaign, options.out, submit);
+  if (submission.submitted == 0) {
+    std::cout << "campaign " << campaign.name << ": nothing to submit, " << submission.already_done
+              << " runs found done or failed\n";
+  } else {
+    std::cout << "campaign " << campaign.name << ": " << submission.submitted
+              << " run(s) submitted as Slurm job array " << submission.array_job
+              << ", the table after it in job " << submission.finish_job << " ("
+              << submission.already_done << " found done or failed) -> " << options.out << "\n";
+  }
+  if (!options.wait) return;
+  // Until Slurm holds none of the directory's jobs; then the finish job has written the table.
+  std::string last;
+  while (experiments::slurmJobsActive(options.out)) {
+    const experiments::CampaignStatus s = experiments::campaignStatus(campaign, options.out);
+    std::ostringstream line;
+    line << "campaign: " << s.done << " done, " << s.running << " running, " << s.queued
+         << " queued, " << s.failed << " failed";
+    if (line.str() != last) std::cout << line.str() << std::endl;
+    last = line.str();
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+  }
+  int failed = 0;
+  for (const auto& run : campaign.runs) {
+    failed +=
+        experiments::readRunRecord(options.out, run).state == experiments::RunRecord::State::kFailed
+            ? 1
+            : 0;
+  }
+  const bool figures_ok =
+      !options.figures || std::filesystem::exists(std::filesystem::path(options.out) / "figures");
+  finishMessage(campaign, options.out, failed,
+                std::to_string(submission.submitted) + " run on Slurm", options.figures,
+                figures_ok);
+}
+
+void runCampaign(const CampaignOptions& options) {
+  if (!options.status_dir.empty()) {
+    printStatus(experiments::loadCampaignOf(options.status_dir), options.status_dir);
+    return;
+  }
+  if (!options.finish_dir.empty()) {
+    const experiments::Campaign campaign = experiments::loadCampaignOf(options.finish_dir);
+    const int failed = experiments::finishSlurmCampaign(campaign, options.finish_dir);
+    const bool figures_ok = !options.figures || drawFigures(campaign, options.finish_dir);
+    finishMessage(campaign, options.finish_dir, failed, "gathered", options.figures, figures_ok);
+    return;
+  }
+  if (options.config.empty() || options.out.empty()) {
+    throw InputError("kart campaign", 0, "", "--config and --out are required (or --status DIR)");
+  }
+  const experiments::Campaign campaign = experiments::loadCampaign(options.config);
+  if (options.backend == "slurm") {
+    submitToSlurm(campaign, options);
+    return;
+  }
+  experiments::LocalRunOptions run;
+  run.jobs = options.jobs > 0 ? options.jobs : campaign.jobs;
+  run.timeout_s = options.timeout_s;
+  run.retry_failed = options.retry_failed;
+  run.kart_executable = kartExecutable();
+  const experiments::LocalRunSummary summary =
+      experiments::runCampaignLocally(campaign, options.out, run);
+  if (summary.interrupted) throw ExitCode{130};
+  const bool figures_ok = !options.figures || drawFigures(campaign, options.out);
+  finishMessage(campaign, options.out, summary.failed,
+                std::to_string(summary.ran) + " run now, " + std::to_string(summary.already_done) +
+                    " found done or failed",
+                options.figures, figures_ok);
 }
 
 struct ExperimentOptions {
@@ -86,12 +182,31 @@ void registerCampaignCommands(CLI::App& app) {
   auto campaign = std::make_shared<CampaignOptions>();
   CLI::App* command = app.add_subcommand(
       "campaign",
-      "run a sweep of experiments in parallel, resumable: DIR/table.md, table.csv, "
-      "figures/");
-  command->add_option("--config", campaign->config, "campaign YAML (docs/campaigns.md)")
-      ->required();
-  command->add_option("--out", campaign->out, "campaign directory (started again: resumes)")
-      ->required();
+      "run a sweep of experiments in parallel (locally or on Slurm), resumable: DIR/table.md, "
+      "table.csv, figures/");
+  command->add_option("--config", campaign->config, "campaign YAML (docs/campaigns.md)");
+  command->add_option("--out", campaign->out, "campaign directory (started again: resumes)");
+  command
+      ->add_option("--backend", campaign->backend, "local (a pool here) or slurm (docs/slurm.md)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  command->add_option("--status", campaign->status_dir,
+                      "show where the runs of campaign directory DIR stand, and exit");
+  command->add_option("--finish", campaign->finish_dir,
+                      "record DIR's Slurm tasks that ended without a result, write its table "
+                      "(the last job of a Slurm submission runs this)");
+  command->add_option("--partition", campaign->partition, "slurm: partition of the tasks");
+  command
+      ->add_option("--time-limit", campaign->time_limit_min,
+                   "slurm: minutes per task (default: from the timeout)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--cpus", campaign->cpus_per_task, "slurm: CPUs per task (default 1)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--mem", campaign->memory, "slurm: memory per task, e.g. 4G");
+  command
+      ->add_option("--max-parallel", campaign->max_parallel,
+                   "slurm: at most this many tasks at once (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_flag("--wait", campaign->wait, "slurm: wait until the table is written");
   command->add_option("--jobs", campaign->jobs, "runs at once (default: the config's jobs, 1)")
       ->check(CLI::PositiveNumber);
   command

@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 namespace kart::experiments {
@@ -92,6 +94,26 @@ ExitStatus ChildProcess::wait() {
 
 void ChildProcess::signalGroup(int signal) const {
   if (!status_) kill(-pid_, signal);
+}
+
+ExitStatus runCommand(const std::vector<std::string>& argv, std::string* output) {
+  char path[] = "/tmp/kart_command_XXXXXX";
+  const int fd = mkstemp(path);
+  if (fd < 0)
+    throw std::runtime_error(std::string("cannot create a temporary file: ") +
+                             std::strerror(errno));
+  close(fd);
+  ExitStatus status;
+  {
+    ChildProcess child(argv, path);
+    status = child.wait();
+  }
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  *output = text.str();
+  unlink(path);
+  return status;
 }
 
 }  // namespace kart::experiments

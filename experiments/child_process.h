@@ -45,4 +45,8 @@ class ChildProcess {
   std::optional<ExitStatus> status_;
 };
 
+/// Runs `argv` to its end with stdout and stderr captured into `*output` (a program on the
+/// PATH, like `sbatch`); exit code 127 if it cannot be run.
+ExitStatus runCommand(const std::vector<std::string>& argv, std::string* output);
+
 }  // namespace kart::experiments

@@ -19,6 +19,7 @@
 #include "common/input_error.h"
 #include "experiments/campaign.h"
 #include "experiments/child_process.h"
+#include "experiments/directory_lock.h"
 #include "experiments/progress_bar.h"
 
 namespace kart::experiments {
@@ -53,38 +54,6 @@ class StopSignals {
   struct sigaction old_[3]{};
 };
 
-/// An exclusive lock on DIR/.lock for the campaign's lifetime (released by the kernel when
-/// the process dies, however it dies).
-class DirectoryLock {
- public:
-  explicit DirectoryLock(const std::string& out_dir) {
-    const std::string path = (fs::path(out_dir) / ".lock").string();
-    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(out_dir, 0, "", "cannot create " + path);
-    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      close(fd_);
-      throw InputError(out_dir, 0, "", "another kart campaign is running in this directory");
-    }
-  }
-  ~DirectoryLock() { close(fd_); }
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
-/// The last non-empty line of a log, for a failed run's reason.
-std::string lastLine(const std::string& path) {
-  std::ifstream in(path);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
-  }
-  const std::size_t cut = last.rfind('\r');  // a progress bar's last redraw
-  return cut == std::string::npos ? last : last.substr(cut + 1);
-}
-
 std::string duration(double seconds) {
   const auto s = static_cast<int>(std::lround(seconds));
   std::ostringstream out;
@@ -111,33 +80,25 @@ double secondsSince(Clock::time_point t) {
 LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& out_dir,
                                    const LocalRunOptions& options) {
   std::error_code error;
-  fs::create_directories(fs::path(out_dir) / "runs", error);
+  fs::create_directories(out_dir, error);
   if (error) throw InputError(out_dir, 0, "", "cannot create the directory: " + error.message());
   const DirectoryLock lock(out_dir);
-  {
-    std::ifstream source(campaign.source);
-    std::stringstream text;
-    text << source.rdbuf();
-    writeFileAtomically((fs::path(out_dir) / "campaign.yaml").string(),
-                        [&](std::ostream& out) { out << text.str(); });
+  if (slurmJobsActive(out_dir)) {
+    throw InputError(out_dir, 0, "",
+                     "a Slurm submission of this directory is queued or running (kart campaign "
+                     "--status " +
+                         out_dir + ")");
   }
+  prepareCampaignDirectory(campaign, out_dir);
   const int jobs = std::max(1, options.jobs);
   const double timeout_s = options.timeout_s > 0.0 ? options.timeout_s : campaign.timeout_s;
 
   LocalRunSummary summary;
-  std::deque<const CampaignRun*> pending;
-  int finished = 0, failed = 0;
+  const RunSelection selection = selectRuns(campaign, out_dir, options.retry_failed);
+  summary.already_done = selection.already_done;
+  int finished = 0, failed = selection.failed;
   double finished_seconds = 0.0;  // wall time of the runs finished now
-  for (const CampaignRun& run : campaign.runs) {
-    const RunRecord record = readRunRecord(out_dir, run);
-    if (record.state == RunRecord::State::kDone ||
-        (record.state == RunRecord::State::kFailed && !options.retry_failed)) {
-      ++summary.already_done;
-      failed += record.state == RunRecord::State::kFailed ? 1 : 0;
-    } else {
-      pending.push_back(&run);
-    }
-  }
+  std::deque<const CampaignRun*> pending(selection.to_run.begin(), selection.to_run.end());
   writeCampaignTable(campaign, out_dir);
   if (options.show_progress) {
     std::cout << "campaign " << campaign.name << ": " << campaign.runs.size() << " runs, "
@@ -176,18 +137,12 @@ LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& 
     while (static_cast<int>(active.size()) < jobs && !pending.empty()) {
       const CampaignRun* run = pending.front();
       pending.pop_front();
-      const fs::path dir(runDirectory(out_dir, *run));
-      fs::remove_all(dir);  // a half-written run, a failed one retried, or another config's
-      fs::create_directories(dir);
-      const std::string spec_path = (dir / "run.yaml").string();
-      writeFileAtomically(spec_path, [&](std::ostream& out) { out << run->spec; });
+      const std::vector<std::string> command = prepareRun(out_dir, *run, options.kart_executable);
       ActiveRun a;
       a.run = run;
       a.start = Clock::now();
       a.child = std::make_unique<ChildProcess>(
-          std::vector<std::string>{options.kart_executable, "experiment", "--config", spec_path,
-                                   "--out", dir.string()},
-          (dir / "log.txt").string());
+          command, (fs::path(runDirectory(out_dir, *run)) / "log.txt").string());
       active.push_back(std::move(a));
       ++summary.ran;
     }
@@ -211,9 +166,9 @@ LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& 
       if (it->timed_out) {
         outcome = "timed out after " + duration(timeout_s);
       } else if (!status->success()) {
-        outcome = status->describe() + ": " + lastLine(log);
+        outcome = status->describe() + ": " + lastLogLine(log);
       } else if (readRunRecord(out_dir, run).state != RunRecord::State::kDone) {
-        outcome = "ended without result.json: " + lastLine(log);
+        outcome = "ended without result.json: " + lastLogLine(log);
       }
       if (!outcome.empty()) {
         writeFailedRun(out_dir, run, outcome, elapsed);

@@ -12,6 +12,7 @@ packages=(
   libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   python3 python3-matplotlib python3-numpy python3-yaml file
   ros-core-dev libnav-msgs-dev libsensor-msgs-dev libstd-msgs-dev
+  slurm-wlm munge
   clang-format clang-tidy
 )
 

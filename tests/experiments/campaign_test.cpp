@@ -136,6 +136,28 @@ TEST_F(CampaignTest, BadConfigsNameTheFileLineAndKey) {
                          {path, 0, "race.controller", "must be gp when collect_laps > 0"});
   path = write("base:\n  track: " + kTrack + "\n  timeout_s: 5\n");
   test::expectInputError([&] { loadCampaign(path); }, {path, 3, "timeout_s", "unknown key"});
+  path = write(base + "slurm:\n  cpus: 2\n");
+  test::expectInputError([&] { loadCampaign(path); }, {path, 3, "slurm.cpus", "unknown key"});
+  path = write(base + "slurm: {cpus_per_task: 0}\n");
+  test::expectInputError([&] { loadCampaign(path); },
+                         {path, 2, "slurm.cpus_per_task", "at least 1"});
+  path = write(base + "slurm: {sbatch_options: [account=kart]}\n");
+  test::expectInputError([&] { loadCampaign(path); },
+                         {path, 2, "slurm.sbatch_options", "not one sbatch option"});
+}
+
+TEST_F(CampaignTest, ReadsTheSlurmSettings) {
+  const std::string path =
+      write("base: {track: " + kTrack + "}\nslurm:\n  partition: gpu\n  memory: 4G\n"
+            "  max_parallel: 8\n  sbatch_options: [--account=kart, --qos=short]\n");
+  const Campaign campaign = loadCampaign(path);
+  EXPECT_EQ(campaign.slurm.partition, "gpu");
+  EXPECT_EQ(campaign.slurm.memory, "4G");
+  EXPECT_EQ(campaign.slurm.max_parallel, 8);
+  EXPECT_EQ(campaign.slurm.cpus_per_task, 1);
+  EXPECT_EQ(campaign.slurm.time_limit_min, 0);
+  EXPECT_EQ(campaign.slurm.sbatch_options,
+            (std::vector<std::string>{"--account=kart", "--qos=short"}));
 }
 
 TEST_F(CampaignTest, ARunIsDoneOnlyWithItsOwnSpecAndResult) {
