@@ -11,11 +11,14 @@
 // The runs are the cases (one empty case if there are none) times the product of the sweep
 // lists, in that order; dotted keys address the experiment's settings.
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace kart::experiments {
+
+class DirectoryLock;
 
 /// One run of a campaign.
 struct CampaignRun {
@@ -170,6 +173,12 @@ SlurmSubmission submitCampaignToSlurm(const Campaign& campaign, const std::strin
 
 /// Whether any job of the directory's Slurm submissions is still queued or running.
 bool slurmJobsActive(const std::string& out_dir);
+
+/// Takes a campaign directory for a local run or a Slurm submission: creates it, locks it
+/// (held until the lock is destroyed), refuses it while a Slurm submission of it is active,
+/// and prepares it (prepareCampaignDirectory). Throws InputError if it is busy or unusable.
+std::unique_ptr<DirectoryLock> claimCampaignDirectory(const Campaign& campaign,
+                                                      const std::string& out_dir);
 
 /// Records the runs the latest Slurm submission gave no result for as failed (with the
 /// reason: the task's exit status and its log's last line, or that it was stopped before it

@@ -99,9 +99,10 @@ void ChildProcess::signalGroup(int signal) const {
 ExitStatus runCommand(const std::vector<std::string>& argv, std::string* output) {
   char path[] = "/tmp/kart_command_XXXXXX";
   const int fd = mkstemp(path);
-  if (fd < 0)
+  if (fd < 0) {
     throw std::runtime_error(std::string("cannot create a temporary file: ") +
                              std::strerror(errno));
+  }
   close(fd);
   ExitStatus status;
   {

@@ -1,9 +1,5 @@
 // The local back-end of `kart campaign`: a pool of `kart experiment` processes.
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -79,17 +75,7 @@ double secondsSince(Clock::time_point t) {
 
 LocalRunSummary runCampaignLocally(const Campaign& campaign, const std::string& out_dir,
                                    const LocalRunOptions& options) {
-  std::error_code error;
-  fs::create_directories(out_dir, error);
-  if (error) throw InputError(out_dir, 0, "", "cannot create the directory: " + error.message());
-  const DirectoryLock lock(out_dir);
-  if (slurmJobsActive(out_dir)) {
-    throw InputError(out_dir, 0, "",
-                     "a Slurm submission of this directory is queued or running (kart campaign "
-                     "--status " +
-                         out_dir + ")");
-  }
-  prepareCampaignDirectory(campaign, out_dir);
+  const std::unique_ptr<DirectoryLock> lock = claimCampaignDirectory(campaign, out_dir);
   const int jobs = std::max(1, options.jobs);
   const double timeout_s = options.timeout_s > 0.0 ? options.timeout_s : campaign.timeout_s;
 

@@ -68,8 +68,9 @@ std::string slurmCommand(const std::vector<std::string>& argv) {
     while (!message.empty() && (message.back() == '\n' || message.back() == '\r')) {
       message.pop_back();
     }
-    if (status.code == 127 && status.signal == 0)
+    if (status.code == 127 && status.signal == 0) {
       message = "cannot run " + argv[0] + ": " + message;
+    }
     throw InputError(argv[0], 0, "", status.describe() + ": " + message);
   }
   return output;
@@ -200,20 +201,28 @@ bool slurmJobsActive(const std::string& out_dir) {
   return false;
 }
 
-SlurmSubmission submitCampaignToSlurm(const Campaign& campaign, const std::string& out_dir,
-                                      const SlurmSubmitOptions& options) {
-  validateSlurmSettings(options.slurm, "kart campaign", 0);
+std::unique_ptr<DirectoryLock> claimCampaignDirectory(const Campaign& campaign,
+                                                      const std::string& out_dir) {
   std::error_code error;
-  fs::create_directories(slurmDirectory(out_dir), error);
+  fs::create_directories(out_dir, error);
   if (error) throw InputError(out_dir, 0, "", "cannot create the directory: " + error.message());
-  const DirectoryLock lock(out_dir);  // no local campaign, no other submission meanwhile
+  auto lock = std::make_unique<DirectoryLock>(out_dir);
   if (slurmJobsActive(out_dir)) {
     throw InputError(out_dir, 0, "",
-                     "an earlier Slurm submission of this directory is queued or running (kart "
-                     "campaign --status " +
+                     "a Slurm submission of this directory is queued or running (kart campaign "
+                     "--status " +
                          out_dir + "; scancel to stop it)");
   }
   prepareCampaignDirectory(campaign, out_dir);
+  return lock;
+}
+
+SlurmSubmission submitCampaignToSlurm(const Campaign& campaign, const std::string& out_dir,
+                                      const SlurmSubmitOptions& options) {
+  validateSlurmSettings(options.slurm, "kart campaign", 0);
+  // No local campaign, no other submission meanwhile.
+  const std::unique_ptr<DirectoryLock> lock = claimCampaignDirectory(campaign, out_dir);
+  fs::create_directories(slurmDirectory(out_dir));
   const RunSelection selection = selectRuns(campaign, out_dir, options.retry_failed);
   SlurmSubmission submission;
   submission.already_done = selection.already_done;

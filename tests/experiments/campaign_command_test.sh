@@ -18,16 +18,6 @@ sweep:
   race.ocp.weights.torque_vectoring: [0, 0.2]
 YAML
 
-# The deterministic columns of a table: all but the solve and wall times.
-deterministic() {
-  /usr/bin/python3 - "$1" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-timing = {"solve_ms_mean", "solve_ms_p99", "solve_ms_max", "wall_time_s"}
-for row in rows:
-    print(",".join(f"{k}={v}" for k, v in row.items() if k not in timing))
-PY
-}
 
 expect 0 "campaign tiny: 2/2 runs done \(2 run now, 0 found" -- "$kart" campaign --config "$work/tiny.yaml" --out "$work/a" --jobs 2
 [ "$(wc -l <"$work/a/table.csv")" = "3" ] || fail "table.csv should have a header and 2 rows"

@@ -1,5 +1,5 @@
 # Shared by the command-line tests: sourced, not run. Sets up $kart, $root and a scratch
-# $work directory, and gives `fail`, `expect` and `finish`.
+# $work directory, and gives `fail`, `expect`, `deterministic` and `finish`.
 kart=${KART:?set KART to the kart executable}
 root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
 work=$(mktemp -d)
@@ -18,6 +18,16 @@ expect() {
   local got=$?
   [ "$got" -eq "$status" ] || fail "'$*' exited $got, expected $status: $out"
   echo "$out" | grep -Eq -- "$pattern" || fail "'$*' output lacks /$pattern/: $out"
+}
+
+# deterministic TABLE.csv: a campaign table's columns but the measured solve and wall times.
+deterministic() {
+  /usr/bin/python3 - "$1" <<'PY'
+import csv, sys
+timing = {"solve_ms_mean", "solve_ms_p99", "solve_ms_max", "wall_time_s"}
+for row in csv.DictReader(open(sys.argv[1])):
+    print(",".join(f"{k}={v}" for k, v in row.items() if k not in timing))
+PY
 }
 
 # finish NAME: the test's exit status and last line.

@@ -106,16 +106,6 @@ slurm:
   partition: kart
 YAML
 
-# The deterministic columns of a table: all but the solve and wall times.
-deterministic() {
-  /usr/bin/python3 - "$1" <<'PY'
-import csv, sys
-timing = {"solve_ms_mean", "solve_ms_p99", "solve_ms_max", "wall_time_s"}
-for row in csv.DictReader(open(sys.argv[1])):
-    print(",".join(f"{k}={v}" for k, v in row.items() if k not in timing))
-PY
-}
-
 expect 0 "3/3 runs done" -- "$kart" campaign --config "$work/tiny.yaml" --out "$work/local" --jobs 2 --no-figures
 
 # On Slurm, waiting for it: the same table.
@@ -142,7 +132,7 @@ job=$(echo "$out" | sed -n 's/.*Slurm job array \([0-9]*\).*/\1/p')
 scancel "${job}_2"
 expect 2 "a Slurm submission of this directory is queued or running" -- \
   "$kart" campaign --config "$work/tiny.yaml" --out "$work/cancel"
-expect 2 "an earlier Slurm submission of this directory is queued or running" -- \
+expect 2 "a Slurm submission of this directory is queued or running" -- \
   "$kart" campaign --config "$work/tiny.yaml" --out "$work/cancel" --backend slurm
 for _ in $(seq 240); do
   [ -f "$work/cancel/table.csv" ] && ! squeue --noheader | grep -q . && break
