@@ -48,6 +48,8 @@ void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& so
   }
   if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
   requireNonNegative(s.step_tolerance, source, "step_tolerance");
+  requireNonNegative(s.defect_tolerance, source, "defect_tolerance");
+  requireNonNegative(s.interval_model_defect_tolerance, source, "interval_model_defect_tolerance");
   requireNonNegative(s.regularisation, source, "regularisation");
   if (s.qp_max_iterations < 1) {
     throw InputError(source, 0, "qp_max_iterations", "must be at least 1");
@@ -92,6 +94,9 @@ struct RtiOcpSolver::Impl {
   void takeFullStep();
   /// The largest component of the QP's step.
   double stepNorm() const;
+  /// The largest component of the shooting defects F_j(x_j, u_j) - x_{j+1} at `point`
+  /// (infinite if shooting fails).
+  double largestDefect() const;
 
   RtiSolverSettings settings;
   std::unique_ptr<OcpSolver> rescue;  ///< solves again what the SQP failed (may be null)
@@ -215,6 +220,17 @@ void RtiOcpSolver::Impl::takeFullStep() {
     point.x[j] = qp->x(j);
     if (j < ocp->intervals()) point.u[j] = qp->u(j);
   }
+}
+
+double RtiOcpSolver::Impl::largestDefect() const {
+  // Without sensitivities, into no buffer of the QP: rti.qp() stays the QP last solved.
+  double worst = 0.0;
+  for (int j = 0; j < ocp->intervals(); ++j) {
+    const StateVector defect = ocp->shoot(s0, j, point.x[j], point.u[j]) - point.x[j + 1];
+    if (!defect.allFinite()) return std::numeric_limits<double>::infinity();
+    worst = std::max(worst, defect.lpNorm<Eigen::Infinity>());
+  }
+  return worst;
 }
 
 double RtiOcpSolver::Impl::stepNorm() const {
@@ -341,6 +357,9 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
   const int warm_cap = ocp.intervalModels() != nullptr ? m.settings.interval_model_iterations
                                                        : m.settings.iterations;
   const int cap = warm ? warm_cap : m.settings.cold_iterations;
+  const double defect_tolerance = ocp.intervalModels() != nullptr
+                                      ? m.settings.interval_model_defect_tolerance
+                                      : m.settings.defect_tolerance;
   // Further SQP iterations: a full step from a warm start's first QP (its node 0 is not
   // the measurement), a merit line search from then on.
   bool first = true;
@@ -348,6 +367,9 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
          m.stepNorm() > m.settings.step_tolerance) {
     if (first && warm) {
       m.takeFullStep();
+      if (defect_tolerance > 0.0 && m.largestDefect() < defect_tolerance) {
+        break;  // the QP's linearisation held over its step: a second QP would change little
+      }
     } else if (!m.lineSearchStep()) {
       break;
     }

@@ -29,8 +29,9 @@ struct RtiSolverSettings {
   /// iteration. Under the large mismatch (configs/mismatch_large.yaml) one QP a step lets
   /// the nominal controller slide off at the first hairpin, where Ipopt races three laps;
   /// two race them as Ipopt does (lap times within 0.1 %, the same track violation), so two
-  /// is the default (measured; docs/controller.md). Under the default mismatch one and two
-  /// give the same laps.
+  /// is the default (measured; docs/controller.md), the second skipped where the first
+  /// leaves no defect (defect_tolerance). Under the default mismatch one and two give the
+  /// same laps.
   int iterations = 2;
   /// The same when the OCP has per-interval models (the LbNMPC's local GPs). Their
   /// neighbour sets are re-selected before every solve, and the model jumps that brings
@@ -41,6 +42,17 @@ struct RtiSolverSettings {
   int cold_iterations = 30;
   /// Extra iterations stop when the step's largest component is below this.
   double step_tolerance = 1e-6;
+  /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting
+  /// defect above this (the linearisation held over the step; the test is one shooting
+  /// pass without sensitivities); 0: never skipped. At 5e-3 the nominal controller skips
+  /// 36 % of its second QPs on indoor180 and races the same laps as with all of them,
+  /// under the default and the large mismatch; at 3e-2 it safe-stops under the large one
+  /// (measured; docs/controller.md).
+  double defect_tolerance = 5e-3;
+  /// The same with per-interval models. Off: the LbNMPC skipped 5 % of its second QPs at
+  /// 5e-3, and its costly shooting made the test dearer than what it saved (4.31 vs 4.06 ms
+  /// mean over a lap, side by side).
+  double interval_model_defect_tolerance = 0.0;
   /// Added to the Gauss-Newton Hessian's diagonal on every variable (as Ipopt's).
   double regularisation = 1e-3;
   /// When a solve fails (a QP infeasible or not convex: the iterate has gone where the
@@ -58,6 +70,10 @@ struct RtiSolverSettings {
       "the same with per-interval models (the local GPs)");
     v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
     v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
+    v("defect_tolerance", defect_tolerance,
+      "> 0: skip a warm solve's second QP if its first leaves no defect above this");
+    v("interval_model_defect_tolerance", interval_model_defect_tolerance,
+      "the same with per-interval models (the local GPs)");
     v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian");
     v("rescue", rescue, "a failed solve is solved again by the rescue solver (Ipopt)");
     v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most");

@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "controller/gp_interval_models.h"
@@ -22,11 +23,18 @@ namespace {
 const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv";
 
 /// Solve-time statistics of the NMPC over one closed-loop lap with `solver`: the nominal
-/// model, or with `gp` the LbNMPC on the shipped GP model.
-void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false) {
+/// model, or with `gp` the LbNMPC on the shipped GP model. `defect_tolerance`, if given,
+/// replaces both of the RTI's (0: every second QP solved; the defaults skip some for the
+/// nominal model only).
+void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false,
+                        std::optional<double> defect_tolerance = std::nullopt) {
   const kart::Track track = kart::loadTrack(kTrack);
   kart::experiments::RaceConfig config;
   config.solver = solver;
+  if (defect_tolerance) {
+    config.rti.defect_tolerance = *defect_tolerance;
+    config.rti.interval_model_defect_tolerance = *defect_tolerance;
+  }
   if (gp) {
     config.controller = "gp";
     config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
@@ -53,10 +61,18 @@ void BM_IpoptGpSolveTimesOverALap(benchmark::State& state) {
   solveTimesOverALap(state, "ipopt", true);
 }
 void BM_RtiGpSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti", true); }
+void BM_RtiEveryQpSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "rti", false, 0.0);
+}
+void BM_RtiGpSkippingSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "rti", true, kart::RtiSolverSettings{}.defect_tolerance);
+}
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_IpoptGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiEveryQpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiGpSkippingSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 
 /// One solve entering the first U-turn of indoor180 at 8 m/s, cold or warm (from the
 /// solution of the same problem 0.4 m earlier, shifted).

@@ -10,6 +10,7 @@
 
 #include <optional>
 
+#include "common/input_error.h"
 #include "controller/gp_interval_models.h"
 #include "models/gp_model_file.h"
 #include "tests/controller/controller_fixtures.h"
@@ -120,6 +121,38 @@ TEST(RtiOcpSolver, ClosedLoopQpsMatchIpoptWithTheSameActiveSet) {
     x(kTime) = 0.0;
   }
   EXPECT_GT(active_total, 10) << "the sampled QPs should have active constraints";
+}
+
+// A warm solve's second QP is skipped when the first QP's solution has no shooting defect
+// above defect_tolerance: then the solve is the one-QP RTI's, to the bit.
+TEST(RtiOcpSolver, ASecondQpIsSkippedOnlyWhenTheFirstLeavesNoDefect) {
+  const test::OcpFixture f;
+  const StateVector x0 = stateAt(9.0);
+  RtiOcpSolver start;
+  const SolveResult first = start.solve(f.ocp, 110.0, x0, nullptr);
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
+  StateVector x = x0;
+  x(kEy) += 0.05;  // a measurement off the plan
+  const auto solveWith = [&](double defect_tolerance, int iterations) {
+    RtiSolverSettings settings;
+    settings.defect_tolerance = defect_tolerance;
+    settings.iterations = iterations;
+    RtiOcpSolver rti(settings);
+    return rti.solve(f.ocp, 110.45, x, &warm);
+  };
+  const SolveResult every = solveWith(0.0, 2);
+  const SolveResult lenient = solveWith(1e9, 2);
+  const SolveResult one_qp = solveWith(0.0, 1);
+  EXPECT_EQ(every.iterations, 2);
+  EXPECT_EQ(lenient.iterations, 1);
+  for (int j = 0; j < f.ocp.intervals(); ++j) {
+    EXPECT_EQ(lenient.solution.primal.u[j], one_qp.solution.primal.u[j]) << j;
+  }
+  EXPECT_NE(every.solution.primal.u[0], one_qp.solution.primal.u[0]);
+  RtiSolverSettings bad;
+  bad.defect_tolerance = -1.0;
+  EXPECT_THROW(validateRtiSolverSettings(bad, "rti"), InputError);
 }
 
 TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
