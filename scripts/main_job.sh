@@ -15,7 +15,7 @@
 #     real-time iteration;
 # 10. campaigns on two workers: the mismatch study (experiments/configs/mismatch.yaml) and
 #     the LbNMPC's T_NN from 10 to 100 (t_nn_sweep.yaml, the shipped model).
-# About 13 minutes after the build on a 2-core machine (the build: about 7 from scratch).
+# About 11-13 minutes after the build on a 2-core machine (the build: about 6-8 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
