@@ -73,8 +73,8 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
 
   const double t0 = ros::Time::now().toSec();
   const double period = 1.0 / config.publish_rate_hz;
-  double pause_stamp = -1.0;
-  LapCounter laps(track);  // from the plant's true pose
+  double pause_stamp = -1.0, resume_stamp = -1.0;  // ROS times the pause began and ended
+  LapCounter laps(track);                          // from the plant's true pose
   int published = 0;
   std::ostringstream truth_rows;  // ROS time of the sim clock, the true velocities, accelerations
   truth_rows << std::fixed;
@@ -89,8 +89,10 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
     if (config.nan.active(t)) o.vy = std::numeric_limits<double>::quiet_NaN();
     if (config.out_of_range.active(t)) o.vx = 120.0;
     if (config.pause.active(t)) {
-      if (pause_stamp < 0.0) pause_stamp = t0 + t;
+      // ROS time, not t0 + t: a simulator that fell behind real time withholds later.
+      if (pause_stamp < 0.0) pause_stamp = ros::Time::now().toSec();
     } else {
+      if (pause_stamp >= 0.0 && resume_stamp < 0.0) resume_stamp = ros::Time::now().toSec();
       endpoint.publish(o, t0 + o.time);
       ++published;
     }
@@ -112,6 +114,7 @@ int runSimNode(const SimNodeConfig& config, const std::string& source) {
                                   {"messages_published", published},
                                   {"commands_received", endpoint.commandsReceived()},
                                   {"pause_stamp", pause_stamp},
+                                  {"resume_stamp", resume_stamp},
                                   {"start_stamp", t0}};
   std::cout << "kart_sim_node: " << summary.dump() << std::endl;
   if (!config.truth.empty()) {

@@ -98,15 +98,20 @@ sim = json.load(open(sys.argv[1]))
 assert sim["sim_status"] == "running", sim
 rows = list(csv.DictReader(open(sys.argv[2])))
 pause = sim["pause_stamp"]  # ROS time of the first odometry withheld
+resume = sim["resume_stamp"]  # and of the first published again
+assert 0.95 < resume - pause < 1.5, (pause, resume)  # 1 s of sim time
 after = [r for r in rows if float(r["t"]) >= pause]
 first_stale = next(float(r["t"]) for r in after if r["safe_reason"] == "stale")
 # Two control periods (0.1 s), and 20 ms for ROS's delivery of the last message.
 assert first_stale - pause <= 0.12, first_stale - pause
-braking = [r for r in after if float(r["t"]) < pause + 1.0 and r["safe_reason"] == "stale"]
+braking = [r for r in after if float(r["t"]) < resume and r["safe_reason"] == "stale"]
 assert len(braking) >= 15, len(braking)
 assert all(float(r["acc"]) < 0.0 and float(r["tv"]) == 0.0 for r in braking[2:]), braking[:4]
-recovered = [r for r in after if pause + 1.2 < float(r["t"]) < pause + 2.5]
-assert recovered and all(r["safe_reason"] == "none" for r in recovered), recovered[:3]
+# Fresh messages give the kart back at once (the supervisor does not latch), and it drives.
+recovered = [r for r in after if resume + 0.2 < float(r["t"]) < resume + 1.5]
+bad = [(r["t"], r["source"], r["safe_reason"], r["compute_ms"]) for r in recovered
+       if r["safe_reason"] != "none"]
+assert recovered and not bad, bad
 for r in rows:
     for k in ("acc", "steer", "tv"):
         assert math.isfinite(float(r[k])), r
@@ -206,15 +211,15 @@ for name, data in (("drive", drive), ("listen", listen)):
     # ROS (a different drive, the loop's uneven grid) 0.110-0.121 / 0.17-0.32.
     assert e_dvy < 0.25 and e_dyaw < 0.5, (e_dvy, e_dyaw)
 # What the listener heard is what the driver sent: the driver's command in force at the same
-# tick (its sample within 15 ms: the two nodes may read different 100 Hz messages), or the
-# one the driver sent at that tick, if it arrived first.
+# tick (its sample within 25 ms: the two nodes may read different 100 Hz messages, up to two
+# apart), or the one the driver sent at that tick, if it arrived first.
 drive_t = [float(d["t"]) for d in drive]
 command = lambda d: tuple(float(d[k]) for k in ("acc_cmd", "steer", "tv"))
 matched = ok = 0
 for d in listen:
     t = float(d["t"])
     k = min(range(len(drive)), key=lambda i: abs(drive_t[i] - t))
-    if abs(drive_t[k] - t) > 0.015 or k + 1 >= len(drive):
+    if abs(drive_t[k] - t) > 0.025 or k + 1 >= len(drive):  # the same 50 ms tick
         continue
     matched += 1
     heard = command(d)
