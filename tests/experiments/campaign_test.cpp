@@ -148,7 +148,8 @@ TEST_F(CampaignTest, BadConfigsNameTheFileLineAndKey) {
 
 TEST_F(CampaignTest, ReadsTheSlurmSettings) {
   const std::string path =
-      write("base: {track: " + kTrack + "}\nslurm:\n  partition: gpu\n  memory: 4G\n"
+      write("base: {track: " + kTrack +
+            "}\nslurm:\n  partition: gpu\n  memory: 4G\n"
             "  max_parallel: 8\n  sbatch_options: [--account=kart, --qos=short]\n");
   const Campaign campaign = loadCampaign(path);
   EXPECT_EQ(campaign.slurm.partition, "gpu");
