@@ -55,6 +55,17 @@ void DatasetRecorder::add(const Observation& o, const Command& in_force) {
 
 void DatasetRecorder::interrupt() { open_ = false; }
 
+void DatasetRecorder::offer(ObservationVerdict verdict,
+                            const std::optional<Observation>& observation,
+                            const std::optional<Command>& in_force) {
+  if (verdict == ObservationVerdict::kNotNewer) return;
+  if (verdict == ObservationVerdict::kAccepted && observation && in_force) {
+    add(*observation, *in_force);
+  } else {
+    interrupt();
+  }
+}
+
 int DatasetRecorder::samples() const {
   int n = 0;
   for (const Stretch& s : stretches_) n += static_cast<int>(s.samples.size());

@@ -5,8 +5,10 @@
 // collect`. The workflow on the kart: drive by hand with the node recording, train, deploy
 // (docs/hardware.md).
 
+#include <optional>
 #include <vector>
 
+#include "controller/hardware/safety_supervisor.h"
 #include "controller/vehicle_interface.h"
 #include "models/dataset.h"
 #include "tracks/lap_counter.h"
@@ -46,6 +48,11 @@ class DatasetRecorder {
   void add(const Observation& observation, const Command& in_force);
   /// Ends the current stretch (a rejected observation).
   void interrupt();
+  /// One control step's outcome: a newly accepted `observation` with the commands in force
+  /// is added; a repeat (kNotNewer) changes nothing; anything else (a rejected message, or
+  /// no command known) ends the stretch.
+  void offer(ObservationVerdict verdict, const std::optional<Observation>& observation,
+             const std::optional<Command>& in_force);
 
   /// The data set: each stretch through the sensor pipeline (on the samples' own times),
   /// stretches shorter than min_stretch_s dropped. Targets need the whole stretch, so this

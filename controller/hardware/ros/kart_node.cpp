@@ -117,6 +117,12 @@ constexpr const char* kLogHeader =
     "t,verdict,observation_t,x,y,yaw,vx,vy,yaw_rate,ax,ay,acc,steer,tv,source,safe_reason,"
     "solver_failed,compute_ms,deadline_missed";
 
+/// Whether the node goes on: ROS is up and the configured duration since `begin` [s] is not
+/// over.
+bool goingOn(const NodeConfig& config, const RosVehicle& vehicle, double begin) {
+  return ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s);
+}
+
 /// Drives with the NMPC behind the supervisor until the duration or shutdown; each step is
 /// logged and each newly accepted observation recorded with the commands in force.
 int drive(const NodeConfig& config, const Track& track, const KartParams& params,
@@ -145,15 +151,13 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
            track.name().c_str(), 1.0 / loop.period(), scheduling.c_str());
   const double begin = vehicle.time();
   Command in_force;  // sent at the previous step
-  while (ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s)) {
+  while (goingOn(config, vehicle, begin)) {
     loop.run(vehicle.time() + 0.5, [&](const LoopStep& s) {
       rows.push_back(row(s));
-      if (s.verdict == ObservationVerdict::kAccepted && s.observation) {
-        if (!first_accepted) first_accepted = s.observation->time;
-        recorder.add(*s.observation, in_force);
-      } else if (s.verdict != ObservationVerdict::kNotNewer) {
-        recorder.interrupt();
+      if (s.verdict == ObservationVerdict::kAccepted && s.observation && !first_accepted) {
+        first_accepted = s.observation->time;
       }
+      recorder.offer(s.verdict, s.observation, in_force);
       in_force = s.sent;
     });
   }
@@ -169,23 +173,15 @@ void record(const NodeConfig& config, RosVehicle& vehicle, SafetySupervisor& sup
   ROS_INFO("kart_node: recording at %.0f Hz, %s", 1.0 / period, scheduling.c_str());
   const double begin = vehicle.time();
   std::optional<double> last_tick;
-  while (ros::ok() && (config.duration_s <= 0.0 || vehicle.time() - begin < config.duration_s)) {
+  while (goingOn(config, vehicle, begin)) {
     runOnTicks(vehicle, period, &last_tick, vehicle.time() + 0.5, [&] {
       LoopStep s;
       s.time = vehicle.time();
       s.verdict = supervisor.offer(vehicle.read());
       const std::optional<Command> heard = vehicle.heardCommand();
       if (heard) s.sent = *heard;
-      if (s.verdict == ObservationVerdict::kAccepted) {
-        s.observation = supervisor.fresh(s.time);
-        if (s.observation && heard) {
-          recorder.add(*s.observation, *heard);
-        } else {
-          recorder.interrupt();
-        }
-      } else if (s.verdict != ObservationVerdict::kNotNewer) {
-        recorder.interrupt();
-      }
+      if (s.verdict == ObservationVerdict::kAccepted) s.observation = supervisor.fresh(s.time);
+      recorder.offer(s.verdict, s.observation, heard);
       rows.push_back(row(s));
     });
   }

@@ -87,8 +87,9 @@ Observation RosVehicle::read() {
 }
 
 void RosVehicle::send(const Command& command) {
-  if (role_ != Role::kDrive)
+  if (role_ != Role::kDrive) {
     throw std::logic_error("RosVehicle: a listening vehicle sends nothing");
+  }
   std_msgs::Float64MultiArray message;
   message.layout.dim.resize(1);
   message.layout.dim[0].label = "acc,steer,tv";

@@ -89,6 +89,23 @@ TEST(DatasetRecorder, CutsAtGapsSlowSamplesAndInterruptionsAndDropsShortStretche
   for (const DataSample& d : data) EXPECT_TRUE(std::isfinite(d.dvy) && std::isfinite(d.dyaw_rate));
 }
 
+TEST(DatasetRecorder, OfferedStepsAddRepeatsKeepAndRejectionsCut) {
+  DatasetRecorder recorder(indoor180(), 0.05, RecorderSettings{});
+  const Command command{0.5, 0.0, 0.0};
+  recorder.offer(ObservationVerdict::kAccepted, at(0.0), command);
+  recorder.offer(ObservationVerdict::kNotNewer, at(0.0), command);  // a repeat: no cut
+  recorder.offer(ObservationVerdict::kAccepted, at(0.05), command);
+  EXPECT_EQ(recorder.stretches(), 1);
+  EXPECT_EQ(recorder.samples(), 2);
+  recorder.offer(ObservationVerdict::kNotFinite, std::nullopt, command);
+  recorder.offer(ObservationVerdict::kAccepted, at(0.1), command);
+  EXPECT_EQ(recorder.stretches(), 2);
+  recorder.offer(ObservationVerdict::kAccepted, at(0.15), std::nullopt);  // no command known
+  recorder.offer(ObservationVerdict::kAccepted, at(0.2), command);
+  EXPECT_EQ(recorder.stretches(), 3);
+  EXPECT_EQ(recorder.samples(), 4);
+}
+
 TEST(DatasetRecorder, RefusesBadSettings) {
   RecorderSettings settings;
   settings.max_gap_periods = 0.0;
