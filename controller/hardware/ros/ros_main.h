@@ -6,6 +6,7 @@
 #include <ros/ros.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -20,6 +21,8 @@ namespace kart {
 template <class Config, class Run>
 int rosNodeMain(int argc, char** argv, const std::string& name, const std::string& description,
                 const Run& run) {
+  // Line by line even into a file or a pipe, so that a log shows the node's progress live.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   try {
     ros::init(argc, argv, name);
     CLI::App app{description};

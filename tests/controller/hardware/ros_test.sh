@@ -44,6 +44,17 @@ if ! grep -q "started core service" "$work/roscore.log"; then
   exit 0
 fi
 
+# ready OUT: waits (up to 60 s) until the node writing OUT has built its controller and
+# runs its loop (it says "... at 20 Hz, ..."); then sleeps a little for the subscriptions.
+ready() {
+  for _ in $(seq 600); do
+    grep -q " Hz, " "$1" 2>/dev/null && break
+    sleep 0.1
+  done
+  grep -q " Hz, " "$1" || fail "the node did not start: $(tail -2 "$1")"
+  sleep 0.5
+}
+
 # run_pair NAME SIM_YAML_EXTRA [NODE_YAML_EXTRA]: kart_node against the sim node until the
 # sim node ends.
 run_pair() {
@@ -52,7 +63,7 @@ run_pair() {
   printf 'track: %s/tracks/indoor180.csv\nsummary: %s/%s_sim.json\n%s\n' "$root" "$work" "$name" "$extra" >"$work/${name}_sim.yaml"
   "$node" --config "$work/${name}_node.yaml" >"$work/${name}_node.out" 2>&1 &
   local pid=$!
-  sleep 2  # the node computes its reference line, then subscribes
+  ready "$work/${name}_node.out"
   "$sim_node" --config "$work/${name}_sim.yaml" >"$work/${name}_sim.out" 2>&1 || fail "$name: sim node: $(tail -2 "$work/${name}_sim.out")"
   kill -INT "$pid"
   wait "$pid" || fail "$name: kart_node exited $?: $(tail -3 "$work/${name}_node.out")"
@@ -176,6 +187,7 @@ noise='sim:
 printf 'mode: record\ntrack: %s/tracks/indoor180.csv\nlog: %s/listen_node.csv\ndataset: %s/listen_dataset.csv\n' "$root" "$work" "$work" >"$work/listen_node.yaml"
 "$node" --config "$work/listen_node.yaml" __name:=kart_recorder >"$work/listen_node.out" 2>&1 &
 listener=$!
+ready "$work/listen_node.out"
 run_pair record "laps: 1
 max_seconds: 60
 truth: $work/record_truth.csv
@@ -247,7 +259,10 @@ import csv, json, sys
 sim = json.load(open(sys.argv[1]))
 assert sim["sim_status"] == "running", sim
 rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["observation_t"]]
-assert len(rows) > 180, len(rows)
+# It steps through the whole 10 s. (Not a count of steps: a GP trained on one lap has solves
+# of up to 0.25 s, each skipping the ticks it overran; 174-202 steps over five runs.)
+span = float(rows[-1]["t"]) - float(rows[0]["t"])
+assert span > 9.5, (span, len(rows))
 assert all(r["safe_reason"] == "none" and r["solver_failed"] == "0" for r in rows), "no safe command"
 # The launch rule below 3 m/s, then every step on a solve of its own.
 first = next(k for k, r in enumerate(rows) if r["source"] == "solver")
