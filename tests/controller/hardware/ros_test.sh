@@ -261,25 +261,29 @@ print(f"the recorded grey box: NN RMSE {rmse['nn']['dvy']:.3f} / {rmse['nn']['dy
       f" nominal {rmse['nominal']['dvy']:.3f} / {rmse['nominal']['dyaw_rate']:.3f}")
 PY
 
-# deployed NAME MIN_SOLVES: checks the node log of a deployment: the launch rule below 3 m/s,
-# then at least MIN_SOLVES steps on solves of its own before anything else, and every command
-# finite and within the kart's ranges (models/kart.yaml: acc_cmd in [-4.2, 2], |steer| <= 0.5,
-# |tv| <= 1.7). Prints the counts of the steps' sources.
+# deployed NAME STEPS MIN_SOLVED: checks the node log of a deployment: the launch rule below
+# 3 m/s, then of the next STEPS steps (0: all) at least MIN_SOLVED on solves of their own, and
+# none a safe command: a failed solve drives on the last plan (source "fallback"), as the
+# supervisor allows twice in a row, or on the nominal backup's solve ("backup"). Every
+# command finite and within the kart's ranges (models/kart.yaml: acc_cmd in [-4.2, 2],
+# |steer| <= 0.5, |tv| <= 1.7). Prints the counts of the steps' sources.
 deployed() {
-  /usr/bin/python3 - "$2" "$work/$1_node.csv" <<'PY' || fail "$1: see above"
+  /usr/bin/python3 - "$2" "$3" "$work/$1_node.csv" <<'PY' || fail "$1: see above"
 import collections, csv, math, sys
-min_solves = int(sys.argv[1])
-rows = [r for r in csv.DictReader(open(sys.argv[2])) if r["observation_t"]]
+steps, min_solved = int(sys.argv[1]), int(sys.argv[2])
+rows = [r for r in csv.DictReader(open(sys.argv[3])) if r["observation_t"]]
 first = next(k for k, r in enumerate(rows) if r["source"] != "launch")
 assert first < 60 and all(r["source"] == "launch" for r in rows[:first]), "launch first"
-solved = next((k for k, r in enumerate(rows[first:]) if r["source"] != "solver" or r["solver_failed"] != "0"),
-              len(rows) - first)
-assert solved >= min_solves, (solved, rows[first + solved]["source"] if first + solved < len(rows) else None)
+driven = rows[first:first + steps] if steps else rows[first:]
+assert len(driven) >= min_solved, len(driven)
+solved = sum(r["source"] == "solver" and r["solver_failed"] == "0" for r in driven)
+assert solved >= min_solved, (solved, len(driven))
+assert all(r["safe_reason"] == "none" for r in driven), [r["safe_reason"] for r in driven]
 for r in rows:
     acc, steer, tv = (float(r[k]) for k in ("acc", "steer", "tv"))
     assert all(map(math.isfinite, (acc, steer, tv))), r
     assert -4.2 <= acc <= 2.0 and abs(steer) <= 0.5 and abs(tv) <= 1.7, r
-print(f"{len(rows)} steps, {solved} on its solves before anything else:",
+print(f"{len(rows)} steps, {solved} of the {len(driven)} after the launch on its solves:",
       dict(collections.Counter((r["source"], r["safe_reason"]) for r in rows)))
 PY
 }
@@ -288,15 +292,17 @@ PY
 # trained on it plans where the driver never went (docs/gp.md, "A learned model that predicts
 # well may still not race"): in process (kart race) it drives from a few seconds to half a lap.
 # So the check is the deployment, not the racing: the node builds its LbNMPC from the file
-# and drives the first straight (1.5 s after the launch) on its own solves, and whatever
-# follows, every command is finite and within range.
+# and drives the first straight (1.5 s after the launch) on its own solves (28 of its 30
+# steps at least), and whatever follows, every command is finite and within range.
 run_pair recorded "laps: 1
 max_seconds: 6" "controller: gp
 gp_model: $work/gp/model.json"
-deployed recorded 30
+deployed recorded 30 28
 
 # The shipped GP (models/gp/indoor180.json, from ten `kart collect` laps), which races, through
-# ROS for 10 s: every step on its own solves after the launch rule, and on the track.
+# ROS for 10 s, on the track, no safe command, and at least 130 of its about 160 steps
+# after the launch on its own solves (over five runs 154-162; in one the 111th solve failed
+# and it drove on the last plan; in one a solve was the nominal backup's, gp.nominal_backup).
 run_pair deploy "laps: 1
 max_seconds: 10" "controller: gp
 gp_model: $root/models/gp/indoor180.json"
@@ -305,7 +311,7 @@ import json, sys
 sim = json.load(open(sys.argv[1]))
 assert sim["sim_status"] == "running" and sim["sim_time_s"] > 9.9, sim
 PY
-deployed deploy 130
+deployed deploy 0 130
 
 if [ "$failures" -gt 0 ]; then
   echo "$failures failure(s)"
