@@ -55,22 +55,20 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
   constexpr Eigen::Index kMaxInputs = 16;
   if (d > kMaxInputs) throw std::invalid_argument("local GP: at most 16 inputs");
   double z[kMaxInputs];
-  double g[kMaxInputs] = {};
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
-  double sum = 0.0;
-  for (Eigen::Index a = 0; a < scaled_inputs.rows(); ++a) {
-    const double* row = scaled_inputs.data() + a * d;
-    double squared = 0.0;
-    for (Eigen::Index i = 0; i < d; ++i) squared += (z[i] - row[i]) * (z[i] - row[i]);
-    // One kernel value serves the mean and its gradient.
-    const double term = weights(a) * std::exp(-0.5 * squared);
-    sum += term;
-    if (gradient != nullptr) {
-      for (Eigen::Index i = 0; i < d; ++i) g[i] += term * (row[i] - z[i]);
-    }
-  }
+  // Over all neighbours at once, column by column (vectorised, exp included): the squared
+  // scaled distances, then the kernel terms weights_a exp(-|z - s_a|^2 / 2), which serve
+  // the mean and its gradient.
+  terms = (scaled_inputs.col(0).array() - z[0]).square();
+  for (Eigen::Index i = 1; i < d; ++i)
+    terms.array() += (scaled_inputs.col(i).array() - z[i]).square();
+  terms = weights.array() * (-0.5 * terms.array()).exp();
+  const double sum = terms.sum();
   if (gradient != nullptr) {
-    for (Eigen::Index i = 0; i < d; ++i) gradient[i] = g[i] * inverse_lengthscales(i);
+    // d/dz_i sum_a t_a = sum_a t_a (s_ai - z_i).
+    for (Eigen::Index i = 0; i < d; ++i) {
+      gradient[i] = (scaled_inputs.col(i).dot(terms) - z[i] * sum) * inverse_lengthscales(i);
+    }
   }
   return output_mean + sum;
 }
@@ -134,6 +132,7 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   const double noise = hyper_.noise_std * hyper_.noise_std;
   w.scaled_inputs.resize(t_nn_, d);
   w.weights.resize(t_nn_);
+  w.terms.resize(t_nn_);
   w.cholesky.resize(t_nn_, t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;

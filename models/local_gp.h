@@ -17,8 +17,6 @@ namespace kart {
 /// conditioned on it, in the form its mean is evaluated in. Sized at the first selection;
 /// later selections and evaluations allocate nothing.
 struct LocalGpWorkspace {
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
   /// The local GP's posterior mean at x (the model's input size), with d mean / dx into
   /// `gradient` if non-null. Requires a selection (ready()).
   double mean(const double* x, double* gradient = nullptr) const;
@@ -26,7 +24,9 @@ struct LocalGpWorkspace {
   bool ready() const { return !neighbours.empty(); }
 
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
-  RowMatrix scaled_inputs;               ///< the set's inputs / lengthscales, one row each
+  /// The set's inputs / lengthscales, one row each (column-major: the mean runs down the
+  /// columns, over all neighbours at once).
+  Eigen::MatrixXd scaled_inputs;
   /// s^2 alpha: mean(x) = m + sum_a weights_a exp(-|x / l - scaled_inputs_a|^2 / 2).
   Eigen::VectorXd weights;
   Eigen::VectorXd inverse_lengthscales;
@@ -35,6 +35,7 @@ struct LocalGpWorkspace {
   long factorisations = 0;   ///< how often a new set was factorised
   std::vector<Eigen::Index> search_indices;  ///< scratch of the k-d tree search
   std::vector<double> search_distances;
+  mutable Eigen::VectorXd terms;  ///< scratch of mean(): the kernel terms, one per neighbour
 };
 
 /// The local GP over a fixed SoD set.

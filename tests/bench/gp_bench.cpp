@@ -87,6 +87,21 @@ void BM_LocalGpMeanJacobianT50(benchmark::State& state) {
 }
 BENCHMARK(BM_LocalGpMeanJacobianT50)->Unit(benchmark::kMicrosecond);
 
+/// The selected local GP's mean and gradient alone, as the shooting calls it at every RK4
+/// stage (the neighbour search is once per solve): T_NN 50 neighbours.
+void BM_LocalGpWorkspaceMeanT50(benchmark::State& state) {
+  const kart::NearestNeighbourGp gp(sodSet().x, sodSet().y, typicalHyper(), 0.0, 50);
+  kart::LocalGpWorkspace workspace;
+  const Eigen::VectorXd x = sodSet().x.row(10).transpose();
+  gp.select(x, workspace);
+  double gradient[6];
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(workspace.mean(x.data(), gradient));
+    benchmark::DoNotOptimize(gradient[0]);
+  }
+}
+BENCHMARK(BM_LocalGpWorkspaceMeanT50)->Unit(benchmark::kMicrosecond);
+
 void BM_NominalModelJacobian(benchmark::State& state) {
   const kart::NominalModel model{kart::KartParams{}};
   kart::AccelerationInput x;
