@@ -18,6 +18,13 @@ option(KART_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench
 option(KART_BUILD_CLI "Build the kart command line (experiments/)" ON)
 option(KART_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 
+# Eigen evaluates fixed-size products of at least this many rows or columns through its
+# runtime-sized GEMV/GEMM kernels (default 8). The OCP's are 9 x 9 (states), and every
+# 9 x 9 times 9 x 1 product went through a call to general_matrix_vector_product (perf of an
+# RTI step); at 16 they are inlined coefficient loops. One value for every target (it
+# selects template code, so it must agree across translation units).
+add_compile_definitions(EIGEN_CACHEFRIENDLY_PRODUCT_THRESHOLD=16)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -25,6 +32,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(KartDependencies)
+include(KartNativeArch)
 include(KartTargets)
 
 add_subdirectory(common)
