@@ -46,7 +46,11 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"safe_stop", o.safe_stop},
           {"max_track_violation_m", o.max_track_violation_m},
           {"solve_ms",
-           {{"mean", times.mean}, {"p50", times.p50}, {"p99", times.p99}, {"max", times.max}}},
+           {{"mean", times.mean},
+            {"p50", times.p50},
+            {"p99", times.p99},
+            {"max", times.max},
+            {"warm_max", times.warm_max}}},
           {"feedback_ms", {{"mean", times.feedback_mean}, {"max", times.feedback_max}}},
           {"deadline_misses", times.deadline_misses},
           {"mean_iterations", times.mean_iterations},
@@ -111,6 +115,7 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
   out.p50 = percentile(ms, 0.5);
   out.p99 = percentile(ms, 0.99);
   out.max = percentile(ms, 1.0);
+  out.warm_max = ms.size() > 1 ? *std::max_element(ms.begin() + 1, ms.end()) : 0.0;
   return out;
 }
 

@@ -94,6 +94,9 @@ struct RaceOutcome {
 struct SolveTimeStatistics {
   int solves = 0;
   double mean = 0.0, p50 = 0.0, p99 = 0.0, max = 0.0;
+  /// The largest after the first solve: the first of a race starts cold (no plan to shift;
+  /// up to cold_iterations SQP iterations), all later ones from the last plan.
+  double warm_max = 0.0;
   double feedback_mean = 0.0, feedback_max = 0.0;  ///< of the feedback phases
   int deadline_misses = 0;                         ///< solves longer than the control period
   double mean_iterations = 0.0;

@@ -51,6 +51,7 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
   state.counters["p50_ms"] = times.p50;
   state.counters["p99_ms"] = times.p99;
   state.counters["max_ms"] = times.max;
+  state.counters["warm_max_ms"] = times.warm_max;
   state.counters["feedback_mean_ms"] = times.feedback_mean;
   state.counters["deadline_misses"] = times.deadline_misses;
   state.counters["mean_iterations"] = times.mean_iterations;
