@@ -18,36 +18,28 @@ StateVector integrateRk4(const SpatialDynamics& dynamics, double s0, double leng
     }
     return state;
   }
-  // Forward sensitivities: each stage's K = f_x X_stage + f_u, with X the stage state's
-  // derivative with respect to (x, u).
-  StateJacobian x_x = StateJacobian::Identity();
-  InputJacobian x_u = InputJacobian::Zero();
-  StateJacobian f_x;
-  InputJacobian f_u;
-  auto stage = [&](double s, const StateVector& z, const StateJacobian& z_x,
-                   const InputJacobian& z_u, StateJacobian& k_x, InputJacobian& k_u) {
-    StateVector k = dynamics.derivative(s, z, u, &f_x, &f_u);
-    k_x.noalias() = f_x.lazyProduct(z_x);
-    k_u.noalias() = f_x.lazyProduct(z_u);
-    k_u += f_u;
-    return k;
-  };
-  StateJacobian k1_x, k2_x, k3_x, k4_x;
-  InputJacobian k1_u, k2_u, k3_u, k4_u;
+  // Forward sensitivities, transposed (SpatialDynamics::Sensitivity): W' = [dx/dx0, dx/du0],
+  // each stage's K = f_x W_stage + [0, f_u] from the dynamics' structured product.
+  using Sensitivity = SpatialDynamics::Sensitivity;
+  Sensitivity w = Sensitivity::Zero();
+  w.topRows<kStateSize>().setIdentity();
+  Sensitivity k1_w, k2_w, k3_w, k4_w, stage_w;
   for (int i = 0; i < steps; ++i) {
     const double s = s0 + i * h;
-    const StateVector k1 = stage(s, state, x_x, x_u, k1_x, k1_u);
-    const StateVector k2 = stage(s + 0.5 * h, state + 0.5 * h * k1, x_x + 0.5 * h * k1_x,
-                                 x_u + 0.5 * h * k1_u, k2_x, k2_u);
-    const StateVector k3 = stage(s + 0.5 * h, state + 0.5 * h * k2, x_x + 0.5 * h * k2_x,
-                                 x_u + 0.5 * h * k2_u, k3_x, k3_u);
-    const StateVector k4 = stage(s + h, state + h * k3, x_x + h * k3_x, x_u + h * k3_u, k4_x, k4_u);
+    const StateVector k1 = dynamics.derivativeAlong(s, state, u, w, k1_w);
+    stage_w = w + 0.5 * h * k1_w;
+    const StateVector k2 =
+        dynamics.derivativeAlong(s + 0.5 * h, state + 0.5 * h * k1, u, stage_w, k2_w);
+    stage_w = w + 0.5 * h * k2_w;
+    const StateVector k3 =
+        dynamics.derivativeAlong(s + 0.5 * h, state + 0.5 * h * k2, u, stage_w, k3_w);
+    stage_w = w + h * k3_w;
+    const StateVector k4 = dynamics.derivativeAlong(s + h, state + h * k3, u, stage_w, k4_w);
     state += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    x_x += h / 6.0 * (k1_x + 2.0 * k2_x + 2.0 * k3_x + k4_x);
-    x_u += h / 6.0 * (k1_u + 2.0 * k2_u + 2.0 * k3_u + k4_u);
+    w += h / 6.0 * (k1_w + 2.0 * k2_w + 2.0 * k3_w + k4_w);
   }
-  *a = x_x;
-  *b = x_u;
+  *a = w.topRows<kStateSize>().transpose();
+  *b = w.bottomRows<kInputSize>().transpose();
   return state;
 }
 

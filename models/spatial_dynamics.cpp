@@ -82,4 +82,47 @@ StateVector SpatialDynamics::derivative(double s, const StateVector& x, const In
   return xdot * ds_dt;
 }
 
+StateVector SpatialDynamics::derivativeAlong(double s, const StateVector& x, const InputVector& u,
+                                             const Sensitivity& z, Sensitivity& k) const {
+  AccelerationJacobian a_jacobian;
+  const AccelerationOutput a = model_.evaluate(accelerationInputOf(x), &a_jacobian);
+  const double kappa = track_.curvature(s);
+  const double cos_e = std::cos(x(kEpsi)), sin_e = std::sin(x(kEpsi));
+  const double scale = 1.0 / (1.0 - kappa * x(kEy));
+  const double forward = x(kVx) * cos_e - x(kVy) * sin_e;
+  const double s_dot = forward * scale;
+  const double ds_dt = 1.0 / s_dot;
+  StateVector xdot;
+  xdot << x(kAcc), a(0), a(1), x(kYawRate) - kappa * s_dot, x(kVx) * sin_e + x(kVy) * cos_e,
+      u(kDAcc), u(kDSteer), u(kDTv), 1.0;
+
+  // d s_dot / dx along z (its four non-zero entries, as in derivative()).
+  using Column = Eigen::Matrix<double, kStateSize + kInputSize, 1>;
+  const Column s_dot_along =
+      scale * (cos_e * z.col(kVx) - sin_e * z.col(kVy) +
+               (-x(kVx) * sin_e - x(kVy) * cos_e) * z.col(kEpsi) + s_dot * kappa * z.col(kEy));
+  // The time derivative's Jacobian F along z, row by row (rows kAcc..kTime are zero: the
+  // commands' rates are inputs, time's rate is 1), then dx/ds = xdot / s_dot:
+  // k = F z / s_dot - (xdot / s_dot^2) (d s_dot along z).
+  const double c = ds_dt * ds_dt;
+  k.col(kVx) = ds_dt * z.col(kAcc);
+  Column vy_rate = a_jacobian(0, 0) * z.col(kVx);
+  Column yaw_rate_rate = a_jacobian(1, 0) * z.col(kVx);
+  for (int i = 1; i < 6; ++i) {
+    vy_rate += a_jacobian(0, i) * z.col(kInputInState[i]);
+    yaw_rate_rate += a_jacobian(1, i) * z.col(kInputInState[i]);
+  }
+  k.col(kVy) = ds_dt * vy_rate;
+  k.col(kYawRate) = ds_dt * yaw_rate_rate;
+  k.col(kEpsi) = ds_dt * (z.col(kYawRate) - kappa * s_dot_along);
+  k.col(kEy) = ds_dt * (sin_e * z.col(kVx) + cos_e * z.col(kVy) + forward * z.col(kEpsi));
+  for (int i = kAcc; i <= kTime; ++i) k.col(i).setZero();
+  for (int i = 0; i < kStateSize; ++i) k.col(i) -= (c * xdot(i)) * s_dot_along;
+  // f_u: the commands' rates.
+  k(kStateSize + kDAcc, kAcc) += ds_dt;
+  k(kStateSize + kDSteer, kSteer) += ds_dt;
+  k(kStateSize + kDTv, kTv) += ds_dt;
+  return xdot * ds_dt;
+}
+
 }  // namespace kart

@@ -64,6 +64,17 @@ class SpatialDynamics {
   StateVector derivative(double s, const StateVector& x, const InputVector& u,
                          StateJacobian* dx = nullptr, InputJacobian* du = nullptr) const;
 
+  /// Sensitivities of a state with respect to (x0, u0), transposed: row i of Z = [dz/dx0,
+  /// dz/du0] (9 x 13) is column i here, so that combining state rows is adding columns.
+  using Sensitivity = Eigen::Matrix<double, kStateSize + kInputSize, kStateSize>;
+  /// dx/ds at arc length s, and into `k` the sensitivity of dx/ds along `z`:
+  /// k = (f_x Z + [0, f_u])' with Z = z'. The same numbers as derivative()'s Jacobians
+  /// times Z, without the dense 9 x 9 product: f_x is the model's two rows, three kinematic
+  /// rows and a rank-one term of the progress rate, so k takes about a third of the
+  /// multiply-adds (the RK4 shooting's sensitivities, four per step).
+  StateVector derivativeAlong(double s, const StateVector& x, const InputVector& u,
+                              const Sensitivity& z, Sensitivity& k) const;
+
   const AccelerationModel& model() const { return model_; }
   const Track& track() const { return track_; }
 
