@@ -60,8 +60,9 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
   // scaled distances, then the kernel terms weights_a exp(-|z - s_a|^2 / 2), which serve
   // the mean and its gradient.
   terms = (scaled_inputs.col(0).array() - z[0]).square();
-  for (Eigen::Index i = 1; i < d; ++i)
+  for (Eigen::Index i = 1; i < d; ++i) {
     terms.array() += (scaled_inputs.col(i).array() - z[i]).square();
+  }
   terms = weights.array() * (-0.5 * terms.array()).exp();
   const double sum = terms.sum();
   if (gradient != nullptr) {
