@@ -1,4 +1,5 @@
-// Spatial dynamics: the Jacobians against finite differences, and the kinematics by hand.
+// Spatial dynamics: the Jacobians against finite differences (and the structured product
+// against them), and the kinematics by hand.
 
 #include "models/spatial_dynamics.h"
 
@@ -28,6 +29,8 @@ TEST(SpatialDynamics, JacobiansMatchFiniteDifferences) {
   const SpatialDynamics dynamics(model, track);
   InputVector u;
   u << 0.7, -0.3, 0.2, 0.1;
+  std::srand(3);
+  const SpatialDynamics::Sensitivity sensitivity = SpatialDynamics::Sensitivity::Random();
   for (const StateVector& x : {state(6.0, 0.2, 0.5, 0.1, 0.8, 1.0, 0.1, 0.3, 2.0),
                                state(11.0, -0.4, -0.6, -0.3, -1.5, -2.0, -0.2, -1.0, 0.5)}) {
     StateJacobian dx;
@@ -47,29 +50,12 @@ TEST(SpatialDynamics, JacobiansMatchFiniteDifferences) {
         Eigen::VectorXd(u));
     EXPECT_TRUE(test::compareMatrices(dx, numeric_x, test::kFiniteDifferenceTolerance));
     EXPECT_TRUE(test::compareMatrices(du, numeric_u, test::kFiniteDifferenceTolerance));
-  }
-}
-
-// The structured directional derivative (the RK4 sensitivities' kernel) is the dense
-// Jacobians times the sensitivities, to rounding, for any sensitivities.
-TEST(SpatialDynamics, DerivativeAlongIsTheJacobianTimesTheSensitivities) {
-  const Track track("circle", test::circlePoints(15.0, 300, 3.0, 3.0));
-  const NominalModel model{KartParams{}};
-  const SpatialDynamics dynamics(model, track);
-  InputVector u;
-  u << 0.7, -0.3, 0.2, 0.1;
-  std::srand(3);
-  const SpatialDynamics::Sensitivity z = SpatialDynamics::Sensitivity::Random();
-  for (const StateVector& x : {state(6.0, 0.2, 0.5, 0.1, 0.8, 1.0, 0.1, 0.3, 2.0),
-                               state(11.0, -0.4, -0.6, -0.3, -1.5, -2.0, -0.2, -1.0, 0.5)}) {
-    const double s = 10.0;
-    StateJacobian dx;
-    InputJacobian du;
-    const StateVector value = dynamics.derivative(s, x, u, &dx, &du);
+    // The structured product (the RK4 sensitivities' kernel) is these Jacobians times any
+    // sensitivities Z = z': k' = f_x Z + [0, f_u].
     SpatialDynamics::Sensitivity k;
-    EXPECT_TRUE(test::compareMatrices(dynamics.derivativeAlong(s, x, u, z, k), value, 1e-14));
-    // k' = f_x Z + [0, f_u] with Z = z'.
-    Eigen::Matrix<double, kStateSize, kStateSize + kInputSize> dense = dx * z.transpose();
+    EXPECT_TRUE(
+        test::compareMatrices(dynamics.derivativeAlong(s, x, u, sensitivity, k), value, 1e-14));
+    Eigen::Matrix<double, kStateSize, kStateSize + kInputSize> dense = dx * sensitivity.transpose();
     dense.rightCols<kInputSize>() += du;
     EXPECT_TRUE(test::compareMatrices(k.transpose(), dense, 1e-12));
   }
