@@ -8,6 +8,26 @@ namespace {
 /// Where each model input sits in the state.
 constexpr int kInputInState[6] = {kVx, kVy, kYawRate, kAcc, kSteer, kTv};
 
+/// The kinematic terms of dx/ds at one point that derivative() and derivativeAlong() share.
+struct Kinematics {
+  Kinematics(double kappa_, const StateVector& x, const InputVector& u, const AccelerationOutput& a)
+      : kappa(kappa_),
+        cos_e(std::cos(x(kEpsi))),
+        sin_e(std::sin(x(kEpsi))),
+        scale(1.0 / (1.0 - kappa_ * x(kEy))),
+        forward(x(kVx) * cos_e - x(kVy) * sin_e),
+        s_dot(forward * scale),
+        ds_dt(1.0 / s_dot) {
+    xdot << x(kAcc), a(0), a(1), x(kYawRate) - kappa * s_dot, x(kVx) * sin_e + x(kVy) * cos_e,
+        u(kDAcc), u(kDSteer), u(kDTv), 1.0;
+  }
+  double kappa, cos_e, sin_e;
+  double scale;    ///< 1 / (1 - kappa e_y)
+  double forward;  ///< vx cos e_psi - vy sin e_psi
+  double s_dot, ds_dt;
+  StateVector xdot;  ///< the time derivative
+};
+
 }  // namespace
 
 AccelerationInput accelerationInputOf(const StateVector& x) {
@@ -41,15 +61,10 @@ StateVector SpatialDynamics::derivative(double s, const StateVector& x, const In
   AccelerationJacobian a_jacobian;
   const AccelerationOutput a =
       model_.evaluate(accelerationInputOf(x), with_jacobian ? &a_jacobian : nullptr);
-  const double kappa = track_.curvature(s);
-  const double cos_e = std::cos(x(kEpsi)), sin_e = std::sin(x(kEpsi));
-  const double scale = 1.0 / (1.0 - kappa * x(kEy));
-  const double s_dot = (x(kVx) * cos_e - x(kVy) * sin_e) * scale;
-  const double ds_dt = 1.0 / s_dot;
-
-  StateVector xdot;
-  xdot << x(kAcc), a(0), a(1), x(kYawRate) - kappa * s_dot, x(kVx) * sin_e + x(kVy) * cos_e,
-      u(kDAcc), u(kDSteer), u(kDTv), 1.0;
+  const Kinematics q(track_.curvature(s), x, u, a);
+  const double kappa = q.kappa, cos_e = q.cos_e, sin_e = q.sin_e, scale = q.scale;
+  const double s_dot = q.s_dot, ds_dt = q.ds_dt;
+  const StateVector& xdot = q.xdot;
   if (!with_jacobian) return xdot * ds_dt;
 
   // d s_dot / d x.
@@ -71,7 +86,7 @@ StateVector SpatialDynamics::derivative(double s, const StateVector& x, const In
   f_x(kEpsi, kYawRate) += 1.0;
   f_x(kEy, kVx) = sin_e;
   f_x(kEy, kVy) = cos_e;
-  f_x(kEy, kEpsi) = x(kVx) * cos_e - x(kVy) * sin_e;
+  f_x(kEy, kEpsi) = q.forward;
   f_u(kAcc, kDAcc) = 1.0;
   f_u(kSteer, kDSteer) = 1.0;
   f_u(kTv, kDTv) = 1.0;
@@ -86,15 +101,10 @@ StateVector SpatialDynamics::derivativeAlong(double s, const StateVector& x, con
                                              const Sensitivity& z, Sensitivity& k) const {
   AccelerationJacobian a_jacobian;
   const AccelerationOutput a = model_.evaluate(accelerationInputOf(x), &a_jacobian);
-  const double kappa = track_.curvature(s);
-  const double cos_e = std::cos(x(kEpsi)), sin_e = std::sin(x(kEpsi));
-  const double scale = 1.0 / (1.0 - kappa * x(kEy));
-  const double forward = x(kVx) * cos_e - x(kVy) * sin_e;
-  const double s_dot = forward * scale;
-  const double ds_dt = 1.0 / s_dot;
-  StateVector xdot;
-  xdot << x(kAcc), a(0), a(1), x(kYawRate) - kappa * s_dot, x(kVx) * sin_e + x(kVy) * cos_e,
-      u(kDAcc), u(kDSteer), u(kDTv), 1.0;
+  const Kinematics q(track_.curvature(s), x, u, a);
+  const double kappa = q.kappa, cos_e = q.cos_e, sin_e = q.sin_e, scale = q.scale;
+  const double forward = q.forward, s_dot = q.s_dot, ds_dt = q.ds_dt;
+  const StateVector& xdot = q.xdot;
 
   // d s_dot / dx along z (its four non-zero entries, as in derivative()).
   using Column = Eigen::Matrix<double, kStateSize + kInputSize, 1>;
