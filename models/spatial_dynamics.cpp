@@ -10,11 +10,12 @@ constexpr int kInputInState[6] = {kVx, kVy, kYawRate, kAcc, kSteer, kTv};
 
 /// The kinematic terms of dx/ds at one point that derivative() and derivativeAlong() share.
 struct Kinematics {
-  Kinematics(double kappa_, const StateVector& x, const InputVector& u, const AccelerationOutput& a)
-      : kappa(kappa_),
+  Kinematics(double curvature, const StateVector& x, const InputVector& u,
+             const AccelerationOutput& a)
+      : kappa(curvature),
         cos_e(std::cos(x(kEpsi))),
         sin_e(std::sin(x(kEpsi))),
-        scale(1.0 / (1.0 - kappa_ * x(kEy))),
+        scale(1.0 / (1.0 - curvature * x(kEy))),
         forward(x(kVx) * cos_e - x(kVy) * sin_e),
         s_dot(forward * scale),
         ds_dt(1.0 / s_dot) {
