@@ -79,11 +79,11 @@ std::optional<Observation> SafetySupervisor::fresh(double now) const {
 }
 
 Command SafetySupervisor::command(double now, const std::optional<Command>& requested,
-                                  bool solver_failed) {
-  if (solver_failed) {
+                                  SolveOutcome solve) {
+  if (solve == SolveOutcome::kFailed) {
     ++events_.solver_failures;
     ++consecutive_failures_;
-  } else {
+  } else if (solve == SolveOutcome::kSucceeded) {
     consecutive_failures_ = 0;
   }
   last_reason_ = SafeReason::kNone;

@@ -69,6 +69,13 @@ enum class SafeReason {
   kNoCommand,       ///< the controller gave no command, or a non-finite one
 };
 
+/// What became of the controller's solve in a control period.
+enum class SolveOutcome {
+  kNotRun,     ///< no solve (no fresh observation to solve from): the failure count stands
+  kSucceeded,  ///< a fresh plan: ends a run of failures
+  kFailed,     ///< no fresh plan, or the controller's own safe stop
+};
+
 /// The counts of everything the supervisor did.
 struct SupervisorEvents {
   int accepted = 0;          ///< observations accepted
@@ -94,11 +101,12 @@ class SafetySupervisor {
   std::optional<Observation> fresh(double now) const;
 
   /// The command to send at `now` [s]: `requested` (the controller's, absent if it made
-  /// none), unless there is no fresh observation, `solver_failed` has been reported too many
-  /// times in a row, or the request is absent or not finite; then the safe command. Either
+  /// none), unless there is no fresh observation, `solve` has failed too many times in a row
+  /// (periods without a solve neither add to the run nor end it), or the request is absent or
+  /// not finite; then the safe command. Either
   /// is clamped to the ranges and to the rate limits from the last command sent, so what it
   /// returns is always finite and within the limits.
-  Command command(double now, const std::optional<Command>& requested, bool solver_failed);
+  Command command(double now, const std::optional<Command>& requested, SolveOutcome solve);
 
   /// Why the last command was the safe one (kNone: it was not).
   SafeReason lastReason() const { return last_reason_; }

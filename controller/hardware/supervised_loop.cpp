@@ -19,6 +19,7 @@ LoopStep SupervisedLoop::step() {
   out.time = vehicle_.time();
   out.verdict = supervisor_.offer(vehicle_.read());
   std::optional<Command> requested;
+  SolveOutcome solve = SolveOutcome::kNotRun;
   out.observation = supervisor_.fresh(out.time);
   if (out.observation) {
     out.nmpc = controller_.step(*out.observation);
@@ -27,8 +28,9 @@ LoopStep SupervisedLoop::step() {
     // A failed solve, or the controller's own safe stop (latched after its failures).
     out.solver_failed = source == CommandSource::kSafeStop ||
                         (source == CommandSource::kFallback && out.nmpc->solve_status.has_value());
+    solve = out.solver_failed ? SolveOutcome::kFailed : SolveOutcome::kSucceeded;
   }
-  out.sent = supervisor_.command(out.time, requested, out.solver_failed);
+  out.sent = supervisor_.command(out.time, requested, solve);
   out.reason = supervisor_.lastReason();
   // The controller's next initial state holds the commands really in force.
   controller_.takeOver(out.sent);

@@ -55,15 +55,15 @@ TEST(SafetySupervisor, WithoutFreshObservationsTheSafeCommandFollowsWithinTwoPer
   double t = 0.0;
   for (; t < 1.0; t += kPeriod) {
     supervisor.offer(at(t));
-    supervisor.command(t, cruise, false);
+    supervisor.command(t, cruise, SolveOutcome::kSucceeded);
   }
   ASSERT_EQ(supervisor.lastReason(), SafeReason::kNone);
   // The observations stop (the last at t - period). One period on, the latest is still
   // fresh; the next is stale.
-  const Command first = supervisor.command(t, cruise, false);
+  const Command first = supervisor.command(t, cruise, SolveOutcome::kSucceeded);
   EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
   EXPECT_EQ(first.acc, cruise.acc);
-  const Command second = supervisor.command(t + kPeriod, cruise, false);
+  const Command second = supervisor.command(t + kPeriod, cruise, SolveOutcome::kSucceeded);
   EXPECT_EQ(supervisor.lastReason(), SafeReason::kStale);
   // Brake (as fast as the rate limit allows: 100 m/s^3 x 50 ms covers 1 -> -3 at once),
   // hold the steering, no torque vectoring (at most 40 m/s^3 down from 0.5).
@@ -73,7 +73,7 @@ TEST(SafetySupervisor, WithoutFreshObservationsTheSafeCommandFollowsWithinTwoPer
   EXPECT_EQ(supervisor.events().stale_commands, 1);
   // A fresh observation again: the controller's command goes out again.
   supervisor.offer(at(t + 2 * kPeriod));
-  supervisor.command(t + 2 * kPeriod, cruise, false);
+  supervisor.command(t + 2 * kPeriod, cruise, SolveOutcome::kSucceeded);
   EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
 }
 
@@ -85,7 +85,8 @@ TEST(SafetySupervisor, RepeatedSolverFailuresMakeTheSafeCommand) {
   double t = 0.0;
   auto step = [&](bool failed) {
     supervisor.offer(at(t));
-    const Command c = supervisor.command(t, cruise, failed);
+    const Command c =
+        supervisor.command(t, cruise, failed ? SolveOutcome::kFailed : SolveOutcome::kSucceeded);
     t += kPeriod;
     return c;
   };
@@ -98,6 +99,46 @@ TEST(SafetySupervisor, RepeatedSolverFailuresMakeTheSafeCommand) {
   EXPECT_EQ(supervisor.events().failure_commands, 1);
   step(false);
   EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);  // a good solve ends it
+}
+
+// A period without a solve (a late observation: nothing to solve from) is neither a failure nor
+// a success: the run of failures goes on after it. CI once saw the count restart at such a tick,
+// and two of the NMPC's own braking commands went out as "none".
+TEST(SafetySupervisor, APeriodWithoutASolveDoesNotEndARunOfFailures) {
+  SupervisorSettings settings;
+  settings.max_solver_failures = 3;
+  SafetySupervisor supervisor(settings, CommandLimits{});
+  const Command cruise{1.0, 0.1, 0.0};
+  double t = 0.0;
+  for (int k = 0; k < 3; ++k, t += kPeriod) {
+    supervisor.offer(at(t));
+    supervisor.command(t, cruise, SolveOutcome::kFailed);
+  }
+  ASSERT_EQ(supervisor.lastReason(), SafeReason::kSolverFailures);
+  // No observation for two periods: stale, and no solve.
+  supervisor.command(t, cruise, SolveOutcome::kNotRun);
+  t += kPeriod;
+  supervisor.command(t, cruise, SolveOutcome::kNotRun);
+  EXPECT_EQ(supervisor.lastReason(), SafeReason::kStale);
+  t += kPeriod;
+  supervisor.offer(at(t));
+  supervisor.command(t, cruise, SolveOutcome::kFailed);
+  EXPECT_EQ(supervisor.lastReason(), SafeReason::kSolverFailures);
+  EXPECT_EQ(supervisor.events().solver_failures, 4);
+  t += kPeriod;
+  supervisor.offer(at(t));
+  supervisor.command(t, cruise, SolveOutcome::kSucceeded);
+  EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
+  // Nor does a period without a solve add to a run: two failures and one without a solve are
+  // not three failures.
+  for (const SolveOutcome solve :
+       {SolveOutcome::kFailed, SolveOutcome::kFailed, SolveOutcome::kNotRun}) {
+    t += kPeriod;
+    supervisor.offer(at(t));
+    supervisor.command(t, cruise, solve);
+  }
+  EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
+  EXPECT_EQ(supervisor.events().solver_failures, 6);
 }
 
 TEST(SafetySupervisor, WhatLeavesIsAlwaysFiniteInRangeAndRateLimited) {
@@ -114,7 +155,8 @@ TEST(SafetySupervisor, WhatLeavesIsAlwaysFiniteInRangeAndRateLimited) {
     std::optional<Command> request = Command{wild(random), wild(random), wild(random)};
     if (broken(random)) request->steer = kNaN;
     if (broken(random)) request.reset();
-    const Command c = supervisor.command(t, request, broken(random));
+    const Command c = supervisor.command(
+        t, request, broken(random) ? SolveOutcome::kFailed : SolveOutcome::kSucceeded);
     ASSERT_TRUE(isFinite(c)) << k;
     ASSERT_GE(c.acc, limits.acc_min);
     ASSERT_LE(c.acc, limits.acc_max);
