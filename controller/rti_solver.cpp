@@ -68,6 +68,7 @@ struct RtiOcpSolver::Impl {
     StructuredQpSettings qp_settings;
     qp_settings.max_iterations = settings.qp_max_iterations;
     qp_settings.tolerance = settings.qp_tolerance;
+    if (!settings.qp_polish) qp_settings.polish_penalty = 0.0;
     qp = std::make_unique<OcpQpSolver>(n, qp_settings);
     for (OcpTrajectory* t : {&point, &trial, &result.solution.primal}) {
       t->x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());

@@ -62,6 +62,9 @@ struct RtiSolverSettings {
   bool rescue = true;
   int qp_max_iterations = 50;  ///< interior-point iterations per QP at most
   double qp_tolerance = 1e-8;  ///< the QP's residual and complementarity tolerance
+  /// Whether each QP's interior point is polished to its active set's exact solution
+  /// (StructuredQpSettings::polish_penalty).
+  bool qp_polish = false;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -78,6 +81,7 @@ struct RtiSolverSettings {
     v("rescue", rescue, "a failed solve is solved again by the rescue solver (Ipopt)");
     v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most");
     v("qp_tolerance", qp_tolerance, "QP residual / complementarity tolerance");
+    v("qp_polish", qp_polish, "polish each QP's interior point to its active set's solution");
   }
 };
 

@@ -259,6 +259,7 @@ void BM_RtiFeedbackNominal(benchmark::State& state) {
   const BothOcps f;
   kart::RtiSolverSettings settings;
   settings.qp_tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
+  settings.qp_polish = state.range(1) != 0;
   kart::RtiOcpSolver rti(settings);
   rti.prepare(f.nominal_ocp, f.s0, f.plan);
   int qp_iterations = 0;
@@ -270,7 +271,15 @@ void BM_RtiFeedbackNominal(benchmark::State& state) {
   state.counters["qp_iterations"] = qp_iterations;
 }
 BENCHMARK(BM_RtiPreparationNominal)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RtiFeedbackNominal)->Arg(8)->Arg(6)->Arg(4)->Unit(benchmark::kMicrosecond);
+// Arguments: the QP tolerance's exponent (1e-8 the default), and whether the QP is polished.
+BENCHMARK(BM_RtiFeedbackNominal)
+    ->ArgNames({"tolerance_exponent", "polish"})
+    ->Args({8, 1})
+    ->Args({8, 0})
+    ->Args({6, 1})
+    ->Args({6, 0})
+    ->Args({4, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

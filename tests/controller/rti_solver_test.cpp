@@ -62,9 +62,13 @@ TEST(RtiOcpSolver, IteratedToConvergenceItReachesIpoptsSolution) {
 
 TEST(RtiOcpSolver, ClosedLoopQpsMatchIpoptWithTheSameActiveSet) {
   // Receding horizon through the turn, the model as the plant: every step's QP (one per
-  // step, warm-started from the last plan) handed to Ipopt as it stands.
+  // step, warm-started from the last plan) handed to Ipopt as it stands. Polished: the
+  // RTI does not polish by default (an interior point to 1e-8 drives as well), and only
+  // the active set's exact solution is Ipopt's to 1e-6.
   const test::OcpFixture f;
-  RtiOcpSolver rti;
+  RtiSolverSettings settings;
+  settings.qp_polish = true;
+  RtiOcpSolver rti(settings);
   double s = 100.0;
   StateVector x = stateAt(14.0);  // too fast for the 12 m turn ahead: it must brake
   x(kEy) = 0.3;
