@@ -8,12 +8,64 @@
 //        + 1/2 x_N' Q_N x_N + q_N' x_N
 //   s.t. x_{k+1} = A_k x_k + B_k u_k + b_k  (k = 0..N-1),  x_0 given.
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
 namespace kart {
+
+/// The Cholesky factor L (A = L L') of a small symmetric positive definite matrix of a size
+/// known at compile time, and solves with it in loops the compiler unrolls. Eigen's LLT sends
+/// a matrix right-hand side (the Riccati recursion's 4 x 9 feedback solve) through its
+/// blocked, packing triangular solver: 7 % of an RTI step's instructions (callgrind).
+template <int N>
+class SmallCholesky {
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+
+  /// Factorises the lower triangle of `a`; false (and the factor unspecified) unless `a` is
+  /// positive definite (a pivot not positive, or not finite).
+  bool compute(const Matrix& a) {
+    for (int j = 0; j < N; ++j) {
+      double pivot = a(j, j);
+      for (int k = 0; k < j; ++k) pivot -= l_(j, k) * l_(j, k);
+      if (!(pivot > 0.0) || !std::isfinite(pivot)) return false;
+      l_(j, j) = std::sqrt(pivot);
+      inverse_diagonal_(j) = 1.0 / l_(j, j);
+      for (int i = j + 1; i < N; ++i) {
+        double v = a(i, j);
+        for (int k = 0; k < j; ++k) v -= l_(i, k) * l_(j, k);
+        l_(i, j) = v * inverse_diagonal_(j);
+      }
+    }
+    return true;
+  }
+
+  /// b := A^-1 b for every column of b (N rows), after compute() succeeded.
+  template <class Rhs>
+  void solveInPlace(Eigen::MatrixBase<Rhs>& b) const {
+    for (Eigen::Index c = 0; c < b.cols(); ++c) {
+      for (int i = 0; i < N; ++i) {  // L y = b
+        double v = b(i, c);
+        for (int k = 0; k < i; ++k) v -= l_(i, k) * b(k, c);
+        b(i, c) = v * inverse_diagonal_(i);
+      }
+      for (int i = N - 1; i >= 0; --i) {  // L' x = y
+        double v = b(i, c);
+        for (int k = i + 1; k < N; ++k) v -= l_(k, i) * b(k, c);
+        b(i, c) = v * inverse_diagonal_(i);
+      }
+    }
+  }
+
+  /// The factor L (its strict upper triangle unspecified).
+  const Matrix& matrixL() const { return l_; }
+
+ private:
+  Matrix l_ = Matrix::Identity();
+  Eigen::Matrix<double, N, 1> inverse_diagonal_ = Eigen::Matrix<double, N, 1>::Ones();
+};
 
 /// One stage of an LQ problem with nx states and nu inputs (the comment above: Q, R, S,
 /// q, r, A, B, b).
@@ -50,11 +102,7 @@ class RiccatiSolver {
         x_(stages + 1),
         u_(stages),
         lambda_(stages + 1),
-        llts_(stages) {
-    // Eigen's LLT leaves its status unset until a first factorisation; set it so that a
-    // copy of a solver that never solved is well defined.
-    for (auto& llt : llts_) llt.compute(Eigen::Matrix<double, Nu, Nu>::Identity());
-  }
+        llts_(stages) {}
 
   int stages() const { return static_cast<int>(stages_.size()); }
   /// Stage k's terms (k = 0..N-1), to be filled before solve().
@@ -90,10 +138,10 @@ class RiccatiSolver {
       const Eigen::Matrix<double, Nx, Nu> pb = p_next.lazyProduct(s.b);
       const Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu + s.b.transpose().lazyProduct(pb);
       const Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux + s.b.transpose().lazyProduct(pa);
-      Eigen::LLT<Eigen::Matrix<double, Nu, Nu>>& llt = llts_[k];
-      llt.compute(r_bar);
-      if (llt.info() != Eigen::Success) return false;
-      feedback_[k] = -llt.solve(s_bar);
+      SmallCholesky<Nu>& llt = llts_[k];
+      if (!llt.compute(r_bar)) return false;
+      feedback_[k] = -s_bar;
+      llt.solveInPlace(feedback_[k]);
       StateMatrix& p = value_hessian_[k];
       p = s.q_xx + s.a.transpose().lazyProduct(pa) + s_bar.transpose().lazyProduct(feedback_[k]);
       p = 0.5 * (p + p.transpose()).eval();  // keep it symmetric
@@ -110,7 +158,8 @@ class RiccatiSolver {
       const LqStage<Nx, Nu>& s = stages_[k];
       const StateVector carried = value_hessian_[k + 1] * s.offset + value_gradient_[k + 1];
       const InputVector r_u_bar = s.r_u + s.b.transpose() * carried;
-      feedforward_[k] = -llts_[k].solve(r_u_bar);
+      feedforward_[k] = -r_u_bar;
+      llts_[k].solveInPlace(feedforward_[k]);
       // S_bar' k = K' r_bar, since K = -R_bar^-1 S_bar and k = -R_bar^-1 r_bar.
       value_gradient_[k] = s.q_x + s.a.transpose() * carried + feedback_[k].transpose() * r_u_bar;
     }
@@ -146,7 +195,7 @@ class RiccatiSolver {
   std::vector<StateVector> x_;
   std::vector<InputVector> u_;
   std::vector<StateVector> lambda_;
-  std::vector<Eigen::LLT<Eigen::Matrix<double, Nu, Nu>>> llts_;  ///< of R_k + B_k' P_k+1 B_k
+  std::vector<SmallCholesky<Nu>> llts_;  ///< of R_k + B_k' P_k+1 B_k
 };
 
 }  // namespace kart
