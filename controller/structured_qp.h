@@ -43,6 +43,14 @@ struct StructuredQpSettings {
   int max_iterations = 50;  ///< interior-point iterations at most
   double tolerance = 1e-9;  ///< on every residual (inf norm) and the mean complementarity
   double fraction_to_boundary = 0.995;
+  /// The start: each bound's slack its distance from the start point, but at least this,
+  /// and its multiplier initial_complementarity / slack. On the RTI's QPs of a lap of
+  /// indoor180 (the start point the linearisation point, within its bounds), 1 and 1 took
+  /// 7.35 interior-point iterations a QP (nominal) and 7.68 (GP); 0.1 and 0.1 take 6.15
+  /// and 6.39 with the same laps; slack floors of 0.03 or 0.01 let a GP QP fail
+  /// (measured; docs/controller.md).
+  double initial_slack_floor = 0.1;
+  double initial_complementarity = 0.1;  ///< see initial_slack_floor
   /// After convergence, re-solve with the active constraints pinned by this quadratic
   /// penalty and the others dropped (0: no polish). An interior point is only
   /// sqrt(mu)-accurate along weakly active constraints; the polish gives the active set's
@@ -188,17 +196,19 @@ class StructuredQpSolver {
     Vector dlambda_lower = Vector::Zero(), dlambda_upper = Vector::Zero();
     Vector r_lower = Vector::Zero(), r_upper = Vector::Zero();  ///< z - lb - t, ub - z - t
 
-    /// Starts from z: each slack its distance to the bound where that is more than 1 (a
-    /// far bound starts nearly satisfied), else 1; each multiplier 1 / slack (t lambda = 1).
-    void reset(const Vector& lower, const Vector& upper, const Vector& z) {
+    /// Starts from z: each slack its distance to the bound, but at least `floor` (a bound
+    /// z is near or beyond starts violated by the difference); each multiplier mu0 / slack
+    /// (t lambda = mu0).
+    void reset(const Vector& lower, const Vector& upper, const Vector& z, double floor,
+               double mu0) {
       for (int i = 0; i < Size; ++i) {
         has_lower(i) = lower(i) > -kInfinity ? 1.0 : 0.0;
         has_upper(i) = upper(i) < kInfinity ? 1.0 : 0.0;
-        t_lower(i) = has_lower(i) > 0.0 ? std::max(1.0, z(i) - lower(i)) : 1.0;
-        t_upper(i) = has_upper(i) > 0.0 ? std::max(1.0, upper(i) - z(i)) : 1.0;
+        t_lower(i) = has_lower(i) > 0.0 ? std::max(floor, z(i) - lower(i)) : 1.0;
+        t_upper(i) = has_upper(i) > 0.0 ? std::max(floor, upper(i) - z(i)) : 1.0;
       }
-      lambda_lower = has_lower.cwiseQuotient(t_lower);
-      lambda_upper = has_upper.cwiseQuotient(t_upper);
+      lambda_lower = mu0 * has_lower.cwiseQuotient(t_lower);
+      lambda_upper = mu0 * has_upper.cwiseQuotient(t_upper);
     }
     void residuals(const Vector& z, const Vector& lower, const Vector& upper) {
       r_lower = has_lower.cwiseProduct(z - lower - t_lower);
@@ -356,19 +366,22 @@ class StructuredQpSolver {
     }
     x_[0] = x0;
     bound_count_ = 0;
+    const double floor = settings_.initial_slack_floor;
+    const double mu0 = settings_.initial_complementarity;
     for (int k = 0; k <= n; ++k) {
       const Constraints& g = general_[k];
       if (!(g.lower.array() <= g.upper.array()).all()) return false;
       if (k > 0) {
-        x_bounds_[k].reset(x_lb_, x_ub_, x_[k]);
+        x_bounds_[k].reset(x_lb_, x_ub_, x_[k], floor, mu0);
       } else {
         x_bounds_[k].reset(StateVector::Constant(-kInfinity), StateVector::Constant(kInfinity),
-                           x_[k]);
+                           x_[k], floor, mu0);
       }
-      g_bounds_[k].reset(g.lower, g.upper, rows(k, x_[k], k < n ? u_[k] : InputVector::Zero()));
+      g_bounds_[k].reset(g.lower, g.upper, rows(k, x_[k], k < n ? u_[k] : InputVector::Zero()),
+                         floor, mu0);
       bound_count_ += x_bounds_[k].count() + g_bounds_[k].count();
       if (k < n) {
-        u_bounds_[k].reset(u_lb_, u_ub_, u_[k]);
+        u_bounds_[k].reset(u_lb_, u_ub_, u_[k], floor, mu0);
         bound_count_ += u_bounds_[k].count();
       }
     }
