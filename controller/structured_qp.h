@@ -96,7 +96,9 @@ class StructuredQpSolver {
         u_bounds_(stages),
         general_(stages + 1),
         g_bounds_(stages + 1),
-        g_(stages + 1, RowVector::Zero()) {
+        g_(stages + 1, RowVector::Zero()),
+        iterate_q_x_(stages, StateVector::Zero()),
+        iterate_r_u_(stages, InputVector::Zero()) {
     x_lb_.setConstant(-kInfinity);
     x_ub_.setConstant(kInfinity);
     u_lb_.setConstant(-kInfinity);
@@ -366,6 +368,10 @@ class StructuredQpSolver {
     }
     x_[0] = x0;
     bound_count_ = 0;
+    for (int k = 0; k < n; ++k) {  // the Newton steps' dynamics are the QP's
+      newton_.stage(k).a = qp_.stage(k).a;
+      newton_.stage(k).b = qp_.stage(k).b;
+    }
     const double floor = settings_.initial_slack_floor;
     const double mu0 = settings_.initial_complementarity;
     for (int k = 0; k <= n; ++k) {
@@ -456,11 +462,15 @@ class StructuredQpSolver {
   void addRowsHessian(int k, const RowVector& w, Eigen::Matrix<double, Nx, Nx>& q_xx,
                       LqStage<Nx, Nu>* stage) const {
     const Constraints& g = general_[k];
-    const Eigen::Matrix<double, Ng, Nx> wc = w.asDiagonal() * g.c;
-    q_xx.noalias() += g.c.transpose() * wc;
-    if (stage != nullptr) {
-      stage->r_uu.noalias() += g.d.transpose() * w.asDiagonal() * g.d;
-      stage->s_ux.noalias() += g.d.transpose() * wc;
+    // Row by row, a rank-one term each; a row without bounds (or not pinned) has w = 0.
+    for (int i = 0; i < Ng; ++i) {
+      if (w(i) == 0.0) continue;
+      const Eigen::Matrix<double, 1, Nx> wc = w(i) * g.c.row(i);
+      q_xx.noalias() += g.c.row(i).transpose() * wc;
+      if (stage != nullptr) {
+        stage->r_uu.noalias() += w(i) * g.d.row(i).transpose() * g.d.row(i);
+        stage->s_ux.noalias() += g.d.row(i).transpose() * wc;
+      }
     }
   }
   /// The same for the rows' gradient `gradient` in row space.
@@ -486,22 +496,23 @@ class StructuredQpSolver {
       x_bounds_[k].condense(target, correct, diagonal_x, gradient_x);
       u_bounds_[k].condense(target, correct, diagonal_u, gradient_u);
       g_bounds_[k].condense(target, correct, diagonal_g, gradient_g);
-      if (matrices) {
+      if (matrices) {  // (A and B were copied at the start)
         d.q_xx = s.q_xx;
         d.q_xx.diagonal() += diagonal_x;
         d.r_uu = s.r_uu;
         d.r_uu.diagonal() += diagonal_u;
         d.s_ux = s.s_ux;
-        d.a = s.a;
-        d.b = s.b;
         addRowsHessian(k, diagonal_g, d.q_xx, &d);
+        // The gradient at the iterate without the dynamics multipliers (the LQ step
+        // returns the new ones), and the dynamics' defects: the same for the corrector.
+        iterate_q_x_[k] = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x;
+        iterate_r_u_[k] = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u;
+        d.offset = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
       }
-      // The gradient at the iterate without the dynamics multipliers (the LQ step returns
-      // the new ones), plus what the constraints add.
-      d.q_x = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x + gradient_x;
-      d.r_u = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u + gradient_u;
+      // Plus what the bounds and rows add.
+      d.q_x = iterate_q_x_[k] + gradient_x;
+      d.r_u = iterate_r_u_[k] + gradient_u;
       addRowsGradient(k, gradient_g, d.q_x, &d);
-      d.offset = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
     }
     x_bounds_[n].condense(target, correct, diagonal_x, gradient_x);
     g_bounds_[n].condense(target, correct, diagonal_g, gradient_g);
@@ -653,6 +664,10 @@ class StructuredQpSolver {
   std::vector<Constraints> general_;
   std::vector<Bounds<Ng>> g_bounds_;
   std::vector<RowVector> g_;  ///< the general rows at the iterate
+  /// The QP's gradient at the iterate (Q x + S' u + q, R u + S x + r), kept from the
+  /// predictor for the corrector.
+  std::vector<StateVector> iterate_q_x_;
+  std::vector<InputVector> iterate_r_u_;
   StateVector x_lb_, x_ub_;
   InputVector u_lb_, u_ub_;
   int bound_count_ = 0;
