@@ -67,6 +67,20 @@ class SmallCholesky {
   Eigen::Matrix<double, N, 1> inverse_diagonal_ = Eigen::Matrix<double, N, 1>::Ones();
 };
 
+/// out = a b (plus `out` if `accumulate`) for small fixed-size matrices, column by column as
+/// sums of a's columns: every operation a whole column (packets down it). Eigen's lazy
+/// product of two 9 x 9 matrices costs 2.5 times the instructions: its coefficient-wise
+/// evaluation re-aligns every column of an odd row count (callgrind).
+template <int R, int K, int C>
+void multiplyInto(const Eigen::Matrix<double, R, K>& a, const Eigen::Matrix<double, K, C>& b,
+                  Eigen::Matrix<double, R, C>& out, bool accumulate = false) {
+  for (int j = 0; j < C; ++j) {
+    Eigen::Matrix<double, R, 1> column = accumulate ? out.col(j).eval() : a.col(0) * b(0, j);
+    for (int k = accumulate ? 0 : 1; k < K; ++k) column += a.col(k) * b(k, j);
+    out.col(j) = column;
+  }
+}
+
 /// One stage of an LQ problem with nx states and nu inputs (the comment above: Q, R, S,
 /// q, r, A, B, b).
 template <int Nx, int Nu>
@@ -99,6 +113,9 @@ class RiccatiSolver {
         value_gradient_(stages + 1),
         feedback_(stages),
         feedforward_(stages),
+        transposed_a_(stages, StateMatrix::Zero()),
+        transposed_b_(stages, Eigen::Matrix<double, Nu, Nx>::Zero()),
+        transposed_feedback_(stages, Eigen::Matrix<double, Nx, Nu>::Zero()),
         x_(stages + 1),
         u_(stages),
         lambda_(stages + 1),
@@ -132,18 +149,28 @@ class RiccatiSolver {
     for (int k = n - 1; k >= 0; --k) {
       const LqStage<Nx, Nu>& s = stages_[k];
       const StateMatrix& p_next = value_hessian_[k + 1];
-      // Coefficient-based (lazy) products: at these sizes Eigen's blocked GEMM path, which
-      // packs its operands first, costs several times more (perf of an RTI step).
-      const Eigen::Matrix<double, Nx, Nx> pa = p_next.lazyProduct(s.a);
-      const Eigen::Matrix<double, Nx, Nu> pb = p_next.lazyProduct(s.b);
-      const Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu + s.b.transpose().lazyProduct(pb);
-      const Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux + s.b.transpose().lazyProduct(pa);
+      // Fixed-size column products (multiplyInto); a transposed factor is transposed
+      // first, so that every product runs down columns.
+      Eigen::Matrix<double, Nx, Nx> pa;
+      Eigen::Matrix<double, Nx, Nu> pb;
+      multiplyInto(p_next, s.a, pa);
+      multiplyInto(p_next, s.b, pb);
+      const Eigen::Matrix<double, Nu, Nx>& b_t = transposed_b_[k] = s.b.transpose();
+      Eigen::Matrix<double, Nu, Nu> r_bar = s.r_uu;
+      Eigen::Matrix<double, Nu, Nx> s_bar = s.s_ux;
+      multiplyInto(b_t, pb, r_bar, true);
+      multiplyInto(b_t, pa, s_bar, true);
       SmallCholesky<Nu>& llt = llts_[k];
       if (!llt.compute(r_bar)) return false;
       feedback_[k] = -s_bar;
       llt.solveInPlace(feedback_[k]);
       StateMatrix& p = value_hessian_[k];
-      p = s.q_xx + s.a.transpose().lazyProduct(pa) + s_bar.transpose().lazyProduct(feedback_[k]);
+      p = s.q_xx;
+      const StateMatrix& a_t = transposed_a_[k] = s.a.transpose();
+      const Eigen::Matrix<double, Nx, Nu> s_bar_t = s_bar.transpose();
+      multiplyInto(a_t, pa, p, true);
+      multiplyInto(s_bar_t, feedback_[k], p, true);
+      transposed_feedback_[k] = feedback_[k].transpose();
       p = 0.5 * (p + p.transpose()).eval();  // keep it symmetric
     }
     return true;
@@ -156,20 +183,32 @@ class RiccatiSolver {
     value_gradient_[n] = terminal_gradient_;
     for (int k = n - 1; k >= 0; --k) {
       const LqStage<Nx, Nu>& s = stages_[k];
-      const StateVector carried = value_hessian_[k + 1] * s.offset + value_gradient_[k + 1];
-      const InputVector r_u_bar = s.r_u + s.b.transpose() * carried;
+      // Products down columns only (multiplyInto), with the transposes factorise() kept.
+      StateVector carried = value_gradient_[k + 1];
+      multiplyInto(value_hessian_[k + 1], s.offset, carried, true);
+      InputVector r_u_bar = s.r_u;
+      multiplyInto(transposed_b_[k], carried, r_u_bar, true);
       feedforward_[k] = -r_u_bar;
       llts_[k].solveInPlace(feedforward_[k]);
       // S_bar' k = K' r_bar, since K = -R_bar^-1 S_bar and k = -R_bar^-1 r_bar.
-      value_gradient_[k] = s.q_x + s.a.transpose() * carried + feedback_[k].transpose() * r_u_bar;
+      StateVector& gradient = value_gradient_[k];
+      gradient = s.q_x;
+      multiplyInto(transposed_a_[k], carried, gradient, true);
+      multiplyInto(transposed_feedback_[k], r_u_bar, gradient, true);
     }
     x_[0] = x0;
     for (int k = 0; k < n; ++k) {
       const LqStage<Nx, Nu>& s = stages_[k];
-      u_[k] = feedback_[k] * x_[k] + feedforward_[k];
-      x_[k + 1] = s.a * x_[k] + s.b * u_[k] + s.offset;
+      u_[k] = feedforward_[k];
+      multiplyInto(feedback_[k], x_[k], u_[k], true);
+      x_[k + 1] = s.offset;
+      multiplyInto(s.a, x_[k], x_[k + 1], true);
+      multiplyInto(s.b, u_[k], x_[k + 1], true);
     }
-    for (int k = 0; k <= n; ++k) lambda_[k] = value_hessian_[k] * x_[k] + value_gradient_[k];
+    for (int k = 0; k <= n; ++k) {
+      lambda_[k] = value_gradient_[k];
+      multiplyInto(value_hessian_[k], x_[k], lambda_[k], true);
+    }
   }
 
   /// The solution: states x_0..x_N, inputs u_0..u_{N-1}.
@@ -188,10 +227,13 @@ class RiccatiSolver {
   std::vector<LqStage<Nx, Nu>> stages_;
   StateMatrix terminal_hessian_;
   StateVector terminal_gradient_;
-  std::vector<StateMatrix> value_hessian_;               ///< P_k: the cost-to-go's Hessian
-  std::vector<StateVector> value_gradient_;              ///< p_k: its gradient at x = 0
-  std::vector<Eigen::Matrix<double, Nu, Nx>> feedback_;  ///< K_k: u_k = K_k x_k + k_k
-  std::vector<InputVector> feedforward_;                 ///< k_k
+  std::vector<StateMatrix> value_hessian_;                   ///< P_k: the cost-to-go's Hessian
+  std::vector<StateVector> value_gradient_;                  ///< p_k: its gradient at x = 0
+  std::vector<Eigen::Matrix<double, Nu, Nx>> feedback_;      ///< K_k: u_k = K_k x_k + k_k
+  std::vector<InputVector> feedforward_;                     ///< k_k
+  std::vector<StateMatrix> transposed_a_;                    ///< A_k', kept by factorise()
+  std::vector<Eigen::Matrix<double, Nu, Nx>> transposed_b_;  ///< B_k'
+  std::vector<Eigen::Matrix<double, Nx, Nu>> transposed_feedback_;  ///< K_k'
   std::vector<StateVector> x_;
   std::vector<InputVector> u_;
   std::vector<StateVector> lambda_;
