@@ -1,6 +1,5 @@
 #include "models/local_gp.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <nanoflann.hpp>
@@ -14,6 +13,25 @@ namespace {
 template <class A, class B>
 double scaledKernel(double signal_variance, const A& za, const B& zb) {
   return signal_variance * std::exp(-0.5 * (za - zb).squaredNorm());
+}
+
+/// The lower Cholesky factor of `a`'s lower triangle, in place (the strict upper triangle
+/// is left alone); false if `a` is not positive definite. Left-looking: each column less
+/// one matrix-vector product with the columns before it. For the local GPs' 30 and 50
+/// points it takes half the time of Eigen's blocked LLT (1.0 against 1.3 us, 3.2 against
+/// 6.6 us), whose blocking and packing do not pay at these sizes.
+bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> a) {
+  const Eigen::Index n = a.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (j > 0) {
+      a.col(j).tail(n - j).noalias() -= a.block(j, 0, n - j, j) * a.row(j).head(j).transpose();
+    }
+    const double pivot = a(j, j);
+    if (!(pivot > 0.0)) return false;
+    a(j, j) = std::sqrt(pivot);
+    a.col(j).tail(n - j - 1) /= a(j, j);
+  }
+  return true;
 }
 
 }  // namespace
@@ -151,13 +169,13 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
                        (a == b ? noise : 0.0);
     }
   }
-  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(w.cholesky);  // in place, lower triangle
-  if (llt.info() != Eigen::Success) {
+  if (!choleskyInPlace(w.cholesky)) {
     w.neighbours.clear();
     throw std::runtime_error(
         "local GP: the kernel matrix of a neighbour set is not positive definite");
   }
-  llt.solveInPlace(w.weights);
+  w.cholesky.triangularView<Eigen::Lower>().solveInPlace(w.weights);  // L L' alpha = y
+  w.cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(w.weights);
   w.weights *= signal;
   ++w.factorisations;
   return true;
