@@ -160,13 +160,18 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
         inputs_.row(w.neighbours[a]).cwiseProduct(inverse_lengthscales_.transpose());
     w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
   }
-  const bool gather = kernel_.size() > 0;
+  // The lower triangle: gathered down the whole set's columns, or evaluated.
+  const Eigen::Index* set = w.neighbours.data();
   for (int b = 0; b < t_nn_; ++b) {
-    for (int a = b; a < t_nn_; ++a) {
-      w.cholesky(a, b) =
-          gather ? kernel_(w.neighbours[a], w.neighbours[b])
-                 : scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
-                       (a == b ? noise : 0.0);
+    double* out = w.cholesky.col(b).data();
+    if (kernel_.size() > 0) {
+      const double* column = kernel_.col(set[b]).data();
+      for (int a = b; a < t_nn_; ++a) out[a] = column[set[a]];
+    } else {
+      for (int a = b; a < t_nn_; ++a) {
+        out[a] = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
+                 (a == b ? noise : 0.0);
+      }
     }
   }
   if (!choleskyInPlace(w.cholesky)) {
