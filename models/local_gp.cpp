@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <nanoflann.hpp>
+#include <numeric>
 #include <stdexcept>
 
 namespace kart {
@@ -93,7 +94,8 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
 }
 
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
-                                       SeArdHyperparameters hyper, double output_mean, int t_nn)
+                                       SeArdHyperparameters hyper, double output_mean, int t_nn,
+                                       NeighbourSearch search)
     : inputs_(std::move(inputs)),
       targets_(std::move(targets)),
       hyper_(std::move(hyper)),
@@ -120,7 +122,12 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
       }
     }
   }
-  if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
+  const bool exhaustive =
+      search == NeighbourSearch::kExhaustive ||
+      (search == NeighbourSearch::kAuto && inputs_.rows() <= kExhaustiveSearchRows);
+  if (exhaustive) {
+    scaled_inputs_ = scaled;
+  } else if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
     tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
   } else {
     tree_ = std::make_unique<TreeOf<-1>>(std::move(scaled));
@@ -141,7 +148,26 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   const auto k = static_cast<std::size_t>(t_nn_);
   w.search_indices.resize(k);
   w.search_distances.resize(k);
-  tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
+  if (tree_) {
+    tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
+  } else {
+    // Every point's squared distance, column by column (vectorised), then the k smallest
+    // (ties to the lower index, so the set is exactly defined).
+    const Eigen::Index n = scaled_inputs_.rows();
+    w.all_distances = (scaled_inputs_.col(0).array() - scaled[0]).square();
+    for (Eigen::Index i = 1; i < d; ++i) {
+      w.all_distances.array() += (scaled_inputs_.col(i).array() - scaled[i]).square();
+    }
+    w.order.resize(static_cast<std::size_t>(n));
+    std::iota(w.order.begin(), w.order.end(), Eigen::Index{0});
+    const double* distance = w.all_distances.data();
+    const auto nearer = [distance](Eigen::Index a, Eigen::Index b) {
+      return distance[a] < distance[b] || (distance[a] == distance[b] && a < b);
+    };
+    const auto kth = w.order.begin() + static_cast<std::ptrdiff_t>(k) - 1;
+    std::nth_element(w.order.begin(), kth, w.order.end(), nearer);
+    std::copy(w.order.begin(), kth + 1, w.search_indices.begin());
+  }
   std::sort(w.search_indices.begin(), w.search_indices.end());
   if (w.ready() && w.search_indices == w.neighbours) return false;
   w.neighbours = w.search_indices;

@@ -33,9 +33,18 @@ struct LocalGpWorkspace {
   double output_mean = 0.0;
   Eigen::MatrixXd cholesky;  ///< lower factor of K + sigma_n^2 I on the set (for variances)
   long factorisations = 0;   ///< how often a new set was factorised
-  std::vector<Eigen::Index> search_indices;  ///< scratch of the k-d tree search
+  std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
   std::vector<double> search_distances;
-  mutable Eigen::VectorXd terms;  ///< scratch of mean(): the kernel terms, one per neighbour
+  Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
+  std::vector<Eigen::Index> order;  ///< its point indices, partially ordered
+  mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per neighbour
+};
+
+/// How a local GP finds a query's nearest points.
+enum class NeighbourSearch {
+  kAuto,        ///< exhaustive up to kExhaustiveSearchRows points, the k-d tree beyond
+  kTree,        ///< nanoflann's k-d tree
+  kExhaustive,  ///< every point's distance, then a partial selection
 };
 
 /// The local GP over a fixed SoD set.
@@ -44,7 +53,7 @@ class NearestNeighbourGp {
   /// `t_nn` nearest points per query (clamped to the set's size). Throws
   /// std::invalid_argument for empty or mismatched data or invalid hyperparameters.
   NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets, SeArdHyperparameters hyper,
-                     double output_mean, int t_nn);
+                     double output_mean, int t_nn, NeighbourSearch search = NeighbourSearch::kAuto);
   ~NearestNeighbourGp();
   NearestNeighbourGp(const NearestNeighbourGp&) = delete;
   NearestNeighbourGp& operator=(const NearestNeighbourGp&) = delete;
@@ -64,6 +73,12 @@ class NearestNeighbourGp {
   int neighbourCount() const { return t_nn_; }
   /// Sets of at most this many points keep their whole kernel matrix (8 * n^2 bytes: 32 MB).
   static constexpr Eigen::Index kPrecomputedKernelRows = 2048;
+  /// NeighbourSearch::kAuto searches sets of at most this many points exhaustively. A new
+  /// T_NN 50 set among 250 / 500 / 1000 / 2000 points (gp_bench BM_LocalGpSelectT50) took
+  /// 0.59-0.86 / 0.78-0.82 / 0.83-0.92 / 1.0 times the k-d tree's time.
+  static constexpr Eigen::Index kExhaustiveSearchRows = 1024;
+  /// Whether the search is exhaustive (otherwise the k-d tree).
+  bool exhaustiveSearch() const { return tree_ == nullptr; }
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }
 
  private:
@@ -77,10 +92,12 @@ class NearestNeighbourGp {
   /// points (empty otherwise): a new neighbour set's kernel matrix is then gathered from it
   /// instead of evaluated, which is most of a selection's cost (one exp per pair).
   Eigen::MatrixXd kernel_;
+  /// The inputs / lengthscales, column-major (the exhaustive search runs down the columns).
+  Eigen::MatrixXd scaled_inputs_;
   class Tree;
   template <int Dim>
   class TreeOf;
-  std::unique_ptr<Tree> tree_;
+  std::unique_ptr<Tree> tree_;  ///< null: exhaustive search
 };
 
 }  // namespace kart

@@ -78,6 +78,25 @@ void BM_LocalGpBuildT50(benchmark::State& state) {
 }
 BENCHMARK(BM_LocalGpBuildT50)->Unit(benchmark::kMicrosecond);
 
+/// A new neighbour set (search, gather, factorisation) of T_NN 50 among `rows` points, by
+/// the k-d tree (search 0) or exhaustively (1): where NeighbourSearch::kAuto switches.
+void BM_LocalGpSelectT50(benchmark::State& state) {
+  const Data d = kartLikeData(static_cast<int>(state.range(0)));
+  const auto search =
+      state.range(1) != 0 ? kart::NeighbourSearch::kExhaustive : kart::NeighbourSearch::kTree;
+  const kart::NearestNeighbourGp gp(d.x, d.y, typicalHyper(), 0.0, 50, search);
+  kart::LocalGpWorkspace workspace;
+  const Eigen::Index far = d.x.rows() / 2;
+  int i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(gp.select(d.x.row((i++ % 2) * far).transpose(), workspace));
+  }
+}
+BENCHMARK(BM_LocalGpSelectT50)
+    ->ArgNames({"rows", "exhaustive"})
+    ->ArgsProduct({{250, 500, 1000, 2000, 4000}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_LocalGpMeanJacobianT50(benchmark::State& state) {
   const kart::NearestNeighbourGp gp(sodSet().x, sodSet().y, typicalHyper(), 0.0, 50);
   kart::LocalGpWorkspace workspace;

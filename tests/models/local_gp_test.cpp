@@ -73,27 +73,50 @@ TEST(NearestNeighbourGp, LargerSetsThanTheKernelCacheGiveTheGpOnTheNeighbours) {
 
 TEST(NearestNeighbourGp, TakesTheNearestInTheLengthscaleMetricAndReusesTheSet) {
   const Data d = sample(300, 2);
-  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 30);
-  LocalGpWorkspace workspace;
-  const Eigen::VectorXd x = d.x.row(7).transpose();
-  local.mean(x, workspace);
-  ASSERT_EQ(workspace.neighbours.size(), 30u);
-  // The neighbours are exactly the 30 smallest weighted distances.
-  std::vector<std::pair<double, Eigen::Index>> distances;
-  for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
-    distances.emplace_back(
-        ((d.x.row(i).transpose() - x).cwiseQuotient(hyper().lengthscales)).squaredNorm(), i);
+  for (const NeighbourSearch search : {NeighbourSearch::kTree, NeighbourSearch::kExhaustive}) {
+    SCOPED_TRACE(search == NeighbourSearch::kTree ? "k-d tree" : "exhaustive");
+    const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 30, search);
+    EXPECT_EQ(local.exhaustiveSearch(), search == NeighbourSearch::kExhaustive);
+    LocalGpWorkspace workspace;
+    const Eigen::VectorXd x = d.x.row(7).transpose();
+    local.mean(x, workspace);
+    ASSERT_EQ(workspace.neighbours.size(), 30u);
+    // The neighbours are exactly the 30 smallest weighted distances.
+    std::vector<std::pair<double, Eigen::Index>> distances;
+    for (Eigen::Index i = 0; i < d.x.rows(); ++i) {
+      distances.emplace_back(
+          ((d.x.row(i).transpose() - x).cwiseQuotient(hyper().lengthscales)).squaredNorm(), i);
+    }
+    std::sort(distances.begin(), distances.end());
+    std::vector<Eigen::Index> expected;
+    for (int i = 0; i < 30; ++i) expected.push_back(distances[i].second);
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(workspace.neighbours, expected);
+    // A tiny move keeps the set: no new factorisation.
+    local.mean(x + Eigen::VectorXd::Constant(6, 1e-6), workspace);
+    EXPECT_EQ(workspace.factorisations, 1);
+    local.mean(-x, workspace);
+    EXPECT_EQ(workspace.factorisations, 2);
   }
-  std::sort(distances.begin(), distances.end());
-  std::vector<Eigen::Index> expected;
-  for (int i = 0; i < 30; ++i) expected.push_back(distances[i].second);
-  std::sort(expected.begin(), expected.end());
-  EXPECT_EQ(workspace.neighbours, expected);
-  // A tiny move keeps the set: no new factorisation.
-  local.mean(x + Eigen::VectorXd::Constant(6, 1e-6), workspace);
-  EXPECT_EQ(workspace.factorisations, 1);
-  local.mean(-x, workspace);
-  EXPECT_EQ(workspace.factorisations, 2);
+}
+
+TEST(NearestNeighbourGp, TheTreeAndTheExhaustiveSearchFindTheSameSets) {
+  const Data d = sample(700, 5);
+  const NearestNeighbourGp tree(d.x, d.y, hyper(), 0.0, 50, NeighbourSearch::kTree);
+  const NearestNeighbourGp exhaustive(d.x, d.y, hyper(), 0.0, 50, NeighbourSearch::kExhaustive);
+  // The default: exhaustive up to its size limit.
+  EXPECT_TRUE(NearestNeighbourGp(d.x, d.y, hyper(), 0.0, 50).exhaustiveSearch());
+  std::mt19937 random(9);
+  std::uniform_real_distribution<double> uniform(-2.5, 2.5);
+  LocalGpWorkspace a, b;
+  for (int k = 0; k < 200; ++k) {
+    Eigen::VectorXd x(6);
+    for (int i = 0; i < 6; ++i) x(i) = uniform(random);
+    const double mean_tree = tree.mean(x, a);
+    const double mean_exhaustive = exhaustive.mean(x, b);
+    ASSERT_EQ(a.neighbours, b.neighbours) << k;
+    EXPECT_DOUBLE_EQ(mean_tree, mean_exhaustive);
+  }
 }
 
 TEST(NearestNeighbourGp, MeanJacobianMatchesFiniteDifferences) {
