@@ -89,6 +89,7 @@ TEST(NearestNeighbourGp, TakesTheNearestInTheLengthscaleMetricAndReusesTheSet) {
     }
     std::sort(distances.begin(), distances.end());
     std::vector<Eigen::Index> expected;
+    expected.reserve(30);
     for (int i = 0; i < 30; ++i) expected.push_back(distances[i].second);
     std::sort(expected.begin(), expected.end());
     EXPECT_EQ(workspace.neighbours, expected);

@@ -77,68 +77,66 @@ TEST(SafetySupervisor, WithoutFreshObservationsTheSafeCommandFollowsWithinTwoPer
   EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
 }
 
-TEST(SafetySupervisor, RepeatedSolverFailuresMakeTheSafeCommand) {
-  SupervisorSettings settings;
-  settings.max_solver_failures = 3;
-  SafetySupervisor supervisor(settings, CommandLimits{});
-  const Command cruise{1.0, 0.1, 0.0};
-  double t = 0.0;
-  auto step = [&](bool failed) {
-    supervisor.offer(at(t));
-    const Command c =
-        supervisor.command(t, cruise, failed ? SolveOutcome::kFailed : SolveOutcome::kSucceeded);
-    t += kPeriod;
+/// A supervisor that allows 3 failed solves in a row, driven one control period at a time.
+class SolverFailures : public ::testing::Test {
+ protected:
+  SolverFailures() : supervisor_(settings(), CommandLimits{}) {}
+  static SupervisorSettings settings() {
+    SupervisorSettings s;
+    s.max_solver_failures = 3;
+    return s;
+  }
+  /// One period: a fresh observation (unless `observed` is false), then the command.
+  Command step(SolveOutcome solve, bool observed = true) {
+    if (observed) supervisor_.offer(at(t_));
+    const Command c = supervisor_.command(t_, cruise_, solve);
+    t_ += kPeriod;
     return c;
-  };
-  step(false);
-  EXPECT_EQ(step(true).acc, cruise.acc);  // the controller's fallback still drives
-  EXPECT_EQ(step(true).acc, cruise.acc);
-  EXPECT_LT(step(true).acc, 0.0);  // the third in a row
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kSolverFailures);
-  EXPECT_EQ(supervisor.events().solver_failures, 3);
-  EXPECT_EQ(supervisor.events().failure_commands, 1);
-  step(false);
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);  // a good solve ends it
+  }
+
+  SafetySupervisor supervisor_;
+  const Command cruise_{1.0, 0.1, 0.0};
+  double t_ = 0.0;
+};
+
+TEST_F(SolverFailures, RepeatedOnesMakeTheSafeCommand) {
+  step(SolveOutcome::kSucceeded);
+  // The controller's fallback still drives.
+  EXPECT_EQ(step(SolveOutcome::kFailed).acc, cruise_.acc);
+  EXPECT_EQ(step(SolveOutcome::kFailed).acc, cruise_.acc);
+  EXPECT_LT(step(SolveOutcome::kFailed).acc, 0.0);  // the third in a row
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kSolverFailures);
+  EXPECT_EQ(supervisor_.events().solver_failures, 3);
+  EXPECT_EQ(supervisor_.events().failure_commands, 1);
+  step(SolveOutcome::kSucceeded);
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kNone);  // a good solve ends it
 }
 
 // A period without a solve (a late observation: nothing to solve from) is neither a failure nor
 // a success: the run of failures goes on after it. CI once saw the count restart at such a tick,
 // and two of the NMPC's own braking commands went out as "none".
-TEST(SafetySupervisor, APeriodWithoutASolveDoesNotEndARunOfFailures) {
-  SupervisorSettings settings;
-  settings.max_solver_failures = 3;
-  SafetySupervisor supervisor(settings, CommandLimits{});
-  const Command cruise{1.0, 0.1, 0.0};
-  double t = 0.0;
-  for (int k = 0; k < 3; ++k, t += kPeriod) {
-    supervisor.offer(at(t));
-    supervisor.command(t, cruise, SolveOutcome::kFailed);
-  }
-  ASSERT_EQ(supervisor.lastReason(), SafeReason::kSolverFailures);
+TEST_F(SolverFailures, APeriodWithoutASolveDoesNotEndARun) {
+  for (int k = 0; k < 3; ++k) step(SolveOutcome::kFailed);
+  ASSERT_EQ(supervisor_.lastReason(), SafeReason::kSolverFailures);
   // No observation for two periods: stale, and no solve.
-  supervisor.command(t, cruise, SolveOutcome::kNotRun);
-  t += kPeriod;
-  supervisor.command(t, cruise, SolveOutcome::kNotRun);
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kStale);
-  t += kPeriod;
-  supervisor.offer(at(t));
-  supervisor.command(t, cruise, SolveOutcome::kFailed);
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kSolverFailures);
-  EXPECT_EQ(supervisor.events().solver_failures, 4);
-  t += kPeriod;
-  supervisor.offer(at(t));
-  supervisor.command(t, cruise, SolveOutcome::kSucceeded);
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
-  // Nor does a period without a solve add to a run: two failures and one without a solve are
-  // not three failures.
-  for (const SolveOutcome solve :
-       {SolveOutcome::kFailed, SolveOutcome::kFailed, SolveOutcome::kNotRun}) {
-    t += kPeriod;
-    supervisor.offer(at(t));
-    supervisor.command(t, cruise, solve);
-  }
-  EXPECT_EQ(supervisor.lastReason(), SafeReason::kNone);
-  EXPECT_EQ(supervisor.events().solver_failures, 6);
+  step(SolveOutcome::kNotRun, false);
+  step(SolveOutcome::kNotRun, false);
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kStale);
+  step(SolveOutcome::kFailed);
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kSolverFailures);
+  EXPECT_EQ(supervisor_.events().solver_failures, 4);
+  step(SolveOutcome::kSucceeded);
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kNone);
+}
+
+// Nor does a period without a solve add to a run: two failures and one without a solve are
+// not three failures.
+TEST_F(SolverFailures, APeriodWithoutASolveDoesNotExtendARun) {
+  step(SolveOutcome::kFailed);
+  step(SolveOutcome::kFailed);
+  step(SolveOutcome::kNotRun);
+  EXPECT_EQ(supervisor_.lastReason(), SafeReason::kNone);
+  EXPECT_EQ(supervisor_.events().solver_failures, 2);
 }
 
 TEST(SafetySupervisor, WhatLeavesIsAlwaysFiniteInRangeAndRateLimited) {
