@@ -59,9 +59,6 @@ class SmallCholesky {
     }
   }
 
-  /// The factor L (its strict upper triangle unspecified).
-  const Matrix& matrixL() const { return l_; }
-
  private:
   Matrix l_ = Matrix::Identity();
   Eigen::Matrix<double, N, 1> inverse_diagonal_ = Eigen::Matrix<double, N, 1>::Ones();

@@ -16,6 +16,15 @@ double scaledKernel(double signal_variance, const A& za, const B& zb) {
   return signal_variance * std::exp(-0.5 * (za - zb).squaredNorm());
 }
 
+/// Every row's squared distance to z: `out(a) = |points.row(a) - z|^2`, down the columns of
+/// the column-major points (vectorised over all rows at once).
+void squaredDistances(const Eigen::MatrixXd& points, const double* z, Eigen::VectorXd& out) {
+  out = (points.col(0).array() - z[0]).square();
+  for (Eigen::Index i = 1; i < points.cols(); ++i) {
+    out.array() += (points.col(i).array() - z[i]).square();
+  }
+}
+
 /// The lower Cholesky factor of `a`'s lower triangle, in place (the strict upper triangle
 /// is left alone); false if `a` is not positive definite. Left-looking: each column less
 /// one matrix-vector product with the columns before it. For the local GPs' 30 and 50
@@ -75,13 +84,10 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
   if (d > kMaxInputs) throw std::invalid_argument("local GP: at most 16 inputs");
   double z[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
-  // Over all neighbours at once, column by column (vectorised, exp included): the squared
-  // scaled distances, then the kernel terms weights_a exp(-|z - s_a|^2 / 2), which serve
-  // the mean and its gradient.
-  terms = (scaled_inputs.col(0).array() - z[0]).square();
-  for (Eigen::Index i = 1; i < d; ++i) {
-    terms.array() += (scaled_inputs.col(i).array() - z[i]).square();
-  }
+  // Over all neighbours at once (vectorised, exp included): the squared scaled distances,
+  // then the kernel terms weights_a exp(-|z - s_a|^2 / 2), which serve the mean and its
+  // gradient.
+  squaredDistances(scaled_inputs, z, terms);
   terms = weights.array() * (-0.5 * terms.array()).exp();
   const double sum = terms.sum();
   if (gradient != nullptr) {
@@ -125,12 +131,13 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
   const bool exhaustive =
       search == NeighbourSearch::kExhaustive ||
       (search == NeighbourSearch::kAuto && inputs_.rows() <= kExhaustiveSearchRows);
-  if (exhaustive) {
-    scaled_inputs_ = scaled;
-  } else if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
-    tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
-  } else {
-    tree_ = std::make_unique<TreeOf<-1>>(std::move(scaled));
+  scaled_inputs_ = scaled;  // column-major: the sets' rows, the exhaustive search
+  if (!exhaustive) {
+    if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
+      tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
+    } else {
+      tree_ = std::make_unique<TreeOf<-1>>(std::move(scaled));
+    }
   }
 }
 
@@ -151,13 +158,10 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (tree_) {
     tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
   } else {
-    // Every point's squared distance, column by column (vectorised), then the k smallest
-    // (ties to the lower index, so the set is exactly defined).
+    // Every point's squared distance, then the k smallest (ties to the lower index, so the
+    // set is exactly defined).
     const Eigen::Index n = scaled_inputs_.rows();
-    w.all_distances = (scaled_inputs_.col(0).array() - scaled[0]).square();
-    for (Eigen::Index i = 1; i < d; ++i) {
-      w.all_distances.array() += (scaled_inputs_.col(i).array() - scaled[i]).square();
-    }
+    squaredDistances(scaled_inputs_, scaled, w.all_distances);
     w.order.resize(static_cast<std::size_t>(n));
     std::iota(w.order.begin(), w.order.end(), Eigen::Index{0});
     const double* distance = w.all_distances.data();
@@ -182,8 +186,7 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
   for (int a = 0; a < t_nn_; ++a) {
-    w.scaled_inputs.row(a) =
-        inputs_.row(w.neighbours[a]).cwiseProduct(inverse_lengthscales_.transpose());
+    w.scaled_inputs.row(a) = scaled_inputs_.row(w.neighbours[a]);
     w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
   }
   // The lower triangle: gathered down the whole set's columns, or evaluated.

@@ -92,7 +92,8 @@ class NearestNeighbourGp {
   /// points (empty otherwise): a new neighbour set's kernel matrix is then gathered from it
   /// instead of evaluated, which is most of a selection's cost (one exp per pair).
   Eigen::MatrixXd kernel_;
-  /// The inputs / lengthscales, column-major (the exhaustive search runs down the columns).
+  /// The inputs / lengthscales, column-major: the neighbour sets' rows are copied from it,
+  /// and the exhaustive search runs down its columns.
   Eigen::MatrixXd scaled_inputs_;
   class Tree;
   template <int Dim>
