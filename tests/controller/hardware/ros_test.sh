@@ -261,30 +261,34 @@ print(f"the recorded grey box: NN RMSE {rmse['nn']['dvy']:.3f} / {rmse['nn']['dy
       f" nominal {rmse['nominal']['dvy']:.3f} / {rmse['nominal']['dyaw_rate']:.3f}")
 PY
 
-# deployed NAME STEPS MIN_SOLVED: checks the node log of a deployment: the launch rule below
-# 3 m/s, then of the next STEPS steps (0: all) at least MIN_SOLVED on solves of their own, and
-# none a safe command: a failed solve drives on the last plan (source "fallback"), as the
-# supervisor allows twice in a row, or on the nominal backup's solve ("backup"). Every
-# command finite and within the kart's ranges (models/kart.yaml: acc_cmd in [-4.2, 2],
-# |steer| <= 0.5, |tv| <= 1.7). Prints the counts of the steps' sources.
+# deployed NAME STEPS MIN_SOLVED [MIN_FRACTION]: checks the node log of a deployment: the launch
+# rule below 3 m/s, then of the next STEPS steps (0: all) at least MIN_SOLVED, and at least
+# MIN_FRACTION of them, on solves of their own, and none a safe command: a failed solve drives
+# on the last plan (source "fallback"), as the supervisor allows twice in a row, or on the
+# nominal backup's solve ("backup"). Every command finite and within the kart's ranges
+# (models/kart.yaml: acc_cmd in [-4.2, 2], |steer| <= 0.5, |tv| <= 1.7). Prints the counts of
+# the steps' sources and the missed deadlines first, so that a failure shows them.
 deployed() {
-  /usr/bin/python3 - "$2" "$3" "$work/$1_node.csv" <<'PY' || fail "$1: see above"
+  /usr/bin/python3 - "$2" "$3" "${4:-0}" "$work/$1_node.csv" <<'PY' || fail "$1: see above"
 import collections, csv, math, sys
-steps, min_solved = int(sys.argv[1]), int(sys.argv[2])
-rows = [r for r in csv.DictReader(open(sys.argv[3])) if r["observation_t"]]
+steps, min_solved, min_fraction = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+logged = list(csv.DictReader(open(sys.argv[4])))
+rows = [r for r in logged if r["observation_t"]]
 first = next(k for k, r in enumerate(rows) if r["source"] != "launch")
-assert first < 60 and all(r["source"] == "launch" for r in rows[:first]), "launch first"
 driven = rows[first:first + steps] if steps else rows[first:]
-assert len(driven) >= min_solved, len(driven)
 solved = sum(r["source"] == "solver" and r["solver_failed"] == "0" for r in driven)
-assert solved >= min_solved, (solved, len(driven))
+print(f"{len(logged)} ticks, {len(rows)} with an observation,",
+      f"{sum(r['deadline_missed'] == '1' for r in logged)} over the period;",
+      f"{solved} of the {len(driven)} after the launch on its solves:",
+      dict(collections.Counter((r["source"], r["safe_reason"]) for r in rows)))
+assert first < 60 and all(r["source"] == "launch" for r in rows[:first]), "launch first"
+assert len(driven) >= min_solved, len(driven)
+assert solved >= min_solved and solved >= min_fraction * len(driven), (solved, len(driven))
 assert all(r["safe_reason"] == "none" for r in driven), [r["safe_reason"] for r in driven]
 for r in rows:
     acc, steer, tv = (float(r[k]) for k in ("acc", "steer", "tv"))
     assert all(map(math.isfinite, (acc, steer, tv))), r
     assert -4.2 <= acc <= 2.0 and abs(steer) <= 0.5 and abs(tv) <= 1.7, r
-print(f"{len(rows)} steps, {solved} of the {len(driven)} after the launch on its solves:",
-      dict(collections.Counter((r["source"], r["safe_reason"]) for r in rows)))
 PY
 }
 
@@ -300,9 +304,12 @@ gp_model: $work/gp/model.json"
 deployed recorded 30 28
 
 # The shipped GP (models/gp/indoor180.json, from ten `kart collect` laps), which races, through
-# ROS for 10 s, on the track, no safe command, and at least 130 of its about 160 steps
-# after the launch on its own solves (over five runs 154-162; in one the 111th solve failed
-# and it drove on the last plan; in one a solve was the nominal backup's, gp.nominal_backup).
+# ROS for 10 s, on the track, no safe command, and at least 100 of its steps after the launch,
+# and 80 % of them, on its own solves. On this machine, idle or beside two or four busy loops,
+# 159-162 of 160-162 (in one run the 111th solve failed and it drove on the last plan; in one
+# a solve was the nominal backup's, gp.nominal_backup). The loop runs in real time, so a
+# starved machine drives fewer steps and more of them on the last plan: one CI run had
+# observations at 175 of the 200 ticks and 117 of its 135 driven steps on its own solves.
 run_pair deploy "laps: 1
 max_seconds: 10" "controller: gp
 gp_model: $root/models/gp/indoor180.json"
@@ -311,7 +318,7 @@ import json, sys
 sim = json.load(open(sys.argv[1]))
 assert sim["sim_status"] == "running" and sim["sim_time_s"] > 9.9, sim
 PY
-deployed deploy 0 130
+deployed deploy 0 100 0.8
 
 if [ "$failures" -gt 0 ]; then
   echo "$failures failure(s)"
