@@ -78,25 +78,70 @@ class NearestNeighbourGp::TreeOf final : public NearestNeighbourGp::Tree {
   Index index_;
 };
 
-double LocalGpWorkspace::mean(const double* x, double* gradient) const {
-  const Eigen::Index d = scaled_inputs.cols();
-  constexpr Eigen::Index kMaxInputs = 16;
-  if (d > kMaxInputs) throw std::invalid_argument("local GP: at most 16 inputs");
+namespace {
+
+constexpr Eigen::Index kMaxInputs = 16;
+
+/// The local GP's mean (and gradient) for inputs of `Dim` dimensions (-1: any), in three
+/// passes over the neighbours, each vectorised over them: the squared scaled distances, the
+/// kernel terms t_a = weights_a exp(-|z - s_a|^2 / 2), then their sum and moments
+/// sum_a t_a s_ai, a block of kMeanRowBlock rows (one AVX2 vector) at a time. The rows are
+/// padded to whole blocks with zero weights, so no pass has a scalar tail; with Dim known
+/// the sums over the inputs unroll. (One fused pass runs as many instructions in 1.5 times
+/// the time: each block's chain, distance then exp, is long, and few blocks overlap.)
+template <int Dim>
+double meanOf(const LocalGpWorkspace& w, const double* x, double* gradient) {
+  using Block = Eigen::Array<double, LocalGpWorkspace::kMeanRowBlock, 1>;
+  const Eigen::Index d = Dim > 0 ? Dim : w.scaled_inputs.cols();
+  const Eigen::Index n = w.scaled_inputs.rows();
   double z[kMaxInputs];
-  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
-  // Over all neighbours at once (vectorised, exp included): the squared scaled distances,
-  // then the kernel terms weights_a exp(-|z - s_a|^2 / 2), which serve the mean and its
-  // gradient.
-  squaredDistances(scaled_inputs, z, terms);
-  terms = weights.array() * (-0.5 * terms.array()).exp();
-  const double sum = terms.sum();
+  const double* column[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) {
+    z[i] = x[i] * w.inverse_lengthscales(i);
+    column[i] = w.scaled_inputs.col(i).data();
+  }
+  double* __restrict terms = w.terms.data();
+  for (Eigen::Index a = 0; a < n; a += LocalGpWorkspace::kMeanRowBlock) {
+    Block squared = Block::Zero();
+    for (Eigen::Index i = 0; i < (Dim > 0 ? Dim : d); ++i) {
+      squared += (Eigen::Map<const Block>(column[i] + a) - z[i]).square();
+    }
+    Eigen::Map<Block>(terms + a) = squared;
+  }
+  w.terms = w.weights.array() * (-0.5 * w.terms.array()).exp();
+  Block total = Block::Zero();
+  Block moment[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) moment[i].setZero();
+  for (Eigen::Index a = 0; a < n; a += LocalGpWorkspace::kMeanRowBlock) {
+    const Block t = Eigen::Map<const Block>(terms + a);
+    total += t;
+    if (gradient == nullptr) continue;
+    for (Eigen::Index i = 0; i < (Dim > 0 ? Dim : d); ++i) {
+      moment[i] += Eigen::Map<const Block>(column[i] + a) * t;
+    }
+  }
+  const double sum = total.sum();
   if (gradient != nullptr) {
     // d/dz_i sum_a t_a = sum_a t_a (s_ai - z_i).
     for (Eigen::Index i = 0; i < d; ++i) {
-      gradient[i] = (scaled_inputs.col(i).dot(terms) - z[i] * sum) * inverse_lengthscales(i);
+      gradient[i] = (moment[i].sum() - z[i] * sum) * w.inverse_lengthscales(i);
     }
   }
-  return output_mean + sum;
+  return w.output_mean + sum;
+}
+
+}  // namespace
+
+double LocalGpWorkspace::mean(const double* x, double* gradient) const {
+  switch (scaled_inputs.cols()) {
+    case 6:  // the acceleration models' inputs
+      return meanOf<6>(*this, x, gradient);
+    default:
+      if (scaled_inputs.cols() > kMaxInputs) {
+        throw std::invalid_argument("local GP: at most 16 inputs");
+      }
+      return meanOf<-1>(*this, x, gradient);
+  }
 }
 
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
@@ -146,7 +191,6 @@ NearestNeighbourGp::~NearestNeighbourGp() = default;
 bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
                                 LocalGpWorkspace& w) const {
   const Eigen::Index d = inputs_.cols();
-  constexpr Eigen::Index kMaxInputs = 16;
   if (x.size() != d || d > kMaxInputs) {
     throw std::invalid_argument("local GP: query of the wrong size");
   }
@@ -179,9 +223,12 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   // inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
   const double noise = hyper_.noise_std * hyper_.noise_std;
-  w.scaled_inputs.resize(t_nn_, d);
-  w.weights.resize(t_nn_);
-  w.terms.resize(t_nn_);
+  const Eigen::Index padded =
+      (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) / LocalGpWorkspace::kMeanRowBlock *
+      LocalGpWorkspace::kMeanRowBlock;
+  w.scaled_inputs.setZero(padded, d);
+  w.weights.setZero(padded);
+  w.terms.resize(padded);
   w.cholesky.resize(t_nn_, t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
@@ -208,9 +255,10 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     throw std::runtime_error(
         "local GP: the kernel matrix of a neighbour set is not positive definite");
   }
-  w.cholesky.triangularView<Eigen::Lower>().solveInPlace(w.weights);  // L L' alpha = y
-  w.cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(w.weights);
-  w.weights *= signal;
+  auto alpha = w.weights.head(t_nn_);
+  w.cholesky.triangularView<Eigen::Lower>().solveInPlace(alpha);  // L L' alpha = y
+  w.cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(alpha);
+  alpha *= signal;
   ++w.factorisations;
   return true;
 }

@@ -23,11 +23,16 @@ struct LocalGpWorkspace {
   /// Whether a neighbour set has been selected and factorised.
   bool ready() const { return !neighbours.empty(); }
 
+  /// The rows of scaled_inputs and weights are padded to a multiple of this (one AVX2
+  /// vector of doubles), with zero weights, so that the mean's loops have no scalar tail.
+  static constexpr Eigen::Index kMeanRowBlock = 4;
+
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
-  /// The set's inputs / lengthscales, one row each (column-major: the mean runs down the
-  /// columns, over all neighbours at once).
+  /// The set's inputs / lengthscales, one row each, then zero rows up to a multiple of
+  /// kMeanRowBlock (column-major: the mean runs over all neighbours at once).
   Eigen::MatrixXd scaled_inputs;
-  /// s^2 alpha: mean(x) = m + sum_a weights_a exp(-|x / l - scaled_inputs_a|^2 / 2).
+  /// s^2 alpha, then zeros (the padding): mean(x) = m + sum_a weights_a
+  /// exp(-|x / l - scaled_inputs_a|^2 / 2).
   Eigen::VectorXd weights;
   Eigen::VectorXd inverse_lengthscales;
   double output_mean = 0.0;
@@ -37,7 +42,7 @@ struct LocalGpWorkspace {
   std::vector<double> search_distances;
   Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
   std::vector<Eigen::Index> order;  ///< its point indices, partially ordered
-  mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per neighbour
+  mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per row
 };
 
 /// How a local GP finds a query's nearest points.

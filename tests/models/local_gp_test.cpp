@@ -120,6 +120,39 @@ TEST(NearestNeighbourGp, TheTreeAndTheExhaustiveSearchFindTheSameSets) {
   }
 }
 
+TEST(NearestNeighbourGp, AnyInputSizeAndSetsOfAnySize) {
+  // Three inputs (not the acceleration models' six, so the mean's generic path) and sets of
+  // 7 and 13 points (not whole blocks of LocalGpWorkspace::kMeanRowBlock: padded rows).
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> uniform(-2.0, 2.0);
+  Eigen::MatrixXd x(60, 3);
+  Eigen::VectorXd y(60);
+  for (int i = 0; i < 60; ++i) {
+    for (int j = 0; j < 3; ++j) x(i, j) = uniform(random);
+    y(i) = std::cos(x(i, 0)) - 0.3 * x(i, 1) * x(i, 2);
+  }
+  const SeArdHyperparameters h{Eigen::Vector3d(0.9, 1.4, 0.7), 1.1, 0.2};
+  const Eigen::VectorXd query = Eigen::Vector3d(0.2, -0.5, 0.4);
+  for (const int t_nn : {7, 13}) {
+    const NearestNeighbourGp local(x, y, h, 0.2, t_nn);
+    LocalGpWorkspace workspace;
+    Eigen::VectorXd g_local, g_direct;
+    const double mean = local.mean(query, workspace, &g_local);
+    EXPECT_EQ(workspace.scaled_inputs.rows() % LocalGpWorkspace::kMeanRowBlock, 0);
+    Eigen::MatrixXd xs(t_nn, 3);
+    Eigen::VectorXd ys(t_nn);
+    for (int a = 0; a < t_nn; ++a) {
+      xs.row(a) = x.row(workspace.neighbours[a]);
+      ys(a) = y(workspace.neighbours[a]);
+    }
+    const GaussianProcess direct(xs, ys, h, 0.2);
+    EXPECT_NEAR(mean, direct.mean(query, &g_direct), 1e-9);
+    EXPECT_NEAR(local.mean(query, workspace), mean, 1e-12);  // without the gradient
+    EXPECT_TRUE(test::compareMatrices(g_local, g_direct, 1e-9));
+    EXPECT_NEAR(local.variance(query, workspace), direct.variance(query), 1e-9);
+  }
+}
+
 TEST(NearestNeighbourGp, MeanJacobianMatchesFiniteDifferences) {
   const Data d = sample(200, 3);
   const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 50);
