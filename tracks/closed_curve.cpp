@@ -135,22 +135,34 @@ double ClosedCurve::arcDistance(double from, double to) const {
   return d;
 }
 
+namespace {
+
+/// The signed curvature of a plane curve from its coordinates' derivatives [1/m].
+double curvatureOf(const SplineSample& x, const SplineSample& y) {
+  const double speed_squared = x.first * x.first + y.first * y.first;
+  return (x.first * y.second - y.first * x.second) / (speed_squared * std::sqrt(speed_squared));
+}
+
+}  // namespace
+
 CurveSample ClosedCurve::evaluate(double s) const {
   const SplineSample x = x_.evaluate(s);
   const SplineSample y = y_.evaluate(s);
-  const double speed_squared = x.first * x.first + y.first * y.first;
   CurveSample sample;
   sample.x = x.value;
   sample.y = y.value;
   sample.heading = std::atan2(y.first, x.first);
-  sample.curvature =
-      (x.first * y.second - y.first * x.second) / (speed_squared * std::sqrt(speed_squared));
+  sample.curvature = curvatureOf(x, y);
   return sample;
 }
 
 Point2 ClosedCurve::position(double s) const { return {x_(s), y_(s)}; }
 
-double ClosedCurve::curvature(double s) const { return evaluate(s).curvature; }
+double ClosedCurve::curvature(double s) const {
+  // Without evaluate()'s heading: an atan2 the dynamics, which ask this at every RK4 stage,
+  // do not need (2 % of an RTI step's instructions).
+  return curvatureOf(x_.evaluate(s), y_.evaluate(s));
+}
 
 std::vector<double> ClosedCurve::knotArcLengths() const { return x_.knots(); }
 
