@@ -40,6 +40,8 @@ AccelerationInput accelerationInputOf(const StateVector& x) {
 SpatialDynamics::SpatialDynamics(const AccelerationModel& model, const Track& track)
     : model_(model), track_(track) {}
 
+ArcPoint SpatialDynamics::at(double s) const { return {s, track_.curvature(s)}; }
+
 double SpatialDynamics::progressRate(double s, const StateVector& x) const {
   const double kappa = track_.curvature(s);
   return (x(kVx) * std::cos(x(kEpsi)) - x(kVy) * std::sin(x(kEpsi))) / (1.0 - kappa * x(kEy));
@@ -56,13 +58,14 @@ StateVector SpatialDynamics::timeDerivative(double s, const StateVector& x,
   return xdot;
 }
 
-StateVector SpatialDynamics::derivative(double s, const StateVector& x, const InputVector& u,
-                                        StateJacobian* dx, InputJacobian* du) const {
+StateVector SpatialDynamics::derivative(const ArcPoint& p, const StateVector& x,
+                                        const InputVector& u, StateJacobian* dx,
+                                        InputJacobian* du) const {
   const bool with_jacobian = dx != nullptr && du != nullptr;
   AccelerationJacobian a_jacobian;
   const AccelerationOutput a =
       model_.evaluate(accelerationInputOf(x), with_jacobian ? &a_jacobian : nullptr);
-  const Kinematics q(track_.curvature(s), x, u, a);
+  const Kinematics q(p.curvature, x, u, a);
   const double kappa = q.kappa, cos_e = q.cos_e, sin_e = q.sin_e, scale = q.scale;
   const double s_dot = q.s_dot, ds_dt = q.ds_dt;
   const StateVector& xdot = q.xdot;
@@ -98,11 +101,12 @@ StateVector SpatialDynamics::derivative(double s, const StateVector& x, const In
   return xdot * ds_dt;
 }
 
-StateVector SpatialDynamics::derivativeAlong(double s, const StateVector& x, const InputVector& u,
-                                             const Sensitivity& z, Sensitivity& k) const {
+StateVector SpatialDynamics::derivativeAlong(const ArcPoint& p, const StateVector& x,
+                                             const InputVector& u, const Sensitivity& z,
+                                             Sensitivity& k) const {
   AccelerationJacobian a_jacobian;
   const AccelerationOutput a = model_.evaluate(accelerationInputOf(x), &a_jacobian);
-  const Kinematics q(track_.curvature(s), x, u, a);
+  const Kinematics q(p.curvature, x, u, a);
   const double kappa = q.kappa, cos_e = q.cos_e, sin_e = q.sin_e, scale = q.scale;
   const double forward = q.forward, s_dot = q.s_dot, ds_dt = q.ds_dt;
   const StateVector& xdot = q.xdot;

@@ -49,9 +49,20 @@ AccelerationInput accelerationInputOf(const StateVector& x);
 
 /// dx/ds of the kart along a track, for one acceleration model. Holds references: the model
 /// and the track must outlive it.
+/// A point of the track's centre line as the dynamics need it: its arc length [m] and
+/// curvature [1/m]. An integrator that visits one s in several stages (RK4: the midpoint
+/// twice, each step's end as the next one's start) looks the curvature up once.
+struct ArcPoint {
+  double s = 0.0;
+  double curvature = 0.0;
+};
+
 class SpatialDynamics {
  public:
   SpatialDynamics(const AccelerationModel& model, const Track& track);
+
+  /// The centre line's point at arc length s.
+  ArcPoint at(double s) const;
 
   /// The time derivative xdot at arc length s (curvature kappa(s)).
   StateVector timeDerivative(double s, const StateVector& x, const InputVector& u) const;
@@ -61,8 +72,13 @@ class SpatialDynamics {
 
   /// dx/ds at arc length s; with non-null `dx` and `du` also its Jacobians (analytic, the
   /// acceleration model's own Jacobian inside).
-  StateVector derivative(double s, const StateVector& x, const InputVector& u,
+  StateVector derivative(const ArcPoint& p, const StateVector& x, const InputVector& u,
                          StateJacobian* dx = nullptr, InputJacobian* du = nullptr) const;
+  /// The same at arc length s.
+  StateVector derivative(double s, const StateVector& x, const InputVector& u,
+                         StateJacobian* dx = nullptr, InputJacobian* du = nullptr) const {
+    return derivative(at(s), x, u, dx, du);
+  }
 
   /// Sensitivities of a state with respect to (x0, u0), transposed: row i of Z = [dz/dx0,
   /// dz/du0] (9 x 13) is column i here, so that combining state rows is adding columns.
@@ -72,8 +88,13 @@ class SpatialDynamics {
   /// times Z, without the dense 9 x 9 product: f_x is the model's two rows, three kinematic
   /// rows and a rank-one term of the progress rate, so k takes about a third of the
   /// multiply-adds (the RK4 shooting's sensitivities, four per step).
-  StateVector derivativeAlong(double s, const StateVector& x, const InputVector& u,
+  StateVector derivativeAlong(const ArcPoint& p, const StateVector& x, const InputVector& u,
                               const Sensitivity& z, Sensitivity& k) const;
+  /// The same at arc length s.
+  StateVector derivativeAlong(double s, const StateVector& x, const InputVector& u,
+                              const Sensitivity& z, Sensitivity& k) const {
+    return derivativeAlong(at(s), x, u, z, k);
+  }
 
   const AccelerationModel& model() const { return model_; }
   const Track& track() const { return track_; }
