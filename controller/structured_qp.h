@@ -437,13 +437,18 @@ class StructuredQpSolver {
         u_bounds_[k].residuals(u_[k], u_lb_, u_ub_);
         worst(primal, u_bounds_[k].r_lower);
         worst(primal, u_bounds_[k].r_upper);
-        const InputVector gu = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u +
-                               s.b.transpose() * nu_[k + 1] - u_bounds_[k].lambda_lower +
-                               u_bounds_[k].lambda_upper + g.d.transpose() * g_force;
+        // The gradient at the iterate without the multipliers, and the dynamics' defect:
+        // kept for the predictor's Newton step at this iterate (and its corrector's).
+        iterate_r_u_[k] = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u;
+        iterate_q_x_[k] = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x;
+        StateVector& defect = newton_.stage(k).offset;
+        defect = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
+        const InputVector gu = iterate_r_u_[k] + s.b.transpose() * nu_[k + 1] -
+                               u_bounds_[k].lambda_lower + u_bounds_[k].lambda_upper +
+                               g.d.transpose() * g_force;
         worst(dual, gu);
-        const StateVector defect = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
         worst(primal, defect);
-        gx = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x + s.a.transpose() * nu_[k + 1];
+        gx = iterate_q_x_[k] + s.a.transpose() * nu_[k + 1];
       } else {
         gx = qp_.terminalHessian() * x_[k] + qp_.terminalGradient();
       }
@@ -482,7 +487,9 @@ class StructuredQpSolver {
   }
 
   /// One Newton step towards t lambda = target (the corrector's if `correct`), into
-  /// newton_ (steps of x and u, new dynamics multipliers) and the constraints' steps.
+  /// newton_ (steps of x and u, new dynamics multipliers) and the constraints' steps. The
+  /// iterate's gradient without the multipliers (the LQ step returns the new ones) and its
+  /// dynamics' defects are residualNorm()'s, which must have run at this iterate.
   bool newtonStep(double target, bool correct) {
     const int n = stages();
     StateVector diagonal_x, gradient_x;
@@ -503,11 +510,6 @@ class StructuredQpSolver {
         d.r_uu.diagonal() += diagonal_u;
         d.s_ux = s.s_ux;
         addRowsHessian(k, diagonal_g, d.q_xx, &d);
-        // The gradient at the iterate without the dynamics multipliers (the LQ step
-        // returns the new ones), and the dynamics' defects: the same for the corrector.
-        iterate_q_x_[k] = s.q_xx * x_[k] + s.s_ux.transpose() * u_[k] + s.q_x;
-        iterate_r_u_[k] = s.r_uu * u_[k] + s.s_ux * x_[k] + s.r_u;
-        d.offset = s.a * x_[k] + s.b * u_[k] + s.offset - x_[k + 1];
       }
       // Plus what the bounds and rows add.
       d.q_x = iterate_q_x_[k] + gradient_x;
@@ -664,8 +666,8 @@ class StructuredQpSolver {
   std::vector<Constraints> general_;
   std::vector<Bounds<Ng>> g_bounds_;
   std::vector<RowVector> g_;  ///< the general rows at the iterate
-  /// The QP's gradient at the iterate (Q x + S' u + q, R u + S x + r), kept from the
-  /// predictor for the corrector.
+  /// The QP's gradient at the iterate (Q x + S' u + q, R u + S x + r), kept by
+  /// residualNorm() for the Newton steps at the same iterate.
   std::vector<StateVector> iterate_q_x_;
   std::vector<InputVector> iterate_r_u_;
   StateVector x_lb_, x_ub_;
