@@ -203,17 +203,31 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
   } else {
     // Every point's squared distance, then the k smallest (ties to the lower index, so the
-    // set is exactly defined).
+    // set is exactly defined). The previous set, k points, bounds the k-th smallest
+    // distance by its farthest member's: only the points no farther are candidates (a few
+    // more than k where the query moved little, as between solves).
     const Eigen::Index n = scaled_inputs_.rows();
     squaredDistances(scaled_inputs_, scaled, w.all_distances);
-    w.order.resize(static_cast<std::size_t>(n));
-    std::iota(w.order.begin(), w.order.end(), Eigen::Index{0});
     const double* distance = w.all_distances.data();
+    w.order.resize(static_cast<std::size_t>(n));  // sized once: no fill after the first
+    std::size_t candidates = 0;
+    if (w.ready() && w.neighbours.size() == k) {
+      double bound = 0.0;
+      for (const Eigen::Index a : w.neighbours) bound = std::max(bound, distance[a]);
+      for (Eigen::Index a = 0; a < n; ++a) {
+        if (distance[a] <= bound) w.order[candidates++] = a;
+      }
+    }
+    if (candidates < k) {  // no previous set (or distances not finite): every point
+      std::iota(w.order.begin(), w.order.end(), Eigen::Index{0});
+      candidates = static_cast<std::size_t>(n);
+    }
     const auto nearer = [distance](Eigen::Index a, Eigen::Index b) {
       return distance[a] < distance[b] || (distance[a] == distance[b] && a < b);
     };
     const auto kth = w.order.begin() + static_cast<std::ptrdiff_t>(k) - 1;
-    std::nth_element(w.order.begin(), kth, w.order.end(), nearer);
+    std::nth_element(w.order.begin(), kth, w.order.begin() + static_cast<std::ptrdiff_t>(candidates),
+                     nearer);
     std::copy(w.order.begin(), kth + 1, w.search_indices.begin());
   }
   std::sort(w.search_indices.begin(), w.search_indices.end());
@@ -226,8 +240,10 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   const Eigen::Index padded =
       (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) / LocalGpWorkspace::kMeanRowBlock *
       LocalGpWorkspace::kMeanRowBlock;
-  w.scaled_inputs.setZero(padded, d);
-  w.weights.setZero(padded);
+  w.scaled_inputs.resize(padded, d);
+  w.scaled_inputs.bottomRows(padded - t_nn_).setZero();
+  w.weights.resize(padded);
+  w.weights.tail(padded - t_nn_).setZero();
   w.terms.resize(padded);
   w.cholesky.resize(t_nn_, t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;

@@ -118,6 +118,19 @@ TEST(NearestNeighbourGp, TheTreeAndTheExhaustiveSearchFindTheSameSets) {
     ASSERT_EQ(a.neighbours, b.neighbours) << k;
     EXPECT_DOUBLE_EQ(mean_tree, mean_exhaustive);
   }
+  // Small moves, as between solves, where the exhaustive search takes its candidates from
+  // within the previous set's reach: the same sets as the tree's and as a fresh search's.
+  std::normal_distribution<double> move(0.0, 0.05);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(6);
+  for (int k = 0; k < 300; ++k) {
+    for (int i = 0; i < 6; ++i) x(i) += move(random);
+    tree.select(x, a);
+    exhaustive.select(x, b);
+    LocalGpWorkspace fresh;
+    exhaustive.select(x, fresh);
+    ASSERT_EQ(a.neighbours, b.neighbours) << k;
+    ASSERT_EQ(fresh.neighbours, b.neighbours) << k;
+  }
 }
 
 TEST(NearestNeighbourGp, AnyInputSizeAndSetsOfAnySize) {
