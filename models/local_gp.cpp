@@ -226,8 +226,8 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
       return distance[a] < distance[b] || (distance[a] == distance[b] && a < b);
     };
     const auto kth = w.order.begin() + static_cast<std::ptrdiff_t>(k) - 1;
-    std::nth_element(w.order.begin(), kth, w.order.begin() + static_cast<std::ptrdiff_t>(candidates),
-                     nearer);
+    std::nth_element(w.order.begin(), kth,
+                     w.order.begin() + static_cast<std::ptrdiff_t>(candidates), nearer);
     std::copy(w.order.begin(), kth + 1, w.search_indices.begin());
   }
   std::sort(w.search_indices.begin(), w.search_indices.end());
@@ -237,9 +237,8 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   // inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
   const double noise = hyper_.noise_std * hyper_.noise_std;
-  const Eigen::Index padded =
-      (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) / LocalGpWorkspace::kMeanRowBlock *
-      LocalGpWorkspace::kMeanRowBlock;
+  const Eigen::Index padded = (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) /
+                              LocalGpWorkspace::kMeanRowBlock * LocalGpWorkspace::kMeanRowBlock;
   w.scaled_inputs.resize(padded, d);
   w.scaled_inputs.bottomRows(padded - t_nn_).setZero();
   w.weights.resize(padded);
