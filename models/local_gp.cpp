@@ -203,15 +203,15 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     tree_->query(scaled, k, w.search_indices.data(), w.search_distances.data());
   } else {
     // Every point's squared distance, then the k smallest (ties to the lower index, so the
-    // set is exactly defined). The previous set, k points, bounds the k-th smallest
-    // distance by its farthest member's: only the points no farther are candidates (a few
-    // more than k where the query moved little, as between solves).
+    // set is exactly defined). Any k points bound the k-th smallest distance by their
+    // farthest one's; with the previous set's only the points no farther are candidates (a
+    // few more than k where the query moved little, as between solves).
     const Eigen::Index n = scaled_inputs_.rows();
     squaredDistances(scaled_inputs_, scaled, w.all_distances);
     const double* distance = w.all_distances.data();
     w.order.resize(static_cast<std::size_t>(n));  // sized once: no fill after the first
     std::size_t candidates = 0;
-    if (w.ready() && w.neighbours.size() == k) {
+    if (w.ready() && w.neighbours.size() == k && w.neighbours.back() < n) {  // sorted
       double bound = 0.0;
       for (const Eigen::Index a : w.neighbours) bound = std::max(bound, distance[a]);
       for (Eigen::Index a = 0; a < n; ++a) {

@@ -41,7 +41,7 @@ struct LocalGpWorkspace {
   std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
   std::vector<double> search_distances;
   Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
-  std::vector<Eigen::Index> order;  ///< its point indices, partially ordered
+  std::vector<Eigen::Index> order;  ///< its candidates' indices, partially ordered
   mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per row
 };
 

@@ -133,6 +133,20 @@ TEST(NearestNeighbourGp, TheTreeAndTheExhaustiveSearchFindTheSameSets) {
   }
 }
 
+TEST(NearestNeighbourGp, AWorkspaceTakenToAnotherGpFindsThatGpsSet) {
+  // The previous set's indices may not be this GP's points (a larger set's): searched anew.
+  const Data large = sample(700, 5), small = sample(80, 6);
+  const NearestNeighbourGp big(large.x, large.y, hyper(), 0.0, 50, NeighbourSearch::kExhaustive);
+  const NearestNeighbourGp little(small.x, small.y, hyper(), 0.0, 50, NeighbourSearch::kExhaustive);
+  const Eigen::VectorXd x = sample(1, 30).x.row(0).transpose();
+  LocalGpWorkspace moved, fresh;
+  big.select(x, moved);
+  ASSERT_GE(moved.neighbours.back(), 80);
+  little.select(x, moved);
+  little.select(x, fresh);
+  EXPECT_EQ(moved.neighbours, fresh.neighbours);
+}
+
 TEST(NearestNeighbourGp, AnyInputSizeAndSetsOfAnySize) {
   // Three inputs (not the acceleration models' six, so the mean's generic path) and sets of
   // 7 and 13 points (not whole blocks of LocalGpWorkspace::kMeanRowBlock: padded rows).
