@@ -16,12 +16,43 @@ double scaledKernel(double signal_variance, const A& za, const B& zb) {
   return signal_variance * std::exp(-0.5 * (za - zb).squaredNorm());
 }
 
-/// Every row's squared distance to z: `out(a) = |points.row(a) - z|^2`, down the columns of
-/// the column-major points (vectorised over all rows at once).
+constexpr Eigen::Index kMaxInputs = 16;
+constexpr Eigen::Index kRowBlock = LocalGpWorkspace::kMeanRowBlock;
+using RowBlock = Eigen::Array<double, kRowBlock, 1>;
+
+/// Every row's squared distance to z, `out[a] = |points.row(a) - z|^2`, for points of `Dim`
+/// columns (-1: any; column-major): a block of kRowBlock rows (one AVX2 vector) at a time,
+/// with the sum over the columns unrolled when Dim is known, then the rows left one by one.
+/// Inlined: a call from the mean, which runs at every RK4 stage, cost a fifth of its time.
+template <int Dim>
+[[gnu::always_inline]] inline void squaredDistancesOf(const Eigen::MatrixXd& points,
+                                                      const double* z, double* __restrict out) {
+  const Eigen::Index d = Dim > 0 ? Dim : points.cols();
+  const Eigen::Index n = points.rows();
+  const double* column[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) column[i] = points.col(i).data();
+  Eigen::Index a = 0;
+  for (; a + kRowBlock <= n; a += kRowBlock) {
+    RowBlock squared = RowBlock::Zero();
+    for (Eigen::Index i = 0; i < (Dim > 0 ? Dim : d); ++i) {
+      squared += (Eigen::Map<const RowBlock>(column[i] + a) - z[i]).square();
+    }
+    Eigen::Map<RowBlock>(out + a) = squared;
+  }
+  for (; a < n; ++a) {
+    double squared = 0.0;
+    for (Eigen::Index i = 0; i < d; ++i) squared += (column[i][a] - z[i]) * (column[i][a] - z[i]);
+    out[a] = squared;
+  }
+}
+
+/// The same into `out`, sized to the rows; the acceleration models' six inputs unrolled.
 void squaredDistances(const Eigen::MatrixXd& points, const double* z, Eigen::VectorXd& out) {
-  out = (points.col(0).array() - z[0]).square();
-  for (Eigen::Index i = 1; i < points.cols(); ++i) {
-    out.array() += (points.col(i).array() - z[i]).square();
+  out.resize(points.rows());
+  if (points.cols() == 6) {
+    squaredDistancesOf<6>(points, z, out.data());
+  } else {
+    squaredDistancesOf<-1>(points, z, out.data());
   }
 }
 
@@ -80,44 +111,31 @@ class NearestNeighbourGp::TreeOf final : public NearestNeighbourGp::Tree {
 
 namespace {
 
-constexpr Eigen::Index kMaxInputs = 16;
-
 /// The local GP's mean (and gradient) for inputs of `Dim` dimensions (-1: any), in three
 /// passes over the neighbours, each vectorised over them: the squared scaled distances, the
 /// kernel terms t_a = weights_a exp(-|z - s_a|^2 / 2), then their sum and moments
-/// sum_a t_a s_ai, a block of kMeanRowBlock rows (one AVX2 vector) at a time. The rows are
+/// sum_a t_a s_ai, a block of kRowBlock rows (one AVX2 vector) at a time. The rows are
 /// padded to whole blocks with zero weights, so no pass has a scalar tail; with Dim known
 /// the sums over the inputs unroll. (One fused pass runs as many instructions in 1.5 times
 /// the time: each block's chain, distance then exp, is long, and few blocks overlap.)
 template <int Dim>
 double meanOf(const LocalGpWorkspace& w, const double* x, double* gradient) {
-  using Block = Eigen::Array<double, LocalGpWorkspace::kMeanRowBlock, 1>;
   const Eigen::Index d = Dim > 0 ? Dim : w.scaled_inputs.cols();
   const Eigen::Index n = w.scaled_inputs.rows();
   double z[kMaxInputs];
-  const double* column[kMaxInputs];
-  for (Eigen::Index i = 0; i < d; ++i) {
-    z[i] = x[i] * w.inverse_lengthscales(i);
-    column[i] = w.scaled_inputs.col(i).data();
-  }
-  double* __restrict terms = w.terms.data();
-  for (Eigen::Index a = 0; a < n; a += LocalGpWorkspace::kMeanRowBlock) {
-    Block squared = Block::Zero();
-    for (Eigen::Index i = 0; i < (Dim > 0 ? Dim : d); ++i) {
-      squared += (Eigen::Map<const Block>(column[i] + a) - z[i]).square();
-    }
-    Eigen::Map<Block>(terms + a) = squared;
-  }
+  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * w.inverse_lengthscales(i);
+  squaredDistancesOf<Dim>(w.scaled_inputs, z, w.terms.data());
   w.terms = w.weights.array() * (-0.5 * w.terms.array()).exp();
-  Block total = Block::Zero();
-  Block moment[kMaxInputs];
+  const double* terms = w.terms.data();
+  RowBlock total = RowBlock::Zero();
+  RowBlock moment[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) moment[i].setZero();
-  for (Eigen::Index a = 0; a < n; a += LocalGpWorkspace::kMeanRowBlock) {
-    const Block t = Eigen::Map<const Block>(terms + a);
+  for (Eigen::Index a = 0; a < n; a += kRowBlock) {
+    const RowBlock t = Eigen::Map<const RowBlock>(terms + a);
     total += t;
     if (gradient == nullptr) continue;
     for (Eigen::Index i = 0; i < (Dim > 0 ? Dim : d); ++i) {
-      moment[i] += Eigen::Map<const Block>(column[i] + a) * t;
+      moment[i] += Eigen::Map<const RowBlock>(w.scaled_inputs.col(i).data() + a) * t;
     }
   }
   const double sum = total.sum();
