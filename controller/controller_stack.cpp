@@ -44,10 +44,12 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
            params, interval_models_.get()),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
+  solver_->reserve(ocp_);  // no sizing inside the loop's first step
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
     backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params);
     backup_solver_ = wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings);
+    backup_solver_->reserve(*backup_ocp_);
     controller_.setBackup(*backup_ocp_, *backup_solver_);
   }
 }

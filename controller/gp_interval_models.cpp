@@ -77,7 +77,12 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
     throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
   }
   nodes_.reserve(static_cast<std::size_t>(intervals));
-  for (int j = 0; j < intervals; ++j) nodes_.push_back(std::make_unique<NodeModel>());
+  sites_.resize(static_cast<std::size_t>(intervals));
+  for (int j = 0; j < intervals; ++j) {
+    nodes_.push_back(std::make_unique<NodeModel>());
+    dvy_.reserve(nodes_.back()->dvy);  // no allocation in the loop, not even the first
+    dyaw_rate_.reserve(nodes_.back()->dyaw_rate);
+  }
   if (prior_ != nullptr) {  // [0]: the SoD GP's, [1 + j]: node j's
     grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, sod_));
     for (const auto& node : nodes_) grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, *node));

@@ -63,6 +63,10 @@ class OcpSolver {
   /// Solves from `warm_start` if given (same node count as `ocp`), else from a cold start.
   virtual SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
                             const OcpSolution* warm_start) = 0;
+  /// Sizes the solver's memory for `ocp`'s horizon before the control loop, so that the
+  /// first solve pays no allocation or first touch of it (the RTI's workspace and QP; a
+  /// solver that allocates per solve, as Ipopt, does nothing).
+  virtual void reserve(const Ocp& ocp) { static_cast<void>(ocp); }
   /// "ipopt", "rti", ...
   virtual std::string name() const = 0;
 };

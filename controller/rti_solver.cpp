@@ -297,6 +297,8 @@ OcpQpSolver& RtiOcpSolver::qp() {
 
 const RtiSolverSettings& RtiOcpSolver::settings() const { return impl_->settings; }
 
+void RtiOcpSolver::reserve(const Ocp& ocp) { impl_->size(ocp.intervals()); }
+
 bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess) {
   const int n = ocp.intervals();
   if (static_cast<int>(guess.x.size()) != n + 1 || static_cast<int>(guess.u.size()) != n) {

@@ -103,6 +103,9 @@ class RtiOcpSolver final : public OcpSolver {
   SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override;
   std::string name() const override { return "rti"; }
+  /// Sizes the workspace and the QP for `ocp`'s interval count (solve() would, the first
+  /// time: 1.3-1.5 ms of that solve, measured).
+  void reserve(const Ocp& ocp) override;
 
   /// The preparation phase: linearises `ocp` for a horizon from s0 around `guess` (same node
   /// count) and builds the QP. False if the shooting was not finite. `ocp` must outlive

@@ -206,6 +206,24 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
 
 NearestNeighbourGp::~NearestNeighbourGp() = default;
 
+void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
+  const auto k = static_cast<std::size_t>(t_nn_);
+  const Eigen::Index padded = (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) /
+                              LocalGpWorkspace::kMeanRowBlock * LocalGpWorkspace::kMeanRowBlock;
+  w.search_indices.assign(k, 0);
+  w.search_distances.assign(k, 0.0);
+  w.neighbours.reserve(k);
+  if (!tree_) {
+    w.all_distances.setZero(scaled_inputs_.rows());
+    w.order.assign(static_cast<std::size_t>(scaled_inputs_.rows()), 0);
+  }
+  w.scaled_inputs.setZero(padded, inputs_.cols());
+  w.weights.setZero(padded);
+  w.terms.setZero(padded);
+  w.cholesky.setZero(t_nn_, t_nn_);
+  w.inverse_lengthscales = inverse_lengthscales_;
+}
+
 bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
                                 LocalGpWorkspace& w) const {
   const Eigen::Index d = inputs_.cols();

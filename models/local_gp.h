@@ -74,6 +74,9 @@ class NearestNeighbourGp {
   /// way once per solve and then evaluates workspace.mean() wherever the iterate goes.
   /// Allocates only the first time a workspace is used.
   bool select(const Eigen::Ref<const Eigen::VectorXd>& x, LocalGpWorkspace& workspace) const;
+  /// Sizes (and touches) every buffer select() and mean() use in `workspace`, so that not
+  /// even the first selection allocates: a controller does this before its loop.
+  void reserve(LocalGpWorkspace& workspace) const;
 
   int neighbourCount() const { return t_nn_; }
   /// Sets of at most this many points keep their whole kernel matrix (8 * n^2 bytes: 32 MB).

@@ -39,6 +39,7 @@ class FaultInjectingSolver final : public OcpSolver {
     return inner_->solve(ocp, s0, x0, warm_start);
   }
   std::string name() const override { return inner_->name(); }
+  void reserve(const Ocp& ocp) override { inner_->reserve(ocp); }
 
  private:
   std::unique_ptr<OcpSolver> inner_;

@@ -201,6 +201,31 @@ TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   EXPECT_GT(nodes.factorisations(), 0);
 }
 
+TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
+  // A controller sizes everything before its loop (GpIntervalModels at construction, the
+  // RTI by reserve()): the run's first step, with every neighbour set new, allocates
+  // nothing either.
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  test::OcpFixture f;
+  const GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
+  const SodGpModel sod(model);
+  const SpatialDynamics dynamics(sod, f.track);
+  GpIntervalModels nodes(model, GpControllerSettings{}, f.ocp.intervals());
+  Ocp ocp(OcpSettings{}, dynamics, f.reference, f.params, &nodes);
+  RtiOcpSolver rti;
+  rti.reserve(ocp);
+  const StateVector x0 = stateAt(9.0);
+  const OcpTrajectory guess = ocp.coldStart(x0);
+  const long before = test::heapAllocations();
+  ocp.prepare(guess);
+  const bool prepared = rti.prepare(ocp, 110.0, guess);
+  const SolveResult& result = rti.feedback(x0);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_TRUE(prepared);
+  EXPECT_EQ(result.status, SolveStatus::kSolved);
+  EXPECT_EQ(nodes.factorisations(), 2 * ocp.intervals());  // every set new
+}
+
 TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
   const test::OcpFixture f;
   RtiSolverSettings settings;
