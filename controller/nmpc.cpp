@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "common/input_error.h"
 
@@ -105,7 +106,8 @@ NmpcStep NmpcController::step(const Observation& observation) {
 
   if (safe_stop_) return finish(safeStopCommand(), CommandSource::kSafeStop);
   if (!finite) return fail();
-  if (!previous_ && observation.vx < settings_.launch_speed_m_per_s) {
+  const bool launching = !last_good_ && observation.vx < settings_.launch_speed_m_per_s;
+  if (launching && !settings_.launch_warm_up) {
     return finish(launchCommand(out.frenet), CommandSource::kLaunch);
   }
 
@@ -114,7 +116,14 @@ NmpcStep NmpcController::step(const Observation& observation) {
       observation.yaw_rate, out.frenet.e_psi, out.frenet.e_y, last_command_.acc,
       last_command_.steer, last_command_.tv, 0.0;
   std::optional<OcpSolution> warm;
-  if (previous_) warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+  if (previous_) {
+    warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+  } else if (launching) {
+    // The warm-up's first solve iterates from the cold start as every step does from its
+    // warm start: no tick pays for a converged cold solve.
+    warm.emplace();
+    warm->primal = ocp_.coldStart(x0);
+  }
   // Prepares `ocp` around the warm start (or a cold one) and solves it, adding the time and
   // iterations to the step's.
   auto solve = [&](Ocp& ocp, OcpSolver& solver) {
@@ -140,6 +149,15 @@ NmpcStep NmpcController::step(const Observation& observation) {
   };
   SolveResult result = solve(ocp_, solver_);
   out.solve_status = result.status;  // the primary's, also when the backup plans
+  if (launching) {  // the warm-up: the next solve starts from this plan, the launch rule drives
+    if (usable(ocp_, result)) {
+      previous_ = std::move(result.solution);
+      previous_solve_s_ = s;
+    } else {
+      previous_.reset();  // start again from the cold start
+    }
+    return finish(launchCommand(out.frenet), CommandSource::kLaunch);
+  }
   const Ocp* planner = &ocp_;
   CommandSource source = CommandSource::kSolver;
   if (!usable(ocp_, result)) {

@@ -4,8 +4,9 @@
 // force are states), warm-starts the solver from the last plan moved on by the distance
 // travelled (and lets per-interval models such as the local GPs adapt to that guess), and
 // sends the plan's commands one control period ahead. Below the OCP's speed
-// bound a launch rule drives; a failed solve falls back on the last good plan, and too
-// many failures in a row latch a safe stop.
+// bound a launch rule drives, while the OCP is solved at every tick (the plans not applied)
+// so that the NMPC takes over from a converged plan; a failed solve falls back on the last
+// good plan, and too many failures in a row latch a safe stop.
 
 #include <cstdint>
 #include <optional>
@@ -27,6 +28,11 @@ struct NmpcSettings {
   double launch_offset_gain = 0.3;           ///< steer per metre of e_y [rad/m]
   double launch_heading_gain = 1.0;          ///< steer per radian of e_psi [-]
   double safe_stop_deceleration_mps2 = 3.0;  ///< braking of the safe stop
+  /// Whether the OCP is solved during the launch too, its plans not applied: each launch
+  /// tick warm-starts from the last (the first from the OCP's cold start), so every tick
+  /// costs what a control step costs, and the NMPC takes over from a plan some 40 solves
+  /// have refined, not from one long cold solve at the handover (docs/controller.md).
+  bool launch_warm_up = true;
   /// A solve stopped at its iteration cap is still used if its point violates no constraint
   /// by more than this (as RTI uses every iterate): only its optimality is unproven.
   double unconverged_violation_max = 1e-4;
@@ -42,6 +48,8 @@ struct NmpcSettings {
     v("launch_offset_gain", launch_offset_gain, "launch steering per metre of e_y [rad/m]");
     v("launch_heading_gain", launch_heading_gain, "launch steering per radian of e_psi [-]");
     v("safe_stop_deceleration_mps2", safe_stop_deceleration_mps2, "safe-stop braking [m/s^2]");
+    v("launch_warm_up", launch_warm_up,
+      "solve the OCP during the launch too (not applied), each tick warm-started");
     v("unconverged_violation_max", unconverged_violation_max,
       "an iteration-capped solve this feasible is still used");
   }
@@ -53,7 +61,7 @@ void validateNmpcSettings(const NmpcSettings& settings, const std::string& sourc
 /// Who produced a command.
 enum class CommandSource : std::uint8_t {
   kSolver,    ///< a fresh OCP solution
-  kLaunch,    ///< the launch rule (below the launch speed)
+  kLaunch,    ///< the launch rule (below the launch speed; a solve may have warmed up)
   kBackup,    ///< a fresh plan of the backup OCP (the primary's solve failed)
   kFallback,  ///< the last good plan, moved on (the solve failed)
   kSafeStop,  ///< brake, hold the steering (too many failures, or no plan to fall back on)
@@ -66,7 +74,9 @@ std::string_view toString(CommandSource source);
 struct NmpcStep {
   Command command;
   CommandSource source = CommandSource::kLaunch;
-  std::optional<SolveStatus> solve_status;  ///< set when the solver ran
+  /// Set when the solver ran (also for a launch step's warm-up solve, whose plan is not
+  /// applied).
+  std::optional<SolveStatus> solve_status;
   int iterations = 0;
   /// The step's optimisation: the OCP's preparation (the GPs' neighbour
   /// update) and the solve [s].
@@ -126,10 +136,11 @@ class NmpcController {
   double map_linear_;
   Command last_command_;
   std::optional<double> last_s_;            ///< unwrapped progress of the last step [m]
-  std::optional<OcpSolution> last_good_;    ///< the last good solution
+  std::optional<OcpSolution> last_good_;    ///< the last good solution applied
   double last_good_time_ = 0.0;             ///< the observation time it was made for
   std::optional<double> previous_solve_s_;  ///< s0 of the solution warm starts come from
-  std::optional<OcpSolution> previous_;     ///< the solution warm starts come from
+  /// The solution warm starts come from (also a launch warm-up's).
+  std::optional<OcpSolution> previous_;
   Ocp* backup_ocp_ = nullptr;
   OcpSolver* backup_solver_ = nullptr;
   int failures_ = 0;

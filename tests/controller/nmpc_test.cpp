@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "controller/ipopt_solver.h"
@@ -22,6 +23,9 @@ class FailingSolver final : public OcpSolver {
   SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override {
     ++calls;
+    warm_started = warm_start != nullptr;
+    warm_has_duals = warm_started && warm_start->has_duals;
+    if (warm_started) warm_primal = warm_start->primal;
     if (failing) return SolveResult{};
     SolveResult result = ipopt.solve(ocp, s0, x0, warm_start);
     if (capped_violation >= 0.0) {  // pretend the iteration cap stopped it there
@@ -35,6 +39,9 @@ class FailingSolver final : public OcpSolver {
   bool failing = false;
   double capped_violation = -1.0;  ///< >= 0: report kIterationLimit with this violation
   int calls = 0;
+  bool warm_started = false;    ///< the last call had a warm start
+  bool warm_has_duals = false;  ///< and it had duals
+  OcpTrajectory warm_primal;    ///< the last warm start's primal
 };
 
 using Fixture = test::OcpFixture;
@@ -52,12 +59,16 @@ Observation onStraight(double x, double vx, double t) {
 TEST(NmpcController, LaunchesBelowTheLaunchSpeedThenSolves) {
   Fixture f;
   FailingSolver solver;
-  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  NmpcSettings settings;
+  settings.launch_warm_up = false;
+  NmpcController nmpc(settings, f.ocp, solver, f.params);
   const NmpcStep launch = nmpc.step(onStraight(5.0, 1.0, 0.0));
   EXPECT_EQ(launch.source, CommandSource::kLaunch);
   EXPECT_EQ(launch.command.acc, NmpcSettings{}.launch_acceleration_mps2);
+  EXPECT_FALSE(launch.solve_status.has_value());
   EXPECT_EQ(solver.calls, 0);
   const NmpcStep solved = nmpc.step(onStraight(5.5, 8.0, 0.05));
+  EXPECT_FALSE(solver.warm_started);  // nothing to start from: a cold solve
   EXPECT_EQ(solved.source, CommandSource::kSolver);
   ASSERT_TRUE(solved.solve_status.has_value());
   EXPECT_EQ(*solved.solve_status, SolveStatus::kSolved);
@@ -67,6 +78,51 @@ TEST(NmpcController, LaunchesBelowTheLaunchSpeedThenSolves) {
   EXPECT_DOUBLE_EQ(solved.command.acc, ahead(kAcc));
   EXPECT_DOUBLE_EQ(solved.command.steer, ahead(kSteer));
   EXPECT_GT(solved.command.acc, launch.command.acc);  // straight ahead: speed up
+}
+
+TEST(NmpcController, WarmsUpDuringTheLaunchAndTakesOverFromTheWarmUpsPlan) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcController nmpc(NmpcSettings{}, f.ocp, solver, f.params);
+  const Observation standing = onStraight(5.0, 0.0, 0.0);
+  const NmpcStep first = nmpc.step(standing);
+  EXPECT_EQ(first.source, CommandSource::kLaunch);
+  EXPECT_EQ(first.command.acc, NmpcSettings{}.launch_acceleration_mps2);
+  EXPECT_EQ(first.plan, nullptr);  // solved, not applied
+  ASSERT_TRUE(first.solve_status.has_value());
+  EXPECT_EQ(*first.solve_status, SolveStatus::kSolved);
+  // The first warm-up starts from the OCP's cold start, as a primal warm start.
+  EXPECT_EQ(solver.calls, 1);
+  ASSERT_TRUE(solver.warm_started);
+  EXPECT_FALSE(solver.warm_has_duals);
+  const OcpTrajectory cold = f.ocp.coldStart(solver.warm_primal.x.front());
+  ASSERT_EQ(solver.warm_primal.x.size(), cold.x.size());
+  for (std::size_t j = 0; j < cold.x.size(); ++j) {
+    EXPECT_EQ(solver.warm_primal.x[j], cold.x[j]) << j;
+  }
+  EXPECT_EQ(solver.warm_primal.x.front()(kVx), f.ocp.settings().bounds.vx_min);  // clamped
+
+  // The next launch tick starts from the warm-up's plan (Ipopt: with its duals).
+  const NmpcStep second = nmpc.step(onStraight(5.05, 1.0, 0.05));
+  EXPECT_EQ(second.source, CommandSource::kLaunch);
+  EXPECT_TRUE(solver.warm_started);
+  EXPECT_TRUE(solver.warm_has_duals);
+  // A failed warm-up is no failure of the controller (the launch rule drives), and the
+  // next one starts from the cold start again.
+  solver.failing = true;
+  const NmpcStep failed = nmpc.step(onStraight(5.1, 1.5, 0.1));
+  EXPECT_EQ(failed.source, CommandSource::kLaunch);
+  EXPECT_EQ(*failed.solve_status, SolveStatus::kFailed);
+  EXPECT_EQ(nmpc.failures(), 0);
+  solver.failing = false;
+  ASSERT_EQ(nmpc.step(onStraight(5.2, 2.0, 0.15)).source, CommandSource::kLaunch);
+  EXPECT_FALSE(solver.warm_has_duals);  // the cold start again
+  // At the launch speed the NMPC takes over, warm-started from the last warm-up.
+  const NmpcStep handover = nmpc.step(onStraight(5.3, 3.5, 0.2));
+  EXPECT_EQ(handover.source, CommandSource::kSolver);
+  EXPECT_TRUE(solver.warm_has_duals);
+  ASSERT_NE(handover.plan, nullptr);
+  EXPECT_EQ(solver.calls, 5);
 }
 
 TEST(NmpcController, FailedSolvesFallBackOnTheLastPlanThenLatchASafeStop) {
