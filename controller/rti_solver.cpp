@@ -89,14 +89,16 @@ struct RtiOcpSolver::Impl {
   /// the F_j into `shots`, and with `sensitivities` their A, B into the QP stages.
   double merit(const OcpTrajectory& z, double mu, bool sensitivities);
   /// The step from `point` to the QP's solution taken with an l1-merit line search; false
-  /// if no step length decreases the merit.
-  bool lineSearchStep();
-  /// The QP's solution as the new point.
-  void takeFullStep();
+  /// if no step length decreases the merit. With `linearise_full`, the full step's trial is
+  /// shot with sensitivities for the next linearisation (else rti.qp() stays the QP solved).
+  bool lineSearchStep(bool linearise_full = true);
+  /// x0 as the point's node 0 (a warm start's is the last plan's), with interval 0's defect
+  /// shot again: the line search then compares points of the problem the QP solved.
+  void embedInitialState(const StateVector& x0);
   /// The largest component of the QP's step.
   double stepNorm() const;
   /// The largest component of the shooting defects F_j(x_j, u_j) - x_{j+1} at `point`
-  /// (infinite if shooting fails).
+  /// after lineSearchStep() accepted it (from the shots its merit took).
   double largestDefect() const;
 
   RtiSolverSettings settings;
@@ -216,20 +218,15 @@ double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu, bool sensiti
   return ocp->cost(s0, z) + mu * infeasibility;
 }
 
-void RtiOcpSolver::Impl::takeFullStep() {
-  for (int j = 0; j <= ocp->intervals(); ++j) {
-    point.x[j] = qp->x(j);
-    if (j < ocp->intervals()) point.u[j] = qp->u(j);
-  }
+void RtiOcpSolver::Impl::embedInitialState(const StateVector& x0) {
+  point.x[0] = x0;
+  defects[0] = ocp->shoot(s0, 0, x0, point.u[0]) - point.x[1];
 }
 
 double RtiOcpSolver::Impl::largestDefect() const {
-  // Without sensitivities, into no buffer of the QP: rti.qp() stays the QP last solved.
   double worst = 0.0;
   for (int j = 0; j < ocp->intervals(); ++j) {
-    const StateVector defect = ocp->shoot(s0, j, point.x[j], point.u[j]) - point.x[j + 1];
-    if (!defect.allFinite()) return std::numeric_limits<double>::infinity();
-    worst = std::max(worst, defect.lpNorm<Eigen::Infinity>());
+    worst = std::max(worst, (shots[j] - point.x[j + 1]).lpNorm<Eigen::Infinity>());
   }
   return worst;
 }
@@ -245,7 +242,7 @@ double RtiOcpSolver::Impl::stepNorm() const {
   return worst;
 }
 
-bool RtiOcpSolver::Impl::lineSearchStep() {
+bool RtiOcpSolver::Impl::lineSearchStep(bool linearise_full) {
   const int n = ocp->intervals();
   double largest_multiplier = 0.0;
   for (int j = 1; j <= n; ++j) {
@@ -272,7 +269,7 @@ bool RtiOcpSolver::Impl::lineSearchStep() {
     // The full step's trial is shot with sensitivities: it is usually taken, and then its
     // linearisation needs no second shooting (the QP's solution, read above, is kept apart
     // from the stages' matrices this overwrites).
-    const bool full = halving == 0;
+    const bool full = halving == 0 && linearise_full;
     const double value = merit(trial, merit_penalty, full);
     if (std::isfinite(value) && (slope >= 0.0 || value <= start + 1e-4 * alpha * slope)) {
       std::swap(point, trial);
@@ -363,18 +360,20 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
   const double defect_tolerance = ocp.intervalModels() != nullptr
                                       ? m.settings.interval_model_defect_tolerance
                                       : m.settings.defect_tolerance;
-  // Further SQP iterations: a full step from a warm start's first QP (its node 0 is not
-  // the measurement), a merit line search from then on.
+  // Further SQP iterations, each a merit line search along the QP's step. A warm start's
+  // node 0 is the last plan's: x0 is embedded first. (A full first step, as before, let
+  // the LbNMPC reach an iterate whose tail had turned across the track, s_dot -> 0, and a
+  // sensitivity of 1e11 made the next QP fail: one Ipopt rescue in three laps, measured.)
   bool first = true;
   while (iterations < cap && m.result.status == SolveStatus::kSolved &&
          m.stepNorm() > m.settings.step_tolerance) {
-    if (first && warm) {
-      m.takeFullStep();
-      if (defect_tolerance > 0.0 && m.largestDefect() < defect_tolerance) {
-        break;  // the QP's linearisation held over its step: a second QP would change little
-      }
-    } else if (!m.lineSearchStep()) {
-      break;
+    // The first step of a warm solve may be its last (defect_tolerance): its trial is then
+    // shot without sensitivities, which the next linearisation pays only if there is one.
+    const bool may_stop = first && warm && defect_tolerance > 0.0;
+    if (first && warm) m.embedInitialState(x0);
+    if (!m.lineSearchStep(!may_stop)) break;
+    if (may_stop && m.largestDefect() < defect_tolerance) {
+      break;  // the QP's linearisation held over its step: a second QP would change little
     }
     first = false;
     if (!m.linearise()) break;
@@ -382,7 +381,12 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     ++iterations;
     qp_iterations += next.qp_iterations;
   }
-  if (m.result.status != SolveStatus::kSolved && m.settings.rescue && m.rescue) {
+  // A QP stopped at its iteration cap is feasible to sqrt(qp_tolerance) (else it says
+  // infeasible): an interior point whose optimality is unproven, for the caller to judge
+  // (the NMPC uses it if feasible), not a failure to rescue.
+  const bool failed =
+      m.result.status != SolveStatus::kSolved && m.result.status != SolveStatus::kIterationLimit;
+  if (failed && m.settings.rescue && m.rescue) {
     SolveResult rescued = m.rescue->solve(ocp, s0, x0, warm_start);
     rescued.iterations += iterations;
     rescued.rescued = true;

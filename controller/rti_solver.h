@@ -58,7 +58,8 @@ struct RtiSolverSettings {
   /// When a solve fails (a QP infeasible or not convex: the iterate has gone where the
   /// linearisation has no answer), solve again with the rescue solver given at
   /// construction, from the same warm start. Not real time, but rare; counted in
-  /// SolveResult::rescued.
+  /// SolveResult::rescued. A QP at its iteration cap is no failure: its iterate is
+  /// feasible to sqrt(qp_tolerance), and the solve says kIterationLimit.
   bool rescue = true;
   int qp_max_iterations = 50;  ///< interior-point iterations per QP at most
   double qp_tolerance = 1e-8;  ///< the QP's residual and complementarity tolerance

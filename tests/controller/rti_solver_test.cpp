@@ -254,6 +254,26 @@ class RecordingRescue final : public OcpSolver {
   int* calls_;
 };
 
+TEST(RtiOcpSolver, AQpAtItsIterationCapIsAFeasiblePlanNotARescue) {
+  const test::OcpFixture f;
+  int calls = 0;
+  RtiSolverSettings settings;
+  settings.qp_max_iterations = 2;  // primal feasible by then, the complementarity not yet
+  RtiOcpSolver rti(settings, std::make_unique<RecordingRescue>(&calls));
+  const StateVector x0 = stateAt(9.0);
+  const SolveResult capped = rti.solve(f.ocp, 20.0, x0, nullptr);
+  EXPECT_EQ(calls, 0);
+  EXPECT_FALSE(capped.rescued);
+  EXPECT_EQ(capped.status, SolveStatus::kIterationLimit);
+  EXPECT_LE(capped.constraint_violation, std::sqrt(settings.qp_tolerance));
+  EXPECT_EQ(capped.iterations, 1);  // no further SQP iteration from an unproven QP
+  // The plan is the QP's iterate: node 0 the measurement, the dynamics linearised met.
+  EXPECT_EQ(capped.solution.primal.x[0], x0);
+  for (int j = 0; j < f.ocp.intervals(); ++j) {
+    EXPECT_EQ(capped.solution.primal.u[j], rti.qp().u(j)) << j;
+  }
+}
+
 TEST(RtiOcpSolver, AFailedSolveGoesToTheRescueAndSaysSo) {
   const test::OcpFixture f;
   int calls = 0;

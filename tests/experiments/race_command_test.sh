@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC (the RTI, the
 # default, and Ipopt) writes its files, completes the lap and keeps the footprint on the
-# track; bad input exits 2.
+# track; the LbNMPC races two laps on its own solves; bad input exits 2.
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
@@ -27,6 +27,15 @@ head -1 "$work/r/log.csv" | grep -q ",feedback_ms$" || fail "log lacks feedback_
 expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver ipopt --laps 1 --out "$work/i"
 grep -q '"max_track_violation_m": 0.0' "$work/i/summary.json" || fail "Ipopt left the track"
 grep -q '"solver": "ipopt"' "$work/i/summary.json" || fail "not Ipopt"
+
+# The LbNMPC (the shipped GP) on the RTI, two laps: every step its own, from the launch's
+# warm-up on. With a full first SQP step a lap-2 step reached a tail with s_dot -> 0 and
+# went to the Ipopt rescue (2026-12-14); nothing is rescued, backed up or failed now.
+expect 0 "race: indoor180, gp, rti, 2/2 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" \
+  --controller gp --gp "$root/models/gp/indoor180.json" --laps 2 --out "$work/g"
+for clean in '"rescues": 0' '"solver_failures": 0' '"backups": 0' '"max_track_violation_m": 0.0'; do
+  grep -q "$clean" "$work/g/summary.json" || fail "GP race not clean ($clean): $(cat "$work/g/summary.json")"
+done
 
 # Bad input: exit 2, one line.
 expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller physics --out "$work/x"
