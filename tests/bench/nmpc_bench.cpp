@@ -10,6 +10,7 @@
 #include <cmath>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
@@ -39,13 +40,22 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
     config.controller = "gp";
     config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
   }
-  kart::experiments::SolveTimeStatistics times;
+  kart::experiments::SolveTimeStatistics times, driving;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
         kart::experiments::runRace(track, kart::KartParams{}, config, 1, "");
     times = kart::experiments::solveTimeStatistics(outcome.log, config.nmpc.control_period_s);
+    // The same over the steps the NMPC drove (not the launch's warm-up solves).
+    std::vector<kart::experiments::RaceLogRow> after_launch;
+    for (const kart::experiments::RaceLogRow& row : outcome.log) {
+      if (row.source != kart::CommandSource::kLaunch) after_launch.push_back(row);
+    }
+    driving = kart::experiments::solveTimeStatistics(after_launch, config.nmpc.control_period_s);
     state.counters["laps"] = static_cast<double>(outcome.lap_times_s.size());
+    state.counters["rescues"] = outcome.rescues;
   }
+  state.counters["driving_mean_ms"] = driving.mean;
+  state.counters["driving_max_ms"] = driving.max;
   state.counters["solves"] = times.solves;
   state.counters["mean_ms"] = times.mean;
   state.counters["p50_ms"] = times.p50;
