@@ -175,16 +175,22 @@ TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
   EXPECT_EQ(result.status, SolveStatus::kSolved);
 }
 
+/// The LbNMPC's OCP on the shipped GP model (local GPs per node), on the fixture's track.
+struct GpOcpFixture {
+  test::OcpFixture f;
+  GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
+  SodGpModel sod{model};
+  SpatialDynamics dynamics{sod, f.track};
+  GpIntervalModels nodes{model, GpControllerSettings{}, f.ocp.intervals()};
+  Ocp ocp{OcpSettings{}, dynamics, f.reference, f.params, &nodes};
+};
+
 TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   // The LbNMPC's step: the OCP's preparation (the local GPs' neighbour update), then the
   // RTI's preparation and feedback, with the shipped model.
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
-  test::OcpFixture f;
-  const GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
-  const SodGpModel sod(model);
-  const SpatialDynamics dynamics(sod, f.track);
-  GpIntervalModels nodes(model, GpControllerSettings{}, f.ocp.intervals());
-  Ocp ocp(OcpSettings{}, dynamics, f.reference, f.params, &nodes);
+  GpOcpFixture g;
+  Ocp& ocp = g.ocp;
   const StateVector x0 = stateAt(9.0);
   ocp.prepare(ocp.coldStart(x0));
   RtiOcpSolver rti;
@@ -198,7 +204,7 @@ TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
-  EXPECT_GT(nodes.factorisations(), 0);
+  EXPECT_GT(g.nodes.factorisations(), 0);
 }
 
 TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
@@ -206,12 +212,8 @@ TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
   // RTI by reserve()): the run's first step, with every neighbour set new, allocates
   // nothing either.
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
-  test::OcpFixture f;
-  const GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
-  const SodGpModel sod(model);
-  const SpatialDynamics dynamics(sod, f.track);
-  GpIntervalModels nodes(model, GpControllerSettings{}, f.ocp.intervals());
-  Ocp ocp(OcpSettings{}, dynamics, f.reference, f.params, &nodes);
+  GpOcpFixture g;
+  Ocp& ocp = g.ocp;
   RtiOcpSolver rti;
   rti.reserve(ocp);
   const StateVector x0 = stateAt(9.0);
@@ -223,7 +225,7 @@ TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
-  EXPECT_EQ(nodes.factorisations(), 2 * ocp.intervals());  // every set new
+  EXPECT_EQ(g.nodes.factorisations(), 2 * ocp.intervals());  // every set new
 }
 
 TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
