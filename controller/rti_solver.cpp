@@ -91,7 +91,7 @@ struct RtiOcpSolver::Impl {
   /// The step from `point` to the QP's solution taken with an l1-merit line search; false
   /// if no step length decreases the merit. With `linearise_full`, the full step's trial is
   /// shot with sensitivities for the next linearisation (else rti.qp() stays the QP solved).
-  bool lineSearchStep(bool linearise_full = true);
+  bool lineSearchStep(bool linearise_full);
   /// x0 as the point's node 0 (a warm start's is the last plan's), with interval 0's defect
   /// shot again: the line search then compares points of the problem the QP solved.
   void embedInitialState(const StateVector& x0);

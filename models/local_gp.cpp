@@ -20,6 +20,9 @@ constexpr Eigen::Index kMaxInputs = 16;
 constexpr Eigen::Index kRowBlock = LocalGpWorkspace::kMeanRowBlock;
 using RowBlock = Eigen::Array<double, kRowBlock, 1>;
 
+/// A neighbour set's row count padded to whole blocks of kRowBlock (with zero weights).
+Eigen::Index paddedRows(int t_nn) { return (t_nn + kRowBlock - 1) / kRowBlock * kRowBlock; }
+
 /// Every row's squared distance to z, `out[a] = |points.row(a) - z|^2`, for points of `Dim`
 /// columns (-1: any; column-major): a block of kRowBlock rows (one AVX2 vector) at a time,
 /// with the sum over the columns unrolled when Dim is known, then the rows left one by one.
@@ -208,8 +211,7 @@ NearestNeighbourGp::~NearestNeighbourGp() = default;
 
 void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   const auto k = static_cast<std::size_t>(t_nn_);
-  const Eigen::Index padded = (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) /
-                              LocalGpWorkspace::kMeanRowBlock * LocalGpWorkspace::kMeanRowBlock;
+  const Eigen::Index padded = paddedRows(t_nn_);
   w.search_indices.assign(k, 0);
   w.search_distances.assign(k, 0.0);
   w.neighbours.reserve(k);
@@ -273,8 +275,7 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   // inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
   const double noise = hyper_.noise_std * hyper_.noise_std;
-  const Eigen::Index padded = (t_nn_ + LocalGpWorkspace::kMeanRowBlock - 1) /
-                              LocalGpWorkspace::kMeanRowBlock * LocalGpWorkspace::kMeanRowBlock;
+  const Eigen::Index padded = paddedRows(t_nn_);
   w.scaled_inputs.resize(padded, d);
   w.scaled_inputs.bottomRows(padded - t_nn_).setZero();
   w.weights.resize(padded);
