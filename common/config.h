@@ -10,8 +10,9 @@
 //     }
 //   };
 //
-// Supported field types: double, int, bool, std::string, std::vector<double>, and any struct
-// with its own `visit` (a nested mapping). A key absent from the YAML keeps its default.
+// Supported field types: double, int, bool, std::string, std::vector<double>, an enum with
+// names (common/enum_names.h; its word), and any struct with its own `visit` (a nested
+// mapping). A key absent from the YAML keeps its default.
 
 #include <yaml-cpp/yaml.h>
 
@@ -21,6 +22,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "common/input_error.h"
 
 namespace kart {
@@ -85,6 +87,13 @@ class YamlReader {
   void read(const YAML::Node& value, const std::string& key, std::string& field) const {
     field = scalar<std::string>(value, key, "a string");
   }
+  template <NamedEnum E>
+  void read(const YAML::Node& value, const std::string& key, E& field) const {
+    const std::string word = scalar<std::string>(value, key, "a word");
+    const std::optional<E> parsed = parseEnum<E>(word);
+    if (!parsed) fail(value, key, "must be " + enumNameList<E>() + ", not '" + word + "'");
+    field = *parsed;
+  }
   template <typename T>
   void read(const YAML::Node& value, const std::string& key, std::vector<T>& field) const {
     if (!value.IsSequence()) {
@@ -131,6 +140,10 @@ class YamlWriter {
   void write(int value) { out_ << value; }
   void write(bool value) { out_ << value; }
   void write(const std::string& value) { out_ << value; }
+  template <NamedEnum E>
+  void write(const E& value) {
+    out_ << std::string(enumName(value));
+  }
   template <typename T>
   void write(const std::vector<T>& value) {
     out_ << YAML::Flow << value;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "common/enum_names.h"
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
 #include "controller/nmpc.h"
@@ -21,6 +22,24 @@
 #include "tracks/reference_line.h"
 
 namespace kart {
+
+/// The prediction model an NMPC plans with.
+enum class ControllerKind {
+  kNominal,  ///< the nominal physics model of the kart file (NominalModel)
+  kGp,       ///< the LbNMPC: a GP model file (black box, or grey box on the nominal model)
+  /// The nominal model given the plant's own parameters (the simulator's mismatch applied
+  /// to the model too): the best the planar physics model can do, the yardstick of every
+  /// learned controller. Only a simulation knows its plant, so only races build it.
+  kInformed,
+};
+
+template <>
+struct EnumNames<ControllerKind> {
+  static constexpr std::pair<ControllerKind, std::string_view> values[] = {
+      {ControllerKind::kNominal, "nominal"},
+      {ControllerKind::kGp, "gp"},
+      {ControllerKind::kInformed, "informed"}};
+};
 
 /// The settings of one NMPC (a race config's and the kart node's `control` keys).
 struct ControllerSettings {

@@ -97,7 +97,7 @@ class FileChecker {
       loadTrack(c.track, options);
     }
     if (!c.kart.empty() && karts_.insert(c.kart).second) loadKartParams(c.kart);
-    if (c.collect_laps == 0 && c.race.controller == "gp" &&
+    if (c.collect_laps == 0 && c.race.controller == ControllerKind::kGp &&
         models_.insert(c.race.gp_model).second) {
       loadGpModel(c.race.gp_model);
     }

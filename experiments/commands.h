@@ -6,12 +6,32 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "common/enum_names.h"
+
 namespace kart::cli {
 
 /// Thrown by a subcommand to end `kart` with this exit status (after saying why).
 struct ExitCode {
   int code = 1;
 };
+
+/// Adds the option `name` that chooses one of E's words (common/enum_names.h) into `value`;
+/// any other word is refused with the list. The option's count() says whether it was given.
+template <NamedEnum E>
+CLI::Option* addEnumOption(CLI::App& command, const std::string& name, E& value,
+                           const std::string& doc) {
+  const std::string list = enumNameList<E>();
+  // The word becomes its value's number, which CLI11 reads into the enum.
+  CLI::Validator word(
+      [list](std::string& input) -> std::string {
+        const std::optional<E> parsed = parseEnum<E>(input);
+        if (!parsed) return "must be " + list + ", not '" + input + "'";
+        input = std::to_string(static_cast<int>(*parsed));
+        return "";
+      },
+      "{" + list + "}");
+  return command.add_option(name, value, doc)->transform(word);
+}
 
 /// `kart track info` and `kart track raceline`.
 void registerTrackCommands(CLI::App& app);

@@ -45,7 +45,7 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
   }
   const ExperimentConfig staged = withPlant(config);
   if (config.collect_laps > 0) {
-    if (config.race.controller != "gp") {
+    if (config.race.controller != ControllerKind::kGp) {
       throw InputError(source, 0, "race.controller",
                        "must be gp when collect_laps > 0: the race uses the model trained here");
     }

@@ -34,8 +34,8 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
   const SolveTimeStatistics times = solveTimeStatistics(o.log, config.nmpc.control_period_s);
   const bool crashed = o.sim_status != "running" || o.safe_stop;
   return {{"track", track.name()},
-          {"controller", config.controller},
-          {"gp_mode", config.controller == "gp" ? config.gp.mode : ""},
+          {"controller", enumName(config.controller)},
+          {"gp_mode", config.controller == ControllerKind::kGp ? config.gp.mode : ""},
           {"gp_prior", o.gp_prior},
           {"solver", config.solver},
           {"laps_requested", o.laps_requested},
@@ -129,11 +129,7 @@ void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateRtiSolverSettings(config.rti, source + " (rti)");
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
-  if (config.controller != "nominal" && config.controller != "gp") {
-    throw InputError(source, 0, "controller",
-                     "must be nominal or gp, not '" + config.controller + "'");
-  }
-  if (config.controller == "gp" && config.gp_model.empty()) {
+  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
   }
   validateGpControllerSettings(config.gp, source + " (gp)");
@@ -171,13 +167,15 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   const auto begin = std::chrono::steady_clock::now();
 
   std::optional<GpModelFile> gp;
-  if (config.controller == "gp") gp = loadGpModel(config.gp_model);
+  if (config.controller == ControllerKind::kGp) gp = loadGpModel(config.gp_model);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
-  RaceConfig lap_config = config;
-  auto lap = std::make_unique<ControllerStack>(track, raceline.line, params, lap_config,
-                                               gp ? &*gp : nullptr);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);
+  // The informed controller is the nominal one on the plant's own parameters.
+  const KartParams& model_params = config.controller == ControllerKind::kInformed ? plant : params;
+  RaceConfig lap_config = config;
+  auto lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
+                                               gp ? &*gp : nullptr);
   int earlier_failures = 0;  // of the controllers of earlier laps
   int lap_index = 0;         // laps done when the controller was last built
 
@@ -265,7 +263,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       hooks.before_lap(lap_index + 1, lap_config);
       validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
       earlier_failures += lap->controller().failures();
-      lap = std::make_unique<ControllerStack>(track, raceline.line, params, lap_config,
+      lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
                                               gp ? &*gp : nullptr);
       lap->controller().takeOver(step.command);
     }

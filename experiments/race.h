@@ -26,8 +26,9 @@ namespace kart::experiments {
 /// settings (ControllerSettings, whose keys sit at the top level of a race config) and the
 /// race's own.
 struct RaceConfig : ControllerSettings {
-  /// The prediction model: "nominal" (the physics model) or "gp" (the LbNMPC on gp_model).
-  std::string controller = "nominal";
+  /// The prediction model: the physics model, the LbNMPC on gp_model, or the physics model
+  /// given the plant's parameters (sim.mismatch).
+  ControllerKind controller = ControllerKind::kNominal;
   std::string gp_model;  ///< the kart-gp/1 model file of the gp controller
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
@@ -35,7 +36,9 @@ struct RaceConfig : ControllerSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("controller", controller, "prediction model: nominal or gp");
+    v("controller", controller,
+      "prediction model: nominal, gp (the LbNMPC on gp_model) or informed (the nominal model "
+      "given the plant's parameters)");
     v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
     ControllerSettings::visit(v);
     v("sim", sim, "");

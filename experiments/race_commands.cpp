@@ -14,8 +14,9 @@ namespace {
 
 struct RaceOptions {
   std::string track;
-  std::string controller;  ///< empty: the config's (nominal by default)
-  std::string solver;      ///< empty: the config's
+  ControllerKind controller = ControllerKind::kNominal;  ///< if given: overrides the config's
+  CLI::Option* controller_option = nullptr;
+  std::string solver;  ///< empty: the config's
   std::string gp;
   std::string gp_mode;
   int laps = 3;
@@ -36,20 +37,20 @@ void runRaceCommand(const RaceOptions& options) {
   if (!options.config.empty()) loadConfigFile(options.config, config);
   if (!options.mismatch.empty()) loadConfigFile(options.mismatch, config.sim.mismatch);
   // The command line overrides the config file.
-  if (!options.controller.empty()) config.controller = options.controller;
+  if (options.controller_option->count() > 0) config.controller = options.controller;
   if (!options.gp.empty()) config.gp_model = options.gp;
   if (!options.gp_mode.empty()) config.gp.mode = options.gp_mode;
   if (!options.solver.empty()) config.solver = options.solver;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
-  if (config.controller == "gp" && config.gp_model.empty()) {
+  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
   }
   experiments::validateRaceConfig(config, options.config.empty() ? "race options" : options.config);
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
-            << config.controller << ", " << config.solver << ", " << outcome.lap_times_s.size()
-            << "/" << options.laps << " laps";
+            << enumName(config.controller) << ", " << config.solver << ", "
+            << outcome.lap_times_s.size() << "/" << options.laps << " laps";
   for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
             << "; max track violation " << std::setprecision(3) << outcome.max_track_violation_m
@@ -66,10 +67,10 @@ void registerRaceCommands(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "race", "race laps with the NMPC in the simulator: DIR/log.csv, DIR/summary.json");
   command->add_option("--track", options->track, "track file")->required();
-  command
-      ->add_option("--controller", options->controller,
-                   "prediction model: nominal (physics) or gp (the LbNMPC; needs --gp)")
-      ->check(CLI::IsMember({"nominal", "gp"}));
+  options->controller_option = addEnumOption(
+      *command, "--controller", options->controller,
+      "prediction model: nominal (physics), gp (the LbNMPC; needs --gp) or informed (physics "
+      "given the plant's parameters: --mismatch applied to the model too)");
   command->add_option("--gp", options->gp, "GP model file (kart train --out) of --controller gp");
   command
       ->add_option("--gp-mode", options->gp_mode,

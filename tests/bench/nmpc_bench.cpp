@@ -37,7 +37,7 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
     config.rti.interval_model_defect_tolerance = *defect_tolerance;
   }
   if (gp) {
-    config.controller = "gp";
+    config.controller = kart::ControllerKind::kGp;
     config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
   }
   kart::experiments::SolveTimeStatistics times, driving;

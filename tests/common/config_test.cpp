@@ -17,7 +17,20 @@ struct Limits {
   }
 };
 
+enum class Shape { kRound, kSquare };
+
+}  // namespace
+
+template <>
+struct EnumNames<Shape> {
+  static constexpr std::pair<Shape, std::string_view> values[] = {{Shape::kRound, "round"},
+                                                                  {Shape::kSquare, "square"}};
+};
+
+namespace {
+
 struct Settings {
+  Shape shape = Shape::kRound;
   double gain = 0.5;
   int steps = 80;
   bool enabled = true;
@@ -26,6 +39,7 @@ struct Settings {
   Limits limits;
   template <class Visitor>
   void visit(Visitor& v) {
+    v("shape", shape, "round or square");
     v("gain", gain, "a gain [-]");
     v("steps", steps, "base steps");
     v("enabled", enabled, "");
@@ -58,14 +72,17 @@ TEST(Config, RoundTripsThroughYaml) {
   original.name = "flowing";
   original.limits.low = -7.5;
   original.enabled = false;
+  original.shape = Shape::kSquare;
   const std::string text = configToYaml(original);
   EXPECT_NE(text.find("# a gain [-]"), std::string::npos) << text;
+  EXPECT_NE(text.find("shape: square"), std::string::npos) << text;
   Settings again;
   readConfigText(text, "written.yaml", again);
   EXPECT_EQ(again.gain, 0.125);
   EXPECT_EQ(again.name, "flowing");
   EXPECT_EQ(again.limits.low, -7.5);
   EXPECT_FALSE(again.enabled);
+  EXPECT_EQ(again.shape, Shape::kSquare);
 }
 
 TEST(Config, RefusesUnknownKeyByName) {
@@ -81,6 +98,15 @@ TEST(Config, RefusesBadValues) {
   expectError("weights: 3\n", 1, "weights", "list of numbers");
   expectError("weights: [1, x]\n", 1, "weights[1]", "expected a number");
   expectError("limits: 3\n", 1, "limits", "expected a mapping");
+  expectError("gain: 1\nshape: oval\n", 2, "shape", "must be round or square, not 'oval'");
+  expectError("shape: [round]\n", 1, "shape", "expected a word");
+}
+
+TEST(EnumNames, NameParseAndList) {
+  EXPECT_EQ(enumName(Shape::kSquare), "square");
+  EXPECT_EQ(parseEnum<Shape>("round"), Shape::kRound);
+  EXPECT_FALSE(parseEnum<Shape>("Round").has_value());
+  EXPECT_EQ(enumNameList<Shape>(), "round or square");
 }
 
 TEST(Config, RefusesInvalidYamlAndNonMappings) {

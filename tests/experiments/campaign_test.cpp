@@ -76,7 +76,7 @@ TEST_F(CampaignTest, RunsAreTheCasesTimesTheSweepInOrder) {
     EXPECT_EQ(run.name, i < 4 ? "nominal" : "gp");
     const ExperimentConfig config = parse(run);
     EXPECT_EQ(config.laps, 2);
-    EXPECT_EQ(config.race.controller, i < 4 ? "nominal" : "gp");
+    EXPECT_EQ(config.race.controller, i < 4 ? ControllerKind::kNominal : ControllerKind::kGp);
     EXPECT_EQ(config.race.sim.sensors.seed, expected[i % 4].first);
     EXPECT_EQ(config.race.ocp.weights.torque_vectoring, expected[i % 4].second);
     EXPECT_TRUE(fs::path(config.track).is_absolute());

@@ -31,6 +31,41 @@ TEST(FootprintViolation, IsZeroInsideAndTheCornersExcessOutside) {
               1e-6);
 }
 
+/// The race logs' driven states and commands as one comparable table.
+std::vector<std::vector<double>> drivenRows(const RaceOutcome& outcome) {
+  std::vector<std::vector<double>> rows;
+  for (const RaceLogRow& r : outcome.log) {
+    rows.push_back({r.time, r.measured.x, r.measured.y, r.measured.vx, r.command.acc,
+                    r.command.steer, r.command.tv});
+  }
+  return rows;
+}
+
+TEST(InformedController, IsTheNominalOneWhenThePlantHasNoMismatch) {
+  const Track track = loadTrack(std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv");
+  const KartParams params;
+  RaceConfig config;
+  config.max_seconds_per_lap = 8.0;  // the first straight and corner are enough
+  config.sim.mismatch = sim::MismatchConfig{1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0};  // neutral
+  const RaceOutcome nominal = runRace(track, params, config, 1, "");
+  config.controller = ControllerKind::kInformed;
+  const RaceOutcome informed = runRace(track, params, config, 1, "");
+  ASSERT_GT(nominal.log.size(), 100u);
+  EXPECT_EQ(drivenRows(informed), drivenRows(nominal));
+
+  // With the plant's grip lowered, the informed model believes in less grip and drives
+  // otherwise, while the nominal one (which does not know) drives as before.
+  config.sim.mismatch.tyre_front_peak_scale = config.sim.mismatch.tyre_rear_peak_scale = 0.85;
+  const RaceOutcome told = runRace(track, params, config, 1, "");
+  config.controller = ControllerKind::kNominal;
+  const RaceOutcome untold = runRace(track, params, config, 1, "");
+  EXPECT_NE(drivenRows(told), drivenRows(untold));
+  double fastest_told = 0.0, fastest_untold = 0.0;
+  for (const RaceLogRow& r : told.log) fastest_told = std::max(fastest_told, r.measured.vx);
+  for (const RaceLogRow& r : untold.log) fastest_untold = std::max(fastest_untold, r.measured.vx);
+  EXPECT_LT(fastest_told, fastest_untold);  // it brakes earlier for the first corner
+}
+
 TEST(RaceConfig, RejectsAControlPeriodOffThePhysicsSteps) {
   RaceConfig config;
   config.nmpc.control_period_s = 0.0505;

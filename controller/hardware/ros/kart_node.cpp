@@ -50,8 +50,8 @@ struct NodeConfig {
   std::string mode = "drive";
   std::string track = "tracks/indoor180.csv";  ///< the track driven
   std::string kart;                            ///< kart parameter YAML; "": the built-in parameters
-  std::string controller = "nominal";          ///< "nominal" or "gp"
-  std::string gp_model;                        ///< the GP model file of the gp controller
+  ControllerKind controller = ControllerKind::kNominal;  ///< nominal or gp
+  std::string gp_model;                                  ///< the GP model file of the gp controller
   ControllerSettings control;
   MinCurvatureSettings raceline;
   SupervisorSettings supervisor;
@@ -129,7 +129,7 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
           RosVehicle& vehicle, SafetySupervisor& supervisor, DatasetRecorder& recorder,
           std::vector<std::string>& rows) {
   std::optional<GpModelFile> gp;
-  if (config.controller == "gp") gp = loadGpModel(config.gp_model);
+  if (config.controller == ControllerKind::kGp) gp = loadGpModel(config.gp_model);
   const ReferenceLine line = computeMinCurvatureLine(track, config.raceline).line;
   std::optional<double> first_accepted;  // ROS time
   ControllerStack::SolverWrapper inject;
@@ -147,8 +147,9 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
   SupervisedLoop loop(vehicle, stack.controller(), supervisor,
                       config.control.nmpc.control_period_s);
   const std::string scheduling = applyRealtimeSettings(config.realtime);
-  ROS_INFO("kart_node: %s controller on %s at %.0f Hz, %s", config.controller.c_str(),
-           track.name().c_str(), 1.0 / loop.period(), scheduling.c_str());
+  ROS_INFO("kart_node: %s controller on %s at %.0f Hz, %s",
+           std::string(enumName(config.controller)).c_str(), track.name().c_str(),
+           1.0 / loop.period(), scheduling.c_str());
   const double begin = vehicle.time();
   Command in_force;  // sent at the previous step
   while (goingOn(config, vehicle, begin)) {
@@ -191,10 +192,11 @@ int runNode(const NodeConfig& config, const std::string& source) {
   if (config.mode != "drive" && config.mode != "record") {
     throw InputError(source, 0, "mode", "must be drive or record, not '" + config.mode + "'");
   }
-  if (config.controller != "nominal" && config.controller != "gp") {
-    throw InputError(source, 0, "controller", "must be nominal or gp");
+  if (config.controller == ControllerKind::kInformed) {
+    throw InputError(source, 0, "controller",
+                     "must be nominal or gp: the real kart's parameters are not known");
   }
-  if (config.controller == "gp" && config.gp_model.empty()) {
+  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file");
   }
   validateSupervisorSettings(config.supervisor, source + " (supervisor)");
