@@ -41,7 +41,8 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
                           : nullptr),
       dynamics_(wholeModel(), track),
       ocp_(gp ? gpOcpSettings(settings.ocp, *gp, settings.gp) : settings.ocp, dynamics_, line_,
-           params, interval_models_.get()),
+           params, interval_models_.get(),
+           gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{}),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step

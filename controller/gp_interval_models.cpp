@@ -11,6 +11,8 @@ void validateGpControllerSettings(const GpControllerSettings& s, const std::stri
   if (s.mode != "nn" && s.mode != "sod") {
     throw InputError(source, 0, "mode", "must be nn or sod, not '" + s.mode + "'");
   }
+  requireNonNegative(s.cautious.weight, source, "cautious.weight");
+  requireNonNegative(s.cautious.noise_multiple, source, "cautious.noise_multiple");
   if (s.t_nn_dvy < 0) throw InputError(source, 0, "t_nn_dvy", "must be >= 0 (0: the file's)");
   if (s.t_nn_dyaw_rate < 0) {
     throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
@@ -36,6 +38,19 @@ OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
   return ocp;
 }
 
+UncertaintyPenalty gpUncertaintyPenalty(const GpModelFile& model,
+                                        const GpControllerSettings& settings) {
+  UncertaintyPenalty penalty;
+  penalty.weight = settings.cautious.weight;
+  const GpOutputModel* outputs[2] = {&model.dvy, &model.dyaw_rate};
+  for (int i = 0; i < 2; ++i) {
+    const double noise = outputs[i]->hyper.noise_std;
+    penalty.limit(i) = outputs[i]->data_std + settings.cautious.noise_multiple * noise;
+    penalty.scale(i) = noise;
+  }
+  return penalty;
+}
+
 /// The local GPs of one node: fixed neighbour sets between two selections.
 class GpIntervalModels::NodeModel final : public AccelerationModel {
  public:
@@ -50,6 +65,17 @@ class GpIntervalModels::NodeModel final : public AccelerationModel {
     return stackGpOutputs(a, b, g0, g1, jacobian);
   }
   std::string name() const override { return "gp-nn-node"; }
+  bool hasUncertainty() const override { return true; }
+  AccelerationOutput standardDeviation(const AccelerationInput& input,
+                                       AccelerationJacobian* jacobian) const override {
+    if (!dvy.ready() || !dyaw_rate.ready()) {
+      throw std::logic_error("GP interval model evaluated before its neighbours were selected");
+    }
+    Eigen::Matrix<double, 6, 1> g0, g1;
+    const double a = dvy.variance(input.data(), jacobian ? g0.data() : nullptr);
+    const double b = dyaw_rate.variance(input.data(), jacobian ? g1.data() : nullptr);
+    return stackGpStandardDeviations(a, b, g0, g1, jacobian);
+  }
 
   LocalGpWorkspace dvy, dyaw_rate;
 };

@@ -17,6 +17,22 @@
 
 namespace kart {
 
+/// The cautious LbNMPC's penalty on the GP's uncertainty along the plan (Ocp's
+/// UncertaintyPenalty): a soft bound on each output's posterior std at each node.
+struct CautiousSettings {
+  double weight = 1.0;  ///< [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC)
+  /// The std allowed free of cost: the model's data_std plus this many of its sigma_n (the
+  /// coverage measure's bound, docs/gp.md).
+  double noise_multiple = 2.0;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("weight", weight, "cost per metre of a std sigma_n above its bound [1/m]; 0: off (the paper's)");
+    v("noise_multiple", noise_multiple,
+      "the bound: the data's std plus this many sigma_n of the model [-]");
+  }
+};
+
 /// How the LbNMPC uses the GP model file.
 struct GpControllerSettings {
   std::string mode = "nn";  ///< "nn": local GPs per node; "sod": the SoD GP everywhere
@@ -28,6 +44,7 @@ struct GpControllerSettings {
   /// A step whose solve fails is planned with the nominal model instead (from the same warm
   /// start), rather than by replaying the last plan (NmpcController::setBackup).
   bool nominal_backup = true;
+  CautiousSettings cautious;  ///< the plan kept where the GP has data (ours)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -38,6 +55,7 @@ struct GpControllerSettings {
       "cap the OCP's vx_max at the fastest vx of the model's data (ours; false: the paper's)");
     v("nominal_backup", nominal_backup,
       "plan a step whose solve fails with the nominal model (ours; false: the paper's)");
+    v("cautious", cautious, "the plan kept where the GP's std is low (ours)");
   }
 };
 
@@ -48,6 +66,11 @@ double fastestDataSpeed(const GpModelFile& model);
 /// fastestDataSpeed(model) when settings.speed_within_data (and kept above vx_min).
 OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
                           const GpControllerSettings& settings);
+
+/// The uncertainty penalty the LbNMPC plans with: settings.cautious's weight, each output's
+/// bound its data_std plus noise_multiple times its sigma_n, in units of its sigma_n.
+UncertaintyPenalty gpUncertaintyPenalty(const GpModelFile& model,
+                                        const GpControllerSettings& settings);
 
 /// Throws InputError naming `source` and the field for settings that make no GP controller.
 void validateGpControllerSettings(const GpControllerSettings& settings, const std::string& source);

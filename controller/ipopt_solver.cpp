@@ -20,12 +20,8 @@ using Ipopt::Number;
 
 constexpr int kNodeSize = kStateSize + kInputSize;  // x_j then u_j
 constexpr int kRowsPerInterval = kStateSize + 1;    // continuity, then the track row
-/// The pairs of Ocp::kTimeStates below the diagonal.
-constexpr int kTimeCurvaturePairs = 6;
-constexpr std::pair<int, int> kTimeCurvaturePairIndex[kTimeCurvaturePairs] = {
-    {1, 0}, {2, 0}, {2, 1}, {3, 0}, {3, 1}, {3, 2}};
-constexpr std::pair<int, int> kTimeCurvatureOffDiagonal[kTimeCurvaturePairs] = {
-    {kVy, kVx}, {kEpsi, kVx}, {kEpsi, kVy}, {kEy, kVx}, {kEy, kVy}, {kEy, kEpsi}};
+/// Entries of a state block's lower triangle (the Gauss-Newton Hessian's per node).
+constexpr int kStateTriangle = kStateSize * (kStateSize + 1) / 2;
 
 /// The OCP as an Ipopt NLP (layout in ocp.h). Shooting results are cached per iterate.
 class OcpNlp final : public Ipopt::TNLP {
@@ -62,7 +58,7 @@ class OcpNlp final : public Ipopt::TNLP {
     m = constraints();
     nnz_jac_g = n_intervals_ * (kStateSize * kNodeSize + kStateSize + 2) + 2;
     nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3
-                               : n + n_intervals_ * kTimeCurvaturePairs;
+                               : n_intervals_ * (kStateTriangle + kInputSize) + kStateSize;
     index_style = C_STYLE;
     return true;
   }
@@ -132,19 +128,7 @@ class OcpNlp final : public Ipopt::TNLP {
   }
 
   bool eval_f(Index, const Number* z, bool, Number& value) override {
-    double total = 0.0;
-    for (int j = 0; j < n_intervals_; ++j) {
-      const Eigen::Map<const InputVector> u(z + inputIndex(j));
-      total += 0.5 * u.dot(weights_.cwiseProduct(u));
-      const Eigen::Map<const StateVector> x(z + stateIndex(j));
-      total += 0.5 * x.dot(state_weights_.cwiseProduct(x));
-    }
-    const Eigen::Map<const StateVector> x(z + stateIndex(n_intervals_));
-    const OcpWeights& w = ocp_.settings().weights;
-    total += 0.5 * (w.terminal_time * x(kTime) * x(kTime) +
-                    w.terminal_heading * std::pow(x(kEpsi) - terminal_heading_, 2) +
-                    w.terminal_offset * std::pow(x(kEy) - terminal_offset_, 2));
-    value = total;
+    value = ocp_.cost(s0_, trajectoryOf(z));
     return std::isfinite(value);
   }
 
@@ -211,46 +195,61 @@ class OcpNlp final : public Ipopt::TNLP {
     return true;
   }
 
-  bool eval_h(Index n, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
+  bool eval_h(Index, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index, Index* rows, Index* cols, Number* values) override {
     const int last = stateIndex(n_intervals_);
     const OcpWeights& w = ocp_.settings().weights;
     if (!exact_hessian_) {
-      // Gauss-Newton: the cost's (diagonal) Hessian, plus a small proximal term on every
-      // variable so that Ipopt's steps stay bounded along directions the cost does not see.
+      // Gauss-Newton: the cost's Hessian (diagonal, and the uncertainty penalty's J' J on
+      // the states), the curvature of each interval's time (the one Gauss-Newton must not
+      // drop: h / s_dot, convex in the speed and the source of the cost's pull on it), and
+      // a small proximal term on every variable so that Ipopt's steps stay bounded along
+      // directions the cost does not see. Per node: the states' lower triangle, then the
+      // inputs' diagonal; the last node's states' diagonal.
       if (values == nullptr) {
-        for (Index i = 0; i < n; ++i) rows[i] = cols[i] = i;
-        Index k = n;
+        Index k = 0;
         for (int j = 0; j < n_intervals_; ++j) {
-          for (const auto& [r, c] : kTimeCurvatureOffDiagonal) {
-            rows[k] = stateIndex(j) + r;
-            cols[k++] = stateIndex(j) + c;
+          for (int r = 0; r < kStateSize; ++r) {
+            for (int c = 0; c <= r; ++c) {
+              rows[k] = stateIndex(j) + r;
+              cols[k++] = stateIndex(j) + c;
+            }
           }
+          for (int i = 0; i < kInputSize; ++i) {
+            rows[k] = cols[k] = inputIndex(j) + i;
+            ++k;
+          }
+        }
+        for (int i = 0; i < kStateSize; ++i) {
+          rows[k] = cols[k] = last + i;
+          ++k;
         }
         return true;
       }
-      std::fill(values, values + n, regularisation_);
-      // The one curvature Gauss-Newton must not drop: that of the time each interval takes,
-      // h / s_dot, convex in the speed and the source of the cost's pull on it.
-      Index k = n;
+      Index k = 0;
       for (int j = 0; j < n_intervals_; ++j) {
-        const double multiplier = lambda[row(j) + kTime];
-        const Eigen::Matrix4d h =
-            ocp_.timeCurvature(s0_, j, Eigen::Map<const StateVector>(z + stateIndex(j)));
+        const Eigen::Map<const StateVector> x(z + stateIndex(j));
+        Eigen::Matrix<double, kStateSize, kStateSize> h =
+            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
+        h.diagonal() = obj_factor * state_weights_;
+        h.diagonal().array() += regularisation_;
+        const Eigen::Matrix4d time = lambda[row(j) + kTime] * ocp_.timeCurvature(s0_, j, x);
         for (int a = 0; a < 4; ++a) {
-          values[stateIndex(j) + Ocp::kTimeStates[a]] += multiplier * h(a, a);
+          for (int b = 0; b < 4; ++b) h(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
         }
-        for (const auto& [a, b] : kTimeCurvaturePairIndex) values[k++] = multiplier * h(a, b);
-      }
-      for (int j = 0; j < n_intervals_; ++j) {
-        for (int i = 0; i < kInputSize; ++i) values[inputIndex(j) + i] += obj_factor * weights_(i);
-        for (int i = 0; i < kStateSize; ++i) {
-          values[stateIndex(j) + i] += obj_factor * state_weights_(i);
+        Eigen::Matrix<double, kStateSize, kStateSize> penalty =
+            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
+        ocp_.addUncertaintyCurvature(j, x, penalty);
+        h += obj_factor * penalty;
+        for (int r = 0; r < kStateSize; ++r) {
+          for (int c = 0; c <= r; ++c) values[k++] = h(r, c);
         }
+        for (int i = 0; i < kInputSize; ++i) values[k++] = regularisation_ + obj_factor * weights_(i);
       }
-      values[last + kTime] += obj_factor * w.terminal_time;
-      values[last + kEpsi] += obj_factor * w.terminal_heading;
-      values[last + kEy] += obj_factor * w.terminal_offset;
+      for (int i = 0; i < kStateSize; ++i) values[k++] = regularisation_;
+      values[k - kStateSize + kTime] += obj_factor * w.terminal_time;
+      values[k - kStateSize + kEpsi] += obj_factor * w.terminal_heading;
+      values[k - kStateSize + kEy] += obj_factor * w.terminal_offset;
       return true;
     }
     int k = 0;
@@ -270,8 +269,13 @@ class OcpNlp final : public Ipopt::TNLP {
       return true;
     }
     for (int j = 0; j < n_intervals_; ++j) {
-      const Eigen::Matrix<double, kNodeSize, kNodeSize> h =
+      Eigen::Matrix<double, kNodeSize, kNodeSize> h =
           constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + row(j)));
+      // The uncertainty penalty's Gauss-Newton curvature (positive semidefinite).
+      Eigen::Matrix<double, kStateSize, kStateSize> penalty =
+          Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
+      ocp_.addUncertaintyCurvature(j, Eigen::Map<const StateVector>(z + stateIndex(j)), penalty);
+      h.topLeftCorner<kStateSize, kStateSize>() += obj_factor * penalty;
       for (int r = 0; r < kNodeSize; ++r) {
         for (int c = 0; c <= r; ++c) {
           double value = h(r, c);

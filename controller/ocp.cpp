@@ -59,13 +59,19 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
 }
 
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
-         const ReferenceLine& reference, const KartParams& params, IntervalModels* interval_models)
+         const ReferenceLine& reference, const KartParams& params, IntervalModels* interval_models,
+         const UncertaintyPenalty& penalty)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
       interval_models_(interval_models),
+      penalty_(penalty),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
+  if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
+      !penalty_.limit.allFinite()) {
+    throw std::invalid_argument("OCP: the uncertainty penalty needs weight >= 0 and scales > 0");
+  }
   offsets_.push_back(0.0);
   if (settings_.uniform_intervals > 0) {
     const double length = settings_.horizon_base_steps * settings_.base_step_m;
@@ -163,6 +169,43 @@ Eigen::Matrix4d Ocp::timeCurvature(double s0, int j, const StateVector& x) const
               2.0 * n * d_a * d_a.transpose() / (d * d * d));
 }
 
+const AccelerationModel& Ocp::intervalModel(int j) const {
+  return interval_models_ != nullptr ? interval_models_->intervalModel(j) : dynamics_.model();
+}
+
+bool Ocp::penalisesUncertainty() const {
+  return penalty_.weight > 0.0 && intervalModel(0).hasUncertainty();
+}
+
+Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
+                                         Eigen::Matrix<double, 2, kStateSize>* jacobian) const {
+  if (jacobian != nullptr) jacobian->setZero();
+  if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
+  AccelerationJacobian d_std;
+  const AccelerationOutput std =
+      intervalModel(j).standardDeviation(accelerationInputOf(x), jacobian ? &d_std : nullptr);
+  const double root = std::sqrt(penalty_.weight * lengths_[j]);
+  Eigen::Vector2d residual;
+  for (int i = 0; i < 2; ++i) {
+    const double excess = std(i) - penalty_.limit(i);
+    residual(i) = excess > 0.0 ? root * excess / penalty_.scale(i) : 0.0;
+    if (jacobian == nullptr || excess <= 0.0) continue;
+    // The model input is the state's [vx, vy, yaw_rate, acc_cmd, steer, tv].
+    for (int k = 0; k < 6; ++k) {
+      (*jacobian)(i, kAccelerationInputStates[k]) = root * d_std(i, k) / penalty_.scale(i);
+    }
+  }
+  return residual;
+}
+
+void Ocp::addUncertaintyCurvature(int j, const StateVector& x,
+                                  Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
+  if (j < 1 || j >= intervals() || !penalisesUncertainty()) return;
+  Eigen::Matrix<double, 2, kStateSize> jacobian;
+  uncertaintyResidual(j, x, &jacobian);
+  hessian.noalias() += jacobian.transpose() * jacobian;
+}
+
 InputVector Ocp::inputWeights() const {
   const OcpWeights& w = settings_.weights;
   InputVector weights;
@@ -190,6 +233,11 @@ double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
   for (int j = 0; j < intervals(); ++j) {
     total += 0.5 * trajectory.x[j].dot(state_weights.cwiseProduct(trajectory.x[j]));
   }
+  if (penalisesUncertainty()) {
+    for (int j = 1; j < intervals(); ++j) {
+      total += 0.5 * uncertaintyResidual(j, trajectory.x[j], nullptr).squaredNorm();
+    }
+  }
   const StateVector& x = trajectory.x.back();
   const auto [heading_ref, offset_ref] = terminalReference(s0);
   const OcpWeights& w = settings_.weights;
@@ -206,6 +254,13 @@ void Ocp::costGradient(double s0, const OcpTrajectory& trajectory, std::vector<S
   for (int j = 0; j < intervals(); ++j) {
     input[j] = weights.cwiseProduct(trajectory.u[j]);
     state[j] = state_weights.cwiseProduct(trajectory.x[j]);
+  }
+  if (penalisesUncertainty()) {
+    Eigen::Matrix<double, 2, kStateSize> jacobian;
+    for (int j = 1; j < intervals(); ++j) {
+      const Eigen::Vector2d residual = uncertaintyResidual(j, trajectory.x[j], &jacobian);
+      state[j].noalias() += jacobian.transpose() * residual;
+    }
   }
   const StateVector& x = trajectory.x.back();
   const auto [heading_ref, offset_ref] = terminalReference(s0);

@@ -154,6 +154,24 @@ class IntervalModels {
   virtual void prepare(const OcpTrajectory& guess) = 0;
 };
 
+/// The cautious LbNMPC's penalty on the model's uncertainty along the plan: it keeps the
+/// plan where the GP has data, as Hewing, Liniger and Zeilinger's cautious NMPC ("Cautious
+/// NMPC with Gaussian process dynamics for autonomous miniature race cars", ECC 2018) keeps
+/// it where the GP is certain. At every node j = 1..N-1, for each output i of interval j's
+/// model, the cost adds
+///   1/2 weight h_j (max(0, sigma_i(x_j) - limit_i) / scale_i)^2,
+/// sigma_i the posterior standard deviation of the latent function at the node's model
+/// input and h_j the interval's length [m]: a soft bound on the std, per metre of horizon.
+/// Gauss-Newton keeps the square of the hinge's Jacobian as its curvature. A model without
+/// uncertainty (the physics model) makes it zero.
+struct UncertaintyPenalty {
+  double weight = 0.0;  ///< [1/m]; 0: off (the paper's LbNMPC)
+  /// The std each output may have free of cost, in the output's unit.
+  AccelerationOutput limit = AccelerationOutput::Zero();
+  /// The std's unit of cost per output (e.g. its GP's sigma_n), > 0.
+  AccelerationOutput scale = AccelerationOutput::Ones();
+};
+
 /// Lower and upper bounds of one vector.
 template <int Size>
 struct Box {
@@ -165,9 +183,12 @@ class Ocp {
  public:
   /// Holds references to `dynamics` and `reference` (which must outlive it). With
   /// `interval_models` (which must outlive it too) interval j is shot with
-  /// interval_models->intervalModel(j) instead of dynamics.model().
+  /// interval_models->intervalModel(j) instead of dynamics.model(). `penalty`: the cost on
+  /// the models' uncertainty (none by default). Throws std::invalid_argument for a penalty
+  /// with a negative weight or a non-positive scale.
   Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
-      const KartParams& params, IntervalModels* interval_models = nullptr);
+      const KartParams& params, IntervalModels* interval_models = nullptr,
+      const UncertaintyPenalty& penalty = {});
 
   const OcpSettings& settings() const { return settings_; }
   const SpatialDynamics& dynamics() const { return dynamics_; }
@@ -175,6 +196,12 @@ class Ocp {
   const Track& track() const { return dynamics_.track(); }
   /// The per-interval models, or nullptr when every interval uses dynamics().model().
   IntervalModels* intervalModels() const { return interval_models_; }
+  /// The model interval j is shot with.
+  const AccelerationModel& intervalModel(int j) const;
+  const UncertaintyPenalty& uncertaintyPenalty() const { return penalty_; }
+  /// Whether the cost has the uncertainty penalty: a weight, and models that have an
+  /// uncertainty.
+  bool penalisesUncertainty() const;
 
   /// Adapts the OCP to `guess`, the initial guess of the coming solve (the previous plan
   /// shifted, or the cold start): the integration steps to its speeds (see
@@ -234,7 +261,16 @@ class Ocp {
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
   /// The stage cost's diagonal Hessian on the state (nodes 0..N-1), in StateVector order.
+  /// (The uncertainty penalty's curvature comes on top: addUncertaintyCurvature.)
   StateVector stateWeights() const;
+  /// The uncertainty penalty's residual at node j (1 <= j < N; zero otherwise and without
+  /// the penalty), the cost being 1/2 |r|^2, with dr/dx_j into `jacobian` if non-null.
+  Eigen::Vector2d uncertaintyResidual(int j, const StateVector& x,
+                                      Eigen::Matrix<double, 2, kStateSize>* jacobian) const;
+  /// Adds the uncertainty penalty's Gauss-Newton curvature J' J at node j's state x to
+  /// `hessian` (the node's state block).
+  void addUncertaintyCurvature(int j, const StateVector& x,
+                               Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const;
   /// The terminal references (e_psi_ref, e_y_ref) at the end of a horizon from s0.
   std::pair<double, double> terminalReference(double s0) const;
 
@@ -260,6 +296,7 @@ class Ocp {
   const SpatialDynamics& dynamics_;
   const ReferenceLine& reference_;
   IntervalModels* interval_models_;
+  UncertaintyPenalty penalty_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;

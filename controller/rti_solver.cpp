@@ -164,6 +164,7 @@ bool RtiOcpSolver::Impl::linearise() {
         stage.q_xx(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
       }
     }
+    o.addUncertaintyCurvature(j, x, stage.q_xx);
     stage.r_uu.setZero();
     stage.r_uu.diagonal() = input_weights.array() + rho;
     stage.s_ux.setZero();

@@ -37,6 +37,18 @@ class AccelerationModel {
                                       AccelerationJacobian* jacobian = nullptr) const = 0;
   /// A short name for logs ("nominal", "gp", ...).
   virtual std::string name() const = 0;
+  /// Whether standardDeviation() answers: a learned model's posterior, which a physics
+  /// model does not have.
+  virtual bool hasUncertainty() const { return false; }
+  /// The posterior standard deviations of the two outputs' latent functions (without the
+  /// noise) at `input`, in the outputs' units; with `jacobian` non-null also their
+  /// derivatives (rows). Zero for a model without uncertainty.
+  virtual AccelerationOutput standardDeviation(const AccelerationInput& input,
+                                               AccelerationJacobian* jacobian = nullptr) const {
+    if (jacobian != nullptr) jacobian->setZero();
+    static_cast<void>(input);
+    return AccelerationOutput::Zero();
+  }
 };
 
 }  // namespace kart

@@ -85,9 +85,20 @@ double GaussianProcess::mean(const Eigen::VectorXd& x, Eigen::VectorXd* gradient
   return output_mean_ + weights.sum();
 }
 
-double GaussianProcess::variance(const Eigen::VectorXd& x) const {
-  const Eigen::VectorXd v = cholesky_.matrixL().solve(kernelVector(x));
-  return std::max(0.0, hyper_.signal_std * hyper_.signal_std - v.squaredNorm());
+double GaussianProcess::variance(const Eigen::VectorXd& x, Eigen::VectorXd* gradient) const {
+  const Eigen::VectorXd k = kernelVector(x);
+  const Eigen::VectorXd v = cholesky_.matrixL().solve(k);
+  const double variance = hyper_.signal_std * hyper_.signal_std - v.squaredNorm();
+  if (gradient != nullptr) {
+    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx, w = K^-1 k, dk_a/dx = -k_a (x - X_a) / l^2:
+    // with t_a = w_a k_a, 2 (sum_a t_a z - Z^T t) / l as in mean().
+    const Eigen::VectorXd terms = cholesky_.matrixU().solve(v).cwiseProduct(k);
+    const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
+    *gradient = 2.0 * (terms.sum() * z - scaled_inputs_.transpose() * terms)
+                          .cwiseProduct(inverse_lengthscales_);
+    if (variance <= 0.0) gradient->setZero();
+  }
+  return std::max(0.0, variance);
 }
 
 std::vector<int> selectSubsetOfData(const Eigen::MatrixXd& inputs,

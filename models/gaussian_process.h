@@ -35,8 +35,9 @@ class GaussianProcess {
 
   /// The posterior mean at x; with `gradient` non-null also d mean / d x.
   double mean(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
-  /// The posterior variance of the latent function at x (without the noise), >= 0.
-  double variance(const Eigen::VectorXd& x) const;
+  /// The posterior variance of the latent function at x (without the noise), >= 0; with
+  /// `gradient` non-null also d variance / d x.
+  double variance(const Eigen::VectorXd& x, Eigen::VectorXd* gradient = nullptr) const;
   /// The kernel vector k(X, x).
   Eigen::VectorXd kernelVector(const Eigen::VectorXd& x) const;
 

@@ -42,6 +42,9 @@ GpOutputModel readOutput(const JsonFieldReader& r, const nlohmann::json& node,
     r.fail(field("t_nn"), "must be a whole number >= 1");
   }
   out.t_nn = t_nn.get<int>();
+  out.data_std = node.contains("data_std")
+                     ? r.number(node.at("data_std"), field("data_std"), true)
+                     : out.hyper.noise_std;
   // The stored alpha must be the SoD set's: recompute and compare.
   const GaussianProcess gp(out.sod_inputs, out.sod_targets, out.hyper, out.output_mean);
   const double scale = std::max(1.0, gp.alpha().cwiseAbs().maxCoeff());
@@ -69,7 +72,8 @@ nlohmann::json outputJson(const GpOutputModel& o) {
           {"sod_inputs", inputs},
           {"sod_targets", list(o.sod_targets)},
           {"alpha", list(o.alpha)},
-          {"t_nn", o.t_nn}};
+          {"t_nn", o.t_nn},
+          {"data_std", o.data_std}};
 }
 
 }  // namespace
@@ -85,14 +89,43 @@ AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate,
   return {dvy, dyaw_rate};
 }
 
+AccelerationOutput stackGpStandardDeviations(
+    double dvy_variance, double dyaw_rate_variance,
+    const Eigen::Ref<const Eigen::VectorXd>& dvy_variance_gradient,
+    const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_variance_gradient,
+    AccelerationJacobian* jacobian) {
+  const AccelerationOutput deviation(std::sqrt(dvy_variance), std::sqrt(dyaw_rate_variance));
+  if (jacobian != nullptr) {
+    jacobian->setZero();
+    if (deviation(0) > 0.0) jacobian->row(0) = dvy_variance_gradient / (2.0 * deviation(0));
+    if (deviation(1) > 0.0) {
+      jacobian->row(1) = dyaw_rate_variance_gradient / (2.0 * deviation(1));
+    }
+  }
+  return deviation;
+}
+
 GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
-                                const SeArdHyperparameters& hyper, double output_mean, int t_nn) {
+                                const SeArdHyperparameters& hyper, double output_mean, int t_nn,
+                                const Eigen::MatrixXd* data) {
   GpOutputModel out;
   out.hyper = hyper;
   out.output_mean = output_mean;
   out.t_nn = t_nn;
   const GaussianProcess gp(sod_inputs, sod_targets, hyper, output_mean);
   out.alpha = gp.alpha();
+  out.data_std = hyper.noise_std;
+  if (data != nullptr && data->rows() > 0) {
+    // At most kDataStdPoints of the data, evenly spread.
+    constexpr Eigen::Index kDataStdPoints = 2000;
+    const Eigen::Index stride = (data->rows() + kDataStdPoints - 1) / kDataStdPoints;
+    double sum = 0.0;
+    Eigen::Index count = 0;
+    for (Eigen::Index i = 0; i < data->rows(); i += stride, ++count) {
+      sum += std::sqrt(gp.variance(data->row(i).transpose()));
+    }
+    out.data_std = sum / static_cast<double>(count);
+  }
   out.sod_inputs = std::move(sod_inputs);
   out.sod_targets = std::move(sod_targets);
   return out;
@@ -111,7 +144,7 @@ GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::Vecto
     sod_targets(static_cast<Eigen::Index>(i)) = targets(kept[i]);
   }
   return makeGpOutputModel(std::move(sod_inputs), std::move(sod_targets), fit.hyper,
-                           fit.output_mean, t_nn);
+                           fit.output_mean, t_nn, &inputs);
 }
 
 GpModelFile loadGpModel(const std::string& path) {
@@ -178,9 +211,13 @@ AccelerationOutput SodGpModel::evaluate(const AccelerationInput& input,
   return stackGpOutputs(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
-AccelerationOutput SodGpModel::standardDeviation(const AccelerationInput& input) const {
+AccelerationOutput SodGpModel::standardDeviation(const AccelerationInput& input,
+                                                 AccelerationJacobian* jacobian) const {
   const Eigen::VectorXd x = input;
-  return {std::sqrt(dvy_.variance(x)), std::sqrt(dyaw_rate_.variance(x))};
+  Eigen::VectorXd g0, g1;
+  const double dvy = dvy_.variance(x, jacobian ? &g0 : nullptr);
+  const double dyaw_rate = dyaw_rate_.variance(x, jacobian ? &g1 : nullptr);
+  return stackGpStandardDeviations(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 NearestNeighbourGpModel::NearestNeighbourGpModel(const GpModelFile& m)
@@ -199,11 +236,13 @@ AccelerationOutput NearestNeighbourGpModel::evaluate(const AccelerationInput& in
 }
 
 AccelerationOutput NearestNeighbourGpModel::standardDeviation(
-    const AccelerationInput& input) const {
+    const AccelerationInput& input, AccelerationJacobian* jacobian) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   const Eigen::VectorXd x = input;
-  return {std::sqrt(dvy_.variance(x, dvy_workspace_)),
-          std::sqrt(dyaw_rate_.variance(x, dyaw_rate_workspace_))};
+  Eigen::VectorXd g0, g1;
+  const double dvy = dvy_.variance(x, dvy_workspace_, jacobian ? &g0 : nullptr);
+  const double dyaw_rate = dyaw_rate_.variance(x, dyaw_rate_workspace_, jacobian ? &g1 : nullptr);
+  return stackGpStandardDeviations(dvy, dyaw_rate, g0, g1, jacobian);
 }
 
 }  // namespace kart

@@ -9,7 +9,7 @@
 //   (with "prior": "nominal" the outputs are added to the nominal model's accelerations)
 //   GP = {"kernel": "se-ard", "lengthscales": [6], "signal_std": s, "noise_std": n,
 //         "output_mean": m, "sod_inputs": [[6], ...], "sod_targets": [...],
-//         "alpha": [...], "t_nn": k}
+//         "alpha": [...], "t_nn": k, "data_std": d (optional)}
 
 #include <memory>
 #include <mutex>
@@ -30,6 +30,11 @@ struct GpOutputModel {
   Eigen::VectorXd sod_targets;
   Eigen::VectorXd alpha;  ///< (K + n^2 I)^-1 (y - m) on the SoD set
   int t_nn = 30;          ///< neighbours of the local GP
+  /// The SoD GP's mean posterior std (latent, without the noise) over the data it was
+  /// trained on, in the output's unit: how certain the model is where it has data. Files
+  /// without it (key "data_std") take noise_std, which bounds the std at every point SoD
+  /// left out at its default threshold.
+  double data_std = 0.0;
 };
 
 /// What the GPs' outputs are added to: "zero" (the paper's black box: the GPs are the
@@ -55,9 +60,19 @@ AccelerationOutput stackGpOutputs(double dvy, double dyaw_rate,
                                   const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_gradient,
                                   AccelerationJacobian* jacobian);
 
-/// Makes the stored model of an output from its SoD set (alpha computed here).
+/// The two outputs' standard deviations from their variances, and with `jacobian` non-null
+/// their gradients from the variances' (d std = d variance / (2 std), 0 where std is 0).
+AccelerationOutput stackGpStandardDeviations(
+    double dvy_variance, double dyaw_rate_variance,
+    const Eigen::Ref<const Eigen::VectorXd>& dvy_variance_gradient,
+    const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_variance_gradient,
+    AccelerationJacobian* jacobian);
+
+/// Makes the stored model of an output from its SoD set (alpha computed here), with
+/// data_std over `data` (the inputs it was trained on; null: noise_std).
 GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_targets,
-                                const SeArdHyperparameters& hyper, double output_mean, int t_nn);
+                                const SeArdHyperparameters& hyper, double output_mean, int t_nn,
+                                const Eigen::MatrixXd* data = nullptr);
 
 /// One output's whole offline pipeline: hyperparameters by marginal likelihood on
 /// (inputs, targets), the Subset of Data at `sod_threshold` sigma_n^2, the stored model.
@@ -85,8 +100,9 @@ class SodGpModel final : public AccelerationModel {
   AccelerationOutput evaluate(const AccelerationInput& input,
                               AccelerationJacobian* jacobian = nullptr) const override;
   std::string name() const override { return "gp-sod"; }
-  /// Posterior standard deviations (latent, without noise) of both outputs.
-  AccelerationOutput standardDeviation(const AccelerationInput& input) const;
+  bool hasUncertainty() const override { return true; }
+  AccelerationOutput standardDeviation(const AccelerationInput& input,
+                                       AccelerationJacobian* jacobian = nullptr) const override;
 
  private:
   GaussianProcess dvy_, dyaw_rate_;
@@ -101,8 +117,9 @@ class NearestNeighbourGpModel final : public AccelerationModel {
   AccelerationOutput evaluate(const AccelerationInput& input,
                               AccelerationJacobian* jacobian = nullptr) const override;
   std::string name() const override { return "gp-nn"; }
-  /// Posterior standard deviations (latent, without noise) of both outputs.
-  AccelerationOutput standardDeviation(const AccelerationInput& input) const;
+  bool hasUncertainty() const override { return true; }
+  AccelerationOutput standardDeviation(const AccelerationInput& input,
+                                       AccelerationJacobian* jacobian = nullptr) const override;
 
  private:
   NearestNeighbourGp dvy_, dyaw_rate_;

@@ -28,6 +28,12 @@ class GreyBoxModel final : public AccelerationModel {
     return sum;
   }
   std::string name() const override { return prior_.name() + "+" + residual_.name(); }
+  /// The residual's uncertainty: the prior is taken as exact.
+  bool hasUncertainty() const override { return residual_.hasUncertainty(); }
+  AccelerationOutput standardDeviation(const AccelerationInput& input,
+                                       AccelerationJacobian* jacobian = nullptr) const override {
+    return residual_.standardDeviation(input, jacobian);
+  }
 
  private:
   const AccelerationModel& prior_;

@@ -165,6 +165,40 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
   }
 }
 
+double LocalGpWorkspace::variance(const double* x, double* gradient) const {
+  if (!ready()) throw std::logic_error("local GP: variance before a selection");
+  const auto n = static_cast<Eigen::Index>(neighbours.size());
+  const Eigen::Index d = scaled_inputs.cols();
+  double z[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
+  auto k = kernel_terms.head(n);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    double squared = 0.0;
+    for (Eigen::Index i = 0; i < d; ++i) {
+      const double delta = scaled_inputs(a, i) - z[i];
+      squared += delta * delta;
+    }
+    k(a) = signal_variance * std::exp(-0.5 * squared);
+  }
+  auto v = solved.head(n);
+  v = k;
+  cholesky.triangularView<Eigen::Lower>().solveInPlace(v);  // L v = k
+  const double variance = signal_variance - v.squaredNorm();
+  if (gradient != nullptr) {
+    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k and dk_a/dz_i =
+    // k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i.
+    cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(v);  // w
+    v.array() *= k.array();
+    const double total = v.sum();
+    for (Eigen::Index i = 0; i < d; ++i) {
+      gradient[i] = variance > 0.0 ? 2.0 * (total * z[i] - scaled_inputs.col(i).head(n).dot(v)) *
+                                         inverse_lengthscales(i)
+                                   : 0.0;
+    }
+  }
+  return std::max(0.0, variance);
+}
+
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
                                        SeArdHyperparameters hyper, double output_mean, int t_nn,
                                        NeighbourSearch search)
@@ -223,6 +257,8 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   w.weights.setZero(padded);
   w.terms.setZero(padded);
   w.cholesky.setZero(t_nn_, t_nn_);
+  w.kernel_terms.setZero(t_nn_);
+  w.solved.setZero(t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
 }
 
@@ -282,8 +318,11 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   w.weights.tail(padded - t_nn_).setZero();
   w.terms.resize(padded);
   w.cholesky.resize(t_nn_, t_nn_);
+  w.kernel_terms.resize(t_nn_);
+  w.solved.resize(t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
+  w.signal_variance = signal;
   for (int a = 0; a < t_nn_; ++a) {
     w.scaled_inputs.row(a) = scaled_inputs_.row(w.neighbours[a]);
     w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
@@ -322,16 +361,11 @@ double NearestNeighbourGp::mean(const Eigen::VectorXd& x, LocalGpWorkspace& work
   return workspace.mean(x.data(), gradient != nullptr ? gradient->data() : nullptr);
 }
 
-double NearestNeighbourGp::variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const {
+double NearestNeighbourGp::variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace,
+                                    Eigen::VectorXd* gradient) const {
   select(x, workspace);
-  const double signal = hyper_.signal_std * hyper_.signal_std;
-  Eigen::VectorXd k(t_nn_);
-  const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
-  for (int a = 0; a < t_nn_; ++a) {
-    k(a) = scaledKernel(signal, workspace.scaled_inputs.row(a).transpose(), z);
-  }
-  workspace.cholesky.triangularView<Eigen::Lower>().solveInPlace(k);
-  return std::max(0.0, signal - k.squaredNorm());
+  if (gradient != nullptr) gradient->resize(x.size());
+  return workspace.variance(x.data(), gradient != nullptr ? gradient->data() : nullptr);
 }
 
 }  // namespace kart

@@ -20,6 +20,9 @@ struct LocalGpWorkspace {
   /// The local GP's posterior mean at x (the model's input size), with d mean / dx into
   /// `gradient` if non-null. Requires a selection (ready()).
   double mean(const double* x, double* gradient = nullptr) const;
+  /// The local GP's posterior variance of the latent function at x (without the noise),
+  /// >= 0, with d variance / dx into `gradient` if non-null. Requires a selection.
+  double variance(const double* x, double* gradient = nullptr) const;
   /// Whether a neighbour set has been selected and factorised.
   bool ready() const { return !neighbours.empty(); }
 
@@ -36,6 +39,7 @@ struct LocalGpWorkspace {
   Eigen::VectorXd weights;
   Eigen::VectorXd inverse_lengthscales;
   double output_mean = 0.0;
+  double signal_variance = 0.0;  ///< s^2
   Eigen::MatrixXd cholesky;  ///< lower factor of K + sigma_n^2 I on the set (for variances)
   long factorisations = 0;   ///< how often a new set was factorised
   std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
@@ -43,6 +47,7 @@ struct LocalGpWorkspace {
   Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
   std::vector<Eigen::Index> order;  ///< its candidates' indices, partially ordered
   mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per row
+  mutable Eigen::VectorXd kernel_terms, solved;  ///< scratch of variance(): k, then L^-1 k
 };
 
 /// How a local GP finds a query's nearest points.
@@ -66,8 +71,9 @@ class NearestNeighbourGp {
   /// The local posterior mean at x (and d mean / dx for the neighbour set found at x).
   double mean(const Eigen::VectorXd& x, LocalGpWorkspace& workspace,
               Eigen::VectorXd* gradient = nullptr) const;
-  /// The local posterior variance at x.
-  double variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace) const;
+  /// The local posterior variance at x (and d variance / dx for the set found at x).
+  double variance(const Eigen::VectorXd& x, LocalGpWorkspace& workspace,
+                  Eigen::VectorXd* gradient = nullptr) const;
 
   /// Finds x's neighbours and makes the workspace's GP the one on them (factorised only if
   /// the set changed). Returns whether it changed. The LbNMPC selects each node's set this

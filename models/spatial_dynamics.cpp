@@ -5,9 +5,6 @@
 namespace kart {
 namespace {
 
-/// Where each model input sits in the state.
-constexpr int kInputInState[6] = {kVx, kVy, kYawRate, kAcc, kSteer, kTv};
-
 /// The kinematic terms of dx/ds at one point that derivative() and derivativeAlong() share.
 struct Kinematics {
   Kinematics(double curvature, const StateVector& x, const InputVector& u,
@@ -33,7 +30,7 @@ struct Kinematics {
 
 AccelerationInput accelerationInputOf(const StateVector& x) {
   AccelerationInput input;
-  for (int i = 0; i < 6; ++i) input(i) = x(kInputInState[i]);
+  for (int i = 0; i < 6; ++i) input(i) = x(kAccelerationInputStates[i]);
   return input;
 }
 
@@ -83,8 +80,8 @@ StateVector SpatialDynamics::derivative(const ArcPoint& p, const StateVector& x,
   InputJacobian f_u = InputJacobian::Zero();
   f_x(kVx, kAcc) = 1.0;
   for (int i = 0; i < 6; ++i) {
-    f_x(kVy, kInputInState[i]) = a_jacobian(0, i);
-    f_x(kYawRate, kInputInState[i]) = a_jacobian(1, i);
+    f_x(kVy, kAccelerationInputStates[i]) = a_jacobian(0, i);
+    f_x(kYawRate, kAccelerationInputStates[i]) = a_jacobian(1, i);
   }
   f_x.row(kEpsi) = -kappa * ds_dot;
   f_x(kEpsi, kYawRate) += 1.0;
@@ -124,8 +121,8 @@ StateVector SpatialDynamics::derivativeAlong(const ArcPoint& p, const StateVecto
   Column vy_rate = a_jacobian(0, 0) * z.col(kVx);
   Column yaw_rate_rate = a_jacobian(1, 0) * z.col(kVx);
   for (int i = 1; i < 6; ++i) {
-    vy_rate += a_jacobian(0, i) * z.col(kInputInState[i]);
-    yaw_rate_rate += a_jacobian(1, i) * z.col(kInputInState[i]);
+    vy_rate += a_jacobian(0, i) * z.col(kAccelerationInputStates[i]);
+    yaw_rate_rate += a_jacobian(1, i) * z.col(kAccelerationInputStates[i]);
   }
   k.col(kVy) = ds_dt * vy_rate;
   k.col(kYawRate) = ds_dt * yaw_rate_rate;

@@ -44,6 +44,9 @@ enum InputIndex : int {
   kSlack = 3,   ///< eta: slack of the track constraint [m]
 };
 
+/// Where each model input (AccelerationInputIndex order) sits in the state.
+inline constexpr int kAccelerationInputStates[6] = {kVx, kVy, kYawRate, kAcc, kSteer, kTv};
+
 /// The model input of a state: [vx, vy, yaw_rate, acc_cmd, steer, tv].
 AccelerationInput accelerationInputOf(const StateVector& x);
 

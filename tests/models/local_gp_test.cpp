@@ -46,7 +46,9 @@ TEST(NearestNeighbourGp, WithEveryPointItIsTheFullGp) {
     Eigen::VectorXd g_full, g_local;
     EXPECT_NEAR(local.mean(x, workspace, &g_local), full.mean(x, &g_full), 1e-9);
     EXPECT_TRUE(test::compareMatrices(g_local, g_full, 1e-9));
-    EXPECT_NEAR(local.variance(x, workspace), full.variance(x), 1e-9);
+    Eigen::VectorXd v_full, v_local;
+    EXPECT_NEAR(local.variance(x, workspace, &v_local), full.variance(x, &v_full), 1e-9);
+    EXPECT_TRUE(test::compareMatrices(v_local, v_full, 1e-9));
   }
   EXPECT_EQ(workspace.factorisations, 1);  // one neighbour set: factorised once
 }
@@ -196,6 +198,38 @@ TEST(NearestNeighbourGp, MeanJacobianMatchesFiniteDifferences) {
   EXPECT_EQ(workspace.factorisations, 1);
   EXPECT_TRUE(
       test::compareMatrices(gradient.transpose(), numeric, test::kFiniteDifferenceTolerance));
+}
+
+TEST(NearestNeighbourGp, VarianceGradientMatchesFiniteDifferences) {
+  // Near the data (small variance) and between them (large), where the cautious NMPC's
+  // penalty acts.
+  const Data d = sample(200, 3);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 50);
+  const GaussianProcess full(d.x, d.y, hyper(), 0.0);
+  for (const double scale : {0.2, 1.0, 2.5}) {
+    LocalGpWorkspace workspace;
+    const Eigen::VectorXd x =
+        scale * (Eigen::VectorXd(6) << 0.3, -0.2, 0.5, 0.1, -0.4, 0.2).finished();
+    Eigen::VectorXd gradient, full_gradient;
+    const double variance = local.variance(x, workspace, &gradient);
+    EXPECT_GT(variance, 0.0);
+    const Eigen::MatrixXd numeric = centralDifferenceJacobian(
+        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+          return Eigen::VectorXd::Constant(1, local.variance(z, workspace));
+        },
+        x);
+    EXPECT_EQ(workspace.factorisations, 1);
+    EXPECT_TRUE(
+        test::compareMatrices(gradient.transpose(), numeric, test::kFiniteDifferenceTolerance));
+    full.variance(x, &full_gradient);
+    const Eigen::MatrixXd full_numeric = centralDifferenceJacobian(
+        [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+          return Eigen::VectorXd::Constant(1, full.variance(z));
+        },
+        x);
+    EXPECT_TRUE(test::compareMatrices(full_gradient.transpose(), full_numeric,
+                                      test::kFiniteDifferenceTolerance));
+  }
 }
 
 }  // namespace
