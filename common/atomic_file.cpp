@@ -36,4 +36,10 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
   }
 }
 
+void copyFileAtomically(const std::string& from, const std::string& to) {
+  std::ifstream in(from, std::ios::binary);
+  if (!in) throw InputError(from, 0, "", "cannot open file");
+  writeFileAtomically(to, [&in](std::ostream& out) { out << in.rdbuf(); });
+}
+
 }  // namespace kart

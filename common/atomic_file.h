@@ -14,4 +14,8 @@ namespace kart {
 /// be written (the temporary file is removed).
 void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+/// Copies the file `from` to `to` atomically (as writeFileAtomically). Throws InputError
+/// if `from` cannot be read.
+void copyFileAtomically(const std::string& from, const std::string& to);
+
 }  // namespace kart

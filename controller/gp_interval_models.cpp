@@ -12,6 +12,7 @@ void validateGpControllerSettings(const GpControllerSettings& s, const std::stri
     throw InputError(source, 0, "mode", "must be nn or sod, not '" + s.mode + "'");
   }
   requireNonNegative(s.cautious.weight, source, "cautious.weight");
+  requireNonNegative(s.speed_margin_m_per_s, source, "speed_margin_m_per_s");
   requireNonNegative(s.cautious.noise_multiple, source, "cautious.noise_multiple");
   if (s.t_nn_dvy < 0) throw InputError(source, 0, "t_nn_dvy", "must be >= 0 (0: the file's)");
   if (s.t_nn_dyaw_rate < 0) {
@@ -33,9 +34,20 @@ OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
                           const GpControllerSettings& settings) {
   if (settings.speed_within_data) {
     const double fastest = fastestDataSpeed(model);
-    ocp.bounds.vx_max = std::max(std::min(ocp.bounds.vx_max, fastest), 2.0 * ocp.bounds.vx_min);
+    ocp.bounds.vx_max =
+        std::max(std::min(ocp.bounds.vx_max, fastest + settings.speed_margin_m_per_s),
+                 2.0 * ocp.bounds.vx_min);
   }
   return ocp;
+}
+
+AccelerationOutput gpCoverageBound(const GpModelFile& model) {
+  AccelerationOutput bound;
+  const GpOutputModel* outputs[2] = {&model.dvy, &model.dyaw_rate};
+  for (int i = 0; i < 2; ++i) {
+    bound(i) = outputs[i]->data_std + kCoverageNoiseMultiple * outputs[i]->hyper.noise_std;
+  }
+  return bound;
 }
 
 UncertaintyPenalty gpUncertaintyPenalty(const GpModelFile& model,

@@ -21,8 +21,8 @@ namespace kart {
 /// UncertaintyPenalty): a soft bound on each output's posterior std at each node.
 struct CautiousSettings {
   double weight = 1.0;  ///< [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC)
-  /// The std allowed free of cost: the model's data_std plus this many of its sigma_n (the
-  /// coverage measure's bound, docs/gp.md).
+  /// The std allowed free of cost: the model's data_std plus this many of its sigma_n (by
+  /// default the coverage measure's bound, kCoverageNoiseMultiple).
   double noise_multiple = 2.0;
 
   template <class Visitor>
@@ -41,6 +41,9 @@ struct GpControllerSettings {
   /// Plans no faster than the fastest vx in the model's data (its SoD inputs): beyond it a
   /// GP only extrapolates, and a faster plan is one the kart cannot drive (docs/gp.md).
   bool speed_within_data = true;
+  /// With speed_within_data: the cap this far above the data's fastest vx [m/s] (an
+  /// exploring driver's margin; 0 when racing).
+  double speed_margin_m_per_s = 0.0;
   /// A step whose solve fails is planned with the nominal model instead (from the same warm
   /// start), rather than by replaying the last plan (NmpcController::setBackup).
   bool nominal_backup = true;
@@ -53,6 +56,8 @@ struct GpControllerSettings {
     v("t_nn_dyaw_rate", t_nn_dyaw_rate, "T_NN of d yaw_rate/dt; 0: the model file's");
     v("speed_within_data", speed_within_data,
       "cap the OCP's vx_max at the fastest vx of the model's data (ours; false: the paper's)");
+    v("speed_margin_m_per_s", speed_margin_m_per_s,
+      "that cap this far above the data's fastest vx (exploration) [m/s]");
     v("nominal_backup", nominal_backup,
       "plan a step whose solve fails with the nominal model (ours; false: the paper's)");
     v("cautious", cautious, "the plan kept where the GP's std is low (ours)");
@@ -63,9 +68,18 @@ struct GpControllerSettings {
 double fastestDataSpeed(const GpModelFile& model);
 
 /// The OCP settings the LbNMPC plans with: `ocp`, with bounds.vx_max capped at
-/// fastestDataSpeed(model) when settings.speed_within_data (and kept above vx_min).
+/// fastestDataSpeed(model) + settings.speed_margin_m_per_s when settings.speed_within_data
+/// (and kept above vx_min).
 OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
                           const GpControllerSettings& settings);
+
+/// Where a GP is taken to have data (docs/gp.md's coverage): a posterior std within this many
+/// of its sigma_n above the std it has on its data (GpOutputModel::data_std).
+inline constexpr double kCoverageNoiseMultiple = 2.0;
+
+/// Per output, the std below which the model has data: data_std + kCoverageNoiseMultiple
+/// sigma_n.
+AccelerationOutput gpCoverageBound(const GpModelFile& model);
 
 /// The uncertainty penalty the LbNMPC plans with: settings.cautious's weight, each output's
 /// bound its data_std plus noise_multiple times its sigma_n, in units of its sigma_n.

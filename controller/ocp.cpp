@@ -178,12 +178,17 @@ bool Ocp::penalisesUncertainty() const {
 }
 
 Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
-                                         Eigen::Matrix<double, 2, kStateSize>* jacobian) const {
+                                         UncertaintyJacobian* jacobian) const {
   if (jacobian != nullptr) jacobian->setZero();
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
+  const AccelerationModel& model = intervalModel(j);
+  const AccelerationInput input = accelerationInputOf(x);
+  AccelerationOutput std = model.standardDeviation(input);
+  // The gradients only where the hinge is active: within its bound a node costs nothing.
   AccelerationJacobian d_std;
-  const AccelerationOutput std =
-      intervalModel(j).standardDeviation(accelerationInputOf(x), jacobian ? &d_std : nullptr);
+  if (jacobian != nullptr && (std - penalty_.limit).maxCoeff() > 0.0) {
+    std = model.standardDeviation(input, &d_std);
+  }
   const double root = std::sqrt(penalty_.weight * lengths_[j]);
   Eigen::Vector2d residual;
   for (int i = 0; i < 2; ++i) {
@@ -201,7 +206,7 @@ Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
 void Ocp::addUncertaintyCurvature(int j, const StateVector& x,
                                   Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return;
-  Eigen::Matrix<double, 2, kStateSize> jacobian;
+  UncertaintyJacobian jacobian;
   uncertaintyResidual(j, x, &jacobian);
   hessian.noalias() += jacobian.transpose() * jacobian;
 }
@@ -248,16 +253,21 @@ double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
 }
 
 void Ocp::costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
-                       std::vector<InputVector>& input) const {
+                       std::vector<InputVector>& input,
+                       std::vector<UncertaintyJacobian>* uncertainty_jacobians) const {
   const InputVector weights = inputWeights();
   const StateVector state_weights = stateWeights();
   for (int j = 0; j < intervals(); ++j) {
     input[j] = weights.cwiseProduct(trajectory.u[j]);
     state[j] = state_weights.cwiseProduct(trajectory.x[j]);
   }
+  if (uncertainty_jacobians != nullptr) {
+    for (UncertaintyJacobian& jacobian : *uncertainty_jacobians) jacobian.setZero();
+  }
   if (penalisesUncertainty()) {
-    Eigen::Matrix<double, 2, kStateSize> jacobian;
+    UncertaintyJacobian local;
     for (int j = 1; j < intervals(); ++j) {
+      UncertaintyJacobian& jacobian = uncertainty_jacobians ? (*uncertainty_jacobians)[j] : local;
       const Eigen::Vector2d residual = uncertaintyResidual(j, trajectory.x[j], &jacobian);
       state[j].noalias() += jacobian.transpose() * residual;
     }

@@ -253,11 +253,16 @@ class Ocp {
 
   /// The cost of a trajectory whose horizon starts at s0.
   double cost(double s0, const OcpTrajectory& trajectory) const;
+  /// The uncertainty penalty's residual Jacobian at one node (zero at nodes without it).
+  using UncertaintyJacobian = Eigen::Matrix<double, 2, kStateSize>;
   /// The cost's gradient at a trajectory whose horizon starts at s0, node by node: d/dx_j
   /// into state[j] (j = 0..N), d/du_j into input[j]. Both must already have the
-  /// trajectory's sizes (nothing is allocated).
+  /// trajectory's sizes (nothing is allocated). With `uncertainty_jacobians` non-null (N
+  /// entries) also the uncertainty penalty's residual Jacobian at every node, from the same
+  /// evaluation, for its Gauss-Newton curvature J' J.
   void costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
-                    std::vector<InputVector>& input) const;
+                    std::vector<InputVector>& input,
+                    std::vector<UncertaintyJacobian>* uncertainty_jacobians = nullptr) const;
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
   /// The stage cost's diagonal Hessian on the state (nodes 0..N-1), in StateVector order.
@@ -266,7 +271,7 @@ class Ocp {
   /// The uncertainty penalty's residual at node j (1 <= j < N; zero otherwise and without
   /// the penalty), the cost being 1/2 |r|^2, with dr/dx_j into `jacobian` if non-null.
   Eigen::Vector2d uncertaintyResidual(int j, const StateVector& x,
-                                      Eigen::Matrix<double, 2, kStateSize>* jacobian) const;
+                                      UncertaintyJacobian* jacobian) const;
   /// Adds the uncertainty penalty's Gauss-Newton curvature J' J at node j's state x to
   /// `hessian` (the node's state block).
   void addUncertaintyCurvature(int j, const StateVector& x,

@@ -78,6 +78,7 @@ struct RtiOcpSolver::Impl {
     shots.assign(static_cast<std::size_t>(n), StateVector::Zero());
     gradient_x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());
     gradient_u.assign(static_cast<std::size_t>(n), InputVector::Zero());
+    uncertainty_jacobians.assign(static_cast<std::size_t>(n), Ocp::UncertaintyJacobian::Zero());
   }
 
   /// Shoots every interval of `z` with sensitivities, into `shots` and the QP stages' A, B;
@@ -86,8 +87,9 @@ struct RtiOcpSolver::Impl {
   /// The QP of the OCP linearised at `point` (shooting it unless `point_shot`).
   bool linearise();
   /// f(z) + mu sum |F_j(x_j, u_j) - x_{j+1}|_1 of a trajectory (NaN if shooting fails),
-  /// the F_j into `shots`, and with `sensitivities` their A, B into the QP stages.
-  double merit(const OcpTrajectory& z, double mu, bool sensitivities);
+  /// f(z) into `cost`, the F_j into `shots`, and with `sensitivities` their A, B into the
+  /// QP stages.
+  double merit(const OcpTrajectory& z, double mu, bool sensitivities, double& cost);
   /// The step from `point` to the QP's solution taken with an l1-merit line search; false
   /// if no step length decreases the merit. With `linearise_full`, the full step's trial is
   /// shot with sensitivities for the next linearisation (else rti.qp() stays the QP solved).
@@ -95,6 +97,8 @@ struct RtiOcpSolver::Impl {
   /// x0 as the point's node 0 (a warm start's is the last plan's), with interval 0's defect
   /// shot again: the line search then compares points of the problem the QP solved.
   void embedInitialState(const StateVector& x0);
+  /// The prepared QP solved from x_0 = x0 into `result` (its cost left to the caller).
+  void solveQp(const StateVector& x0);
   /// The largest component of the QP's step.
   double stepNorm() const;
   /// The largest component of the shooting defects F_j(x_j, u_j) - x_{j+1} at `point`
@@ -115,6 +119,9 @@ struct RtiOcpSolver::Impl {
   bool point_shot = false;
   std::vector<StateVector> gradient_x;  ///< the cost's gradient at the point
   std::vector<InputVector> gradient_u;
+  std::vector<Ocp::UncertaintyJacobian> uncertainty_jacobians;  ///< at the point
+  /// The point's cost, NaN until known: the line search that moved it there computed it.
+  double point_cost = std::numeric_limits<double>::quiet_NaN();
   double merit_penalty = 1.0;
   SolveResult result;
 };
@@ -134,7 +141,8 @@ bool RtiOcpSolver::Impl::linearise() {
   const double rho = settings.regularisation;
   if (!point_shot && !shootWithSensitivities(point)) return false;
   point_shot = false;
-  o.costGradient(s0, point, gradient_x, gradient_u);
+  const bool penalty = o.penalisesUncertainty();
+  o.costGradient(s0, point, gradient_x, gradient_u, penalty ? &uncertainty_jacobians : nullptr);
   const InputVector input_weights = o.inputWeights();
   const StateVector state_weights = o.stateWeights();
   const OcpWeights& w = o.settings().weights;
@@ -164,7 +172,9 @@ bool RtiOcpSolver::Impl::linearise() {
         stage.q_xx(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
       }
     }
-    o.addUncertaintyCurvature(j, x, stage.q_xx);
+    if (penalty) {  // its Gauss-Newton curvature, from the gradient's Jacobians
+      stage.q_xx.noalias() += uncertainty_jacobians[j].transpose() * uncertainty_jacobians[j];
+    }
     stage.r_uu.setZero();
     stage.r_uu.diagonal() = input_weights.array() + rho;
     stage.s_ux.setZero();
@@ -208,19 +218,23 @@ bool RtiOcpSolver::Impl::linearise() {
   return true;
 }
 
-double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu, bool sensitivities) {
+double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu, bool sensitivities,
+                                 double& cost) {
+  cost = std::numeric_limits<double>::quiet_NaN();
   if (sensitivities) {
-    if (!shootWithSensitivities(z)) return std::numeric_limits<double>::quiet_NaN();
+    if (!shootWithSensitivities(z)) return cost;
   } else {
     for (int j = 0; j < ocp->intervals(); ++j) shots[j] = ocp->shoot(s0, j, z.x[j], z.u[j]);
   }
   double infeasibility = 0.0;
   for (int j = 0; j < ocp->intervals(); ++j) infeasibility += (shots[j] - z.x[j + 1]).lpNorm<1>();
-  return ocp->cost(s0, z) + mu * infeasibility;
+  cost = ocp->cost(s0, z);
+  return cost + mu * infeasibility;
 }
 
 void RtiOcpSolver::Impl::embedInitialState(const StateVector& x0) {
   point.x[0] = x0;
+  point_cost = std::numeric_limits<double>::quiet_NaN();  // node 0 has a stage cost
   defects[0] = ocp->shoot(s0, 0, x0, point.u[0]) - point.x[1];
 }
 
@@ -259,7 +273,8 @@ bool RtiOcpSolver::Impl::lineSearchStep(bool linearise_full) {
     infeasibility += defects[j].lpNorm<1>();
   }
   slope -= merit_penalty * infeasibility;
-  const double start = ocp->cost(s0, point) + merit_penalty * infeasibility;
+  if (!std::isfinite(point_cost)) point_cost = ocp->cost(s0, point);
+  const double start = point_cost + merit_penalty * infeasibility;
   constexpr int kHalvings = 10;  // the step length down to 1/1024
   double alpha = 1.0;
   for (int halving = 0; halving < kHalvings; ++halving, alpha *= 0.5) {
@@ -271,10 +286,12 @@ bool RtiOcpSolver::Impl::lineSearchStep(bool linearise_full) {
     // linearisation needs no second shooting (the QP's solution, read above, is kept apart
     // from the stages' matrices this overwrites).
     const bool full = halving == 0 && linearise_full;
-    const double value = merit(trial, merit_penalty, full);
+    double trial_cost = 0.0;
+    const double value = merit(trial, merit_penalty, full, trial_cost);
     if (std::isfinite(value) && (slope >= 0.0 || value <= start + 1e-4 * alpha * slope)) {
       std::swap(point, trial);
       point_shot = full;
+      point_cost = trial_cost;
       return true;
     }
   }
@@ -311,12 +328,20 @@ bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess
     if (j < n) m.point.u[j] = guess.u[j];
   }
   m.point_shot = false;
+  m.point_cost = std::numeric_limits<double>::quiet_NaN();
   return m.linearise();
 }
 
 const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
   Impl& m = *impl_;
   if (m.ocp == nullptr) throw std::logic_error("RTI: feedback() before prepare()");
+  m.solveQp(x0);
+  m.result.cost = m.ocp->cost(m.s0, m.result.solution.primal);
+  return m.result;
+}
+
+void RtiOcpSolver::Impl::solveQp(const StateVector& x0) {
+  Impl& m = *this;
   const Clock::time_point begin = Clock::now();
   SolveResult& r = m.result;
   const QpStatus status = m.qp->solve(x0);
@@ -330,11 +355,9 @@ const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
   }
   r.solution.has_duals = false;
   r.constraint_violation = m.qp->primalResidual();
-  r.cost = m.ocp->cost(m.s0, r.solution.primal);
   r.rescued = false;
   r.feedback_seconds = secondsSince(begin);
   r.solve_seconds = r.feedback_seconds;
-  return r;
 }
 
 SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
@@ -353,7 +376,7 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
   }
   m.merit_penalty = 1.0;
   const Clock::time_point measured = Clock::now();  // from here on all needs x0
-  feedback(x0);
+  m.solveQp(x0);
   int iterations = 1, qp_iterations = m.result.qp_iterations;
   const int warm_cap = ocp.intervalModels() != nullptr ? m.settings.interval_model_iterations
                                                        : m.settings.iterations;
@@ -378,9 +401,9 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     }
     first = false;
     if (!m.linearise()) break;
-    const SolveResult& next = feedback(x0);
+    m.solveQp(x0);
     ++iterations;
-    qp_iterations += next.qp_iterations;
+    qp_iterations += m.result.qp_iterations;
   }
   // A QP stopped at its iteration cap is feasible to sqrt(qp_tolerance) (else it says
   // infeasible): an interior point whose optimality is unproven, for the caller to judge
@@ -396,6 +419,7 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     return rescued;
   }
   SolveResult out = m.result;
+  out.cost = ocp.cost(s0, out.solution.primal);
   out.iterations = iterations;
   out.qp_iterations = qp_iterations;
   out.feedback_seconds = secondsSince(measured);

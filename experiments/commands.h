@@ -61,6 +61,9 @@ void registerReportCommands(CLI::App& app);
 /// `kart campaign` and `kart experiment` (built only with the simulator).
 void registerCampaignCommands(CLI::App& app);
 
+/// `kart learn` (built only with the simulator).
+void registerLearnCommands(CLI::App& app);
+
 /// `kart train` and `kart gp predict`.
 void registerGpCommands(CLI::App& app);
 

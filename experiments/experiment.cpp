@@ -10,22 +10,24 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "experiments/learn.h"
 
 namespace kart::experiments {
 namespace {
+
+namespace fs = std::filesystem;
 
 bool sameMismatch(const sim::MismatchConfig& a, const sim::MismatchConfig& b) {
   return configToYaml(a) == configToYaml(b);
 }
 
-/// The experiment's stages with the one plant set in each.
+}  // namespace
+
 ExperimentConfig withPlant(ExperimentConfig config) {
   config.collect.race.sim.mismatch = config.mismatch;
   config.race.sim.mismatch = config.mismatch;
   return config;
 }
-
-}  // namespace
 
 void validateExperimentConfig(const ExperimentConfig& config, const std::string& source) {
   if (config.track.empty()) throw InputError(source, 0, "track", "must name a track file");
@@ -56,6 +58,25 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
     if (config.train.prior != "zero" && config.train.prior != "nominal") {
       throw InputError(source, 0, "train.prior", "must be zero or nominal");
     }
+    const LearningSettings& l = config.learning;
+    requireNonNegative(l.rounds, source, "learning.rounds");
+    if (l.round_laps < 1) throw InputError(source, 0, "learning.round_laps", "must be at least 1");
+    const int laps = learningDataLaps(config);
+    if (laps > l.data_lap_budget) {
+      throw InputError(source, 0, "learning.data_lap_budget",
+                       "collect_laps + learning.rounds x learning.round_laps + validation_laps = " +
+                           std::to_string(laps) + " laps of data, more than the budget of " +
+                           std::to_string(l.data_lap_budget));
+    }
+    const ExplorationSettings& e = l.explore;
+    if (!(e.perturbation.correlation_s > 0.0)) {
+      throw InputError(source, 0, "learning.explore.perturbation.correlation_s",
+                       "must be positive");
+    }
+    requireNonNegative(e.line_offset_max_m, source, "learning.explore.line_offset_max_m");
+    requireNonNegative(e.weight_decades, source, "learning.explore.weight_decades");
+    requireNonNegative(e.noise_multiple, source, "learning.explore.noise_multiple");
+    requireNonNegative(e.speed_margin_m_per_s, source, "learning.explore.speed_margin_m_per_s");
     validateRaceConfig(staged.collect.race, source + " (collect.race)");
     RaceConfig race = staged.race;
     race.gp_model = "(trained)";
@@ -72,48 +93,33 @@ void runExperiment(const ExperimentConfig& given, const std::string& source,
                    const std::string& out_dir) {
   validateExperimentConfig(given, source);
   const auto begin = std::chrono::steady_clock::now();
-  ExperimentConfig config = withPlant(given);
-  TrackLoadOptions load_options;
-  load_options.allow_self_crossing = config.allow_self_crossing;
-  const Track track = loadTrack(config.track, load_options);
-  const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
-  const std::filesystem::path out(out_dir);
-  std::filesystem::create_directories(out);
+  const ExperimentConfig config = withPlant(given);
+  const fs::path out(out_dir);
+  fs::create_directories(out);
   std::cout << std::fixed << std::setprecision(2);
 
   if (config.collect_laps > 0) {
-    const std::string train_dir = (out / "data_train").string();
-    const CollectOutcome train_data = collectData(
-        track, params, config.collect, config.collect_laps, config.collect_seed, train_dir);
-    std::cout << "experiment: collected " << train_data.samples.size() << " samples in "
-              << train_data.race.lap_times_s.size() << "/" << config.collect_laps << " laps"
-              << std::endl;
-    std::string validation_path = train_dir + "/dataset.csv";
-    if (config.validation_laps > 0) {
-      const std::string validation_dir = (out / "data_validation").string();
-      const CollectOutcome validation =
-          collectData(track, params, config.collect, config.validation_laps, config.validation_seed,
-                      validation_dir);
-      std::cout << "experiment: collected " << validation.samples.size() << " validation samples"
-                << std::endl;
-      validation_path = validation_dir + "/dataset.csv";
+    // The learning rounds; the last round's model and race are the experiment's.
+    const LearningOutcome learned = runLearning(given, source, (out / "learning").string());
+    const fs::path last =
+        out / "learning" / ("round_" + std::to_string(learned.rounds.back().round));
+    for (const char* part : {"gp", "race"}) {
+      fs::remove_all(out / part);
+      fs::copy(last / part, out / part, fs::copy_options::recursive);
     }
-    const TrainReport report = trainGpModel(loadGpData(train_dir + "/dataset.csv"),
-                                            loadGpData(validation_path), params, config.train);
-    const std::string model_path = (out / "gp" / "model.json").string();
-    writeTrainOutputs(report, model_path);
-    std::cout << "experiment: trained the GP, validation RMSE (NN) dvy " << std::setprecision(3)
-              << report.nn.dvy << " m/s^2, dyaw_rate " << report.nn.dyaw_rate << " rad/s^2"
-              << std::endl;
-    config.race.gp_model = model_path;
+  } else {
+    TrackLoadOptions load_options;
+    load_options.allow_self_crossing = config.allow_self_crossing;
+    const Track track = loadTrack(config.track, load_options);
+    const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
+    const RaceOutcome race =
+        runRace(track, params, config.race, config.laps, (out / "race").string());
+    std::cout << "experiment: raced " << race.lap_times_s.size() << "/" << config.laps << " laps";
+    for (const double lap : race.lap_times_s) {
+      std::cout << " " << std::setprecision(2) << lap << " s";
+    }
+    std::cout << "; sim " << race.sim_status << std::endl;
   }
-
-  const RaceOutcome race =
-      runRace(track, params, config.race, config.laps, (out / "race").string());
-  std::cout << "experiment: raced " << race.lap_times_s.size() << "/" << config.laps << " laps";
-  for (const double lap : race.lap_times_s) std::cout << " " << std::setprecision(2) << lap << " s";
-  std::cout << "; sim " << race.sim_status << std::endl;
-
   const double wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   writeFileAtomically((out / "result.json").string(), [&](std::ostream& file) {

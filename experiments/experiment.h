@@ -13,6 +13,49 @@
 
 namespace kart::experiments {
 
+/// How the LbNMPC drives while it collects the data of a later learning round: with more
+/// of the GP's uncertainty allowed and a speed cap past its data than when it races, and its
+/// commands perturbed and its reference line and terminal weights varied per lap as round 0's
+/// nominal driver's are, so that the data reach past the envelope it races in.
+struct ExplorationSettings {
+  PerturbationConfig perturbation;  ///< as round 0's by default
+  double line_offset_max_m = 0.5;   ///< |shift| of the reference line per lap [m]
+  double weight_decades = 0.5;      ///< terminal weights scaled by 10^U(-w, w) per lap
+  /// The cautious bound while exploring: the data's std plus this many sigma_n (racing: 2).
+  double noise_multiple = 4.0;
+  double speed_margin_m_per_s = 0.5;  ///< the speed cap this far past the data's fastest [m/s]
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("perturbation", perturbation, "perturbations of the exploring LbNMPC's commands");
+    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]");
+    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)");
+    v("noise_multiple", noise_multiple,
+      "cautious bound while exploring: the data's std plus this many sigma_n [-]");
+    v("speed_margin_m_per_s", speed_margin_m_per_s,
+      "speed cap this far past the data's fastest vx [m/s]");
+  }
+};
+
+/// The learning rounds after round 0 of an experiment that collects (experiments/learn.h).
+struct LearningSettings {
+  /// Rounds after round 0, each collecting with the last round's LbNMPC, training on all
+  /// the data so far and racing (0: the paper's pipeline, collect once and race).
+  int rounds = 2;
+  int round_laps = 3;        ///< laps each of those rounds collects
+  int data_lap_budget = 20;  ///< the most laps of driving for data, all rounds and validation
+  ExplorationSettings explore;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("rounds", rounds, "rounds after round 0, each collecting with the last LbNMPC");
+    v("round_laps", round_laps, "laps each of those rounds collects");
+    v("data_lap_budget", data_lap_budget,
+      "the most laps driven for data (rounds and validation together)");
+    v("explore", explore, "how the LbNMPC drives while collecting");
+  }
+};
+
 /// Everything one experiment does. Paths are as given (relative to the working directory).
 struct ExperimentConfig {
   std::string track = "tracks/indoor180.csv";  ///< track file (racetrack-database CSV)
@@ -21,12 +64,13 @@ struct ExperimentConfig {
   /// How the plant differs from the nominal model: one plant for every stage, so this is
   /// what collect.race.sim.mismatch and race.sim.mismatch are set to (set it here only).
   sim::MismatchConfig mismatch;
-  int collect_laps = 0;     ///< > 0: collect this many laps, train, race the trained model
+  int collect_laps = 0;     ///< > 0: collect this many laps (round 0), learn, race the model
   int collect_seed = 1;     ///< seed of the training data's noise, perturbations, lap settings
   int validation_laps = 0;  ///< > 0: a validation set of this many laps (else the training set)
   int validation_seed = 2;  ///< its seed
   CollectConfig collect;    ///< the data-collecting driver (its plant's mismatch: see above)
   TrainConfig train;        ///< how the GP is trained
+  LearningSettings learning;  ///< the rounds after round 0 (with collect_laps > 0)
   int laps = 3;             ///< laps raced
   RaceConfig race;          ///< the race (its gp_model is the trained one when collecting)
 
@@ -42,6 +86,7 @@ struct ExperimentConfig {
     v("validation_seed", validation_seed, "seed of the validation data");
     v("collect", collect, "the data-collecting driver");
     v("train", train, "GP training");
+    v("learning", learning, "the learning rounds after round 0 (with collect_laps > 0)");
     v("laps", laps, "laps to race");
     v("race", race, "the race");
   }
@@ -52,10 +97,14 @@ struct ExperimentConfig {
 /// collecting), a bad race config. Does not read files.
 void validateExperimentConfig(const ExperimentConfig& config, const std::string& source);
 
-/// Runs the experiment into `out_dir`: data_train/ and data_validation/ (kart collect's
-/// files), gp/model.json with its train report, race/ (kart race's files), and last
-/// result.json, {"status": "ok", "wall_time_s": ...}, written atomically: its presence says
-/// the run is complete. Progress lines go to stdout.
+/// The experiment's stages with its one plant (`mismatch`) set in each.
+ExperimentConfig withPlant(ExperimentConfig config);
+
+/// Runs the experiment into `out_dir`: with collect_laps > 0 the learning rounds into
+/// learning/ (experiments/learn.h) and the last round's model and race copied to gp/ and
+/// race/, else race/ (kart race's files); last result.json, {"status": "ok", "wall_time_s":
+/// ...}, written atomically: its presence says the run is complete. Progress lines go to
+/// stdout.
 /// Throws InputError for bad input (files included).
 void runExperiment(const ExperimentConfig& config, const std::string& source,
                    const std::string& out_dir);

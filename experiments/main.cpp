@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   kart::cli::registerCollectCommands(app);
   kart::cli::registerGpCommands(app);
   kart::cli::registerCampaignCommands(app);
+  kart::cli::registerLearnCommands(app);
 #endif
 #ifdef KART_HAVE_RENDER
   kart::cli::registerRenderCommands(app);

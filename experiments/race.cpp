@@ -64,6 +64,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
             {"vy_truth", o.one_step_rmse_truth(0)},
             {"yaw_rate_truth", o.one_step_rmse_truth(1)},
             {"predictions", o.one_step_predictions}}},
+          {"coverage", {{"share", o.coverage}, {"nodes", o.coverage_nodes}}},
           {"sim_time_s", o.sim_time_s},
           {"wall_time_s", o.wall_time_s}};
 }
@@ -190,6 +191,9 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   const double max_time = laps * config.max_seconds_per_lap;
   LapCounter laps_counted(track);  // from the plant's true pose
   Eigen::Vector2d squared = Eigen::Vector2d::Zero(), squared_truth = Eigen::Vector2d::Zero();
+  const AccelerationOutput coverage_bound =
+      gp ? gpCoverageBound(*gp) : AccelerationOutput::Zero().eval();
+  long covered = 0;
   // The last plan's vy and yaw rate one period ahead, if the solver made the last command.
   // (A flag beside the vector: GCC 12 misreads std::optional<Eigen::Vector2d> as uninitialised.)
   bool have_prediction = false;
@@ -230,6 +234,15 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         };
         horizon_rows.push_back(std::to_string(now) + "," + std::to_string(j) + "," + world(e_y) +
                                "," + world(upper) + "," + world(lower));
+      }
+    }
+    if (gp && step.source == CommandSource::kSolver && step.plan != nullptr) {
+      // Coverage, outside the step's timing: the primary OCP's node models are the plan's.
+      for (int j = 1; j < lap->ocp().intervals(); ++j) {
+        const AccelerationOutput deviation =
+            lap->ocp().intervalModel(j).standardDeviation(accelerationInputOf(step.plan->x[j]));
+        covered += (deviation.array() <= coverage_bound.array()).all() ? 1 : 0;
+        ++outcome.coverage_nodes;
       }
     }
     if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
@@ -283,6 +296,9 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   if (outcome.one_step_predictions > 0) {
     outcome.one_step_rmse = (squared / outcome.one_step_predictions).cwiseSqrt();
     outcome.one_step_rmse_truth = (squared_truth / outcome.one_step_predictions).cwiseSqrt();
+  }
+  if (outcome.coverage_nodes > 0) {
+    outcome.coverage = static_cast<double>(covered) / static_cast<double>(outcome.coverage_nodes);
   }
   outcome.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();

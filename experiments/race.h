@@ -91,6 +91,11 @@ struct RaceOutcome {
   Eigen::Vector2d one_step_rmse = Eigen::Vector2d::Zero();
   Eigen::Vector2d one_step_rmse_truth = Eigen::Vector2d::Zero();
   int one_step_predictions = 0;
+  /// The gp controller's coverage: the share of its plans' nodes 1..N-1 (over the steps
+  /// it planned) where every output's posterior std is within gpCoverageBound, i.e. where
+  /// the GP has data (docs/gp.md); 0 for the other controllers.
+  double coverage = 0.0;
+  long coverage_nodes = 0;  ///< the nodes counted
 };
 
 /// Solve times of the control steps where the solver ran [ms].

@@ -71,6 +71,36 @@ GpData loadGpData(const std::string& path) {
   return data;
 }
 
+GpData concatenateGpData(const std::vector<GpData>& sets) {
+  Eigen::Index rows = 0;
+  bool truth = !sets.empty();
+  for (const GpData& set : sets) {
+    rows += set.inputs.rows();
+    truth = truth && set.true_dvy.size() == set.inputs.rows();
+  }
+  GpData out;
+  out.inputs.resize(rows, 6);
+  out.dvy.resize(rows);
+  out.dyaw_rate.resize(rows);
+  if (truth) {
+    out.true_dvy.resize(rows);
+    out.true_dyaw_rate.resize(rows);
+  }
+  Eigen::Index row = 0;
+  for (const GpData& set : sets) {
+    const Eigen::Index n = set.inputs.rows();
+    out.inputs.middleRows(row, n) = set.inputs;
+    out.dvy.segment(row, n) = set.dvy;
+    out.dyaw_rate.segment(row, n) = set.dyaw_rate;
+    if (truth) {
+      out.true_dvy.segment(row, n) = set.true_dvy;
+      out.true_dyaw_rate.segment(row, n) = set.true_dyaw_rate;
+    }
+    row += n;
+  }
+  return out;
+}
+
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
                          const TrainConfig& config) {
   if (config.t_nn_dvy < 1 || config.t_nn_dyaw_rate < 1) {

@@ -42,6 +42,9 @@ struct GpData {
 /// Reads a data set (as written by `kart collect`). Throws InputError for missing columns.
 GpData loadGpData(const std::string& path);
 
+/// The data sets one after another (the truth kept only if every set has it).
+GpData concatenateGpData(const std::vector<GpData>& sets);
+
 /// RMSE of one model on one output set.
 struct OutputErrors {
   double dvy = 0.0;

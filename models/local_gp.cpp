@@ -180,14 +180,21 @@ double LocalGpWorkspace::variance(const double* x, double* gradient) const {
     }
     k(a) = signal_variance * std::exp(-0.5 * squared);
   }
+  // L v = k by columns (each an axpy down the factor's column-major storage: at these
+  // sizes three times faster than Eigen's triangular solve).
   auto v = solved.head(n);
   v = k;
-  cholesky.triangularView<Eigen::Lower>().solveInPlace(v);  // L v = k
+  for (Eigen::Index c = 0; c < n; ++c) {
+    v(c) /= cholesky(c, c);
+    v.tail(n - c - 1).noalias() -= v(c) * cholesky.col(c).tail(n - c - 1);
+  }
   const double variance = signal_variance - v.squaredNorm();
   if (gradient != nullptr) {
     // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k and dk_a/dz_i =
-    // k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i.
-    cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(v);  // w
+    // k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i. L' w = v by columns (dots).
+    for (Eigen::Index c = n - 1; c >= 0; --c) {
+      v(c) = (v(c) - cholesky.col(c).tail(n - c - 1).dot(v.tail(n - c - 1))) / cholesky(c, c);
+    }
     v.array() *= k.array();
     const double total = v.sum();
     for (Eigen::Index i = 0; i < d; ++i) {
