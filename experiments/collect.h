@@ -50,6 +50,10 @@ struct CollectConfig {
   PerturbationConfig perturbation;
   LapRandomisation randomisation;
   TargetSmoothing targets;  ///< the sensor pipeline
+  /// A run that ends before its laps (the kart off the track, a safe stop) is followed by a
+  /// new one from the start line for the laps left, the lost lap counted as driven: as a
+  /// driver collecting data goes on after a spin. Its data are kept (smoothed on their own).
+  bool restart_after_crash = true;
 
   CollectConfig();
 
@@ -59,20 +63,25 @@ struct CollectConfig {
     v("perturbation", perturbation, "");
     v("randomisation", randomisation, "");
     targets.visit(v);  // vy_smoother, yaw_rate_smoother at this level
+    v("restart_after_crash", restart_after_crash,
+      "after a run that ends early, start again from the start line for the laps left");
   }
 };
 
 /// What a collection gives.
 struct CollectOutcome {
   std::vector<DataSample> samples;
-  RaceOutcome race;
+  RaceOutcome race;  ///< the first run's (the whole collection without a crash)
+  int laps_completed = 0;             ///< over every run
+  int restarts = 0;                   ///< runs started again after one ended early
+  double max_track_violation_m = 0.0;  ///< over every run
   double rmse_dvy = 0.0, rmse_dyaw_rate = 0.0;  ///< smoothed targets vs truth, sensors as set
   double rmse_dvy_noise_free = 0.0, rmse_dyaw_rate_noise_free = 0.0;  ///< same pipeline on truth
 };
 
 /// Drives `laps` laps and builds the data set; with `out_dir` not empty writes
-/// DIR/dataset.csv, DIR/summary.json and the race files. `seed` sets the sensor noise, the
-/// perturbations and the lap settings.
+/// DIR/dataset.csv, DIR/summary.json and the race files (a restart's in DIR/restart_K/).
+/// `seed` sets the sensor noise, the perturbations and the lap settings.
 CollectOutcome collectData(const Track& track, const KartParams& params,
                            const CollectConfig& config, int laps, int seed,
                            const std::string& out_dir);

@@ -81,6 +81,10 @@ RunSummary loadRunSummary(const std::string& directory) {
   run.solve_ms_mean = r.number(r.member(solve, "mean", "solve_ms"), "solve_ms.mean", false);
   run.solve_ms_p99 = r.number(r.member(solve, "p99", "solve_ms"), "solve_ms.p99", false);
   run.solve_ms_max = r.number(r.member(solve, "max", "solve_ms"), "solve_ms.max", false);
+  if (doc.contains("coverage")) {
+    const nlohmann::json& coverage = doc.at("coverage");
+    run.coverage = r.number(r.member(coverage, "share", "coverage"), "coverage.share", false);
+  }
   return run;
 }
 

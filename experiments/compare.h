@@ -11,7 +11,7 @@ namespace kart::experiments {
 /// What the comparison reads of one run's summary.json.
 struct RunSummary {
   std::string directory;   ///< the run's directory, as given
-  std::string controller;  ///< "nominal" or "gp"
+  std::string controller;  ///< "nominal", "gp" or "informed"
   std::string gp_mode;     ///< "nn" / "sod" for gp runs
   std::string gp_prior;    ///< "zero" / "nominal" (grey box) for gp runs; "" in older summaries
   std::string solver;      ///< "rti" or "ipopt" ("" in summaries from before the RTI)
@@ -23,6 +23,8 @@ struct RunSummary {
   double one_step_rmse_vy = 0.0;        ///< [m/s]
   double one_step_rmse_yaw_rate = 0.0;  ///< [rad/s]
   double solve_ms_mean = 0.0, solve_ms_p99 = 0.0, solve_ms_max = 0.0;
+  /// The gp controller's coverage (RaceOutcome::coverage); 0 for others and older summaries.
+  double coverage = 0.0;
 
   /// The mean of the flying laps (all but the first, the standing start; the first if it
   /// is the only one) [s]; 0 without laps.

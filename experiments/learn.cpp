@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -242,11 +243,12 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
             << outcome.informed_flying_lap_s << " s (flying laps)" << std::endl;
 
   std::vector<GpData> data;
-  std::string model;  // the last round's
+  std::string model;   // the last round's
+  bool redone = false;  // a round was run now: the later ones on disk are not its successors
   for (int k = 0; k <= config.learning.rounds; ++k) {
     const fs::path dir = out / ("round_" + std::to_string(k));
     const std::string model_path = (dir / "gp" / "model.json").string();
-    if (fs::exists(dir / "round.json")) {  // complete: resumed
+    if (!redone && fs::exists(dir / "round.json")) {  // complete: resumed
       outcome.rounds.push_back(readRoundJson((dir / "round.json").string()));
       data.push_back(loadGpData((dir / "data" / "dataset.csv").string()));
       model = model_path;
@@ -254,6 +256,7 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
       continue;
     }
     fs::remove_all(dir);  // a round that did not finish starts again
+    redone = true;
     RoundResult r;
     r.round = k;
     r.driver = k == 0 ? "nominal" : "gp";
@@ -261,8 +264,8 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
     const CollectConfig driver = k == 0 ? config.collect : explorationDriver(config, model);
     const CollectOutcome collected = collectData(track, params, driver, r.data_laps,
                                                  roundSeed(config, k), (dir / "data").string());
-    r.collected_laps = static_cast<int>(collected.race.lap_times_s.size());
-    r.collect_violation_m = collected.race.max_track_violation_m;
+    r.collected_laps = collected.laps_completed;
+    r.collect_violation_m = collected.max_track_violation_m;
     data.push_back(loadGpData((dir / "data" / "dataset.csv").string()));
 
     const GpData all = concatenateGpData(data);

@@ -70,8 +70,10 @@ def main():
     lap_axes.legend()
     lap_axes.grid(alpha=0.3)
 
-    violation_axes.bar(rounds, [number(r["max_violation_m"]) or 0.0 for r in rows], color="tab:red",
-                       alpha=0.7, label="max track violation [m]")
+    violations = [number(r["max_violation_m"]) or 0.0 for r in rows]
+    violation_axes.bar(rounds, violations, color="tab:red", alpha=0.7,
+                       label="max track violation [m]")
+    violation_axes.set_ylim(0.0, max(0.05, 1.2 * max(violations)))
     violation_axes.set_xlabel("round")
     violation_axes.set_ylabel("max track violation [m]")
     violation_axes.set_xticks(rounds)

@@ -10,7 +10,9 @@
 #include <cmath>
 #include <random>
 
+#include "common/finite_difference.h"
 #include "controller/ipopt_solver.h"
+#include "controller/rti_solver.h"
 #include "controller/nmpc.h"
 #include "models/nominal_model.h"
 #include "tests/controller/controller_fixtures.h"
@@ -38,9 +40,11 @@ struct World {
 };
 
 /// Noise-free samples of the nominal model around the nodes of `trajectories`: each node's
-/// x_gp and `per_node` Gaussian perturbations of it.
+/// x_gp and `per_node` Gaussian perturbations of it; sigma_n at least `min_noise_std` (the
+/// default: as good as noise-free).
 GpModelFile modelTrainedOnNominal(const AccelerationModel& nominal,
-                                  const std::vector<OcpTrajectory>& trajectories, int per_node) {
+                                  const std::vector<OcpTrajectory>& trajectories, int per_node,
+                                  double min_noise_std = 1e-3) {
   std::mt19937_64 random(7);
   std::normal_distribution<double> normal;
   AccelerationInput spread;
@@ -66,7 +70,7 @@ GpModelFile modelTrainedOnNominal(const AccelerationModel& nominal,
     dyaw_rate(i) = y(1);
   }
   GpTrainingSettings training;
-  training.min_noise_std = 1e-3;  // noise-free targets
+  training.min_noise_std = min_noise_std;
   training.max_points = 300;
   training.max_iterations = 100;
   GpModelFile model;
@@ -219,6 +223,134 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   }
   // The plan accelerates, so the nodes' sets are not all the first node's.
   EXPECT_GT(distinct, 0);
+}
+
+TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferences) {
+  // Data around a straight at 6 m/s; a trajectory that leaves them along the horizon
+  // (faster, more lock), so that the hinge is off at the first nodes and on at the last.
+  // The noise as in the kart's models (a near noise-free GP's variance is s^2 minus almost
+  // s^2, too ill-conditioned for finite differences).
+  World w;
+  StateVector x0 = StateVector::Zero();
+  x0(kVx) = 6.0;
+  const OcpTrajectory cold = w.ocp.coldStart(x0);
+  GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 3, 0.1);
+  OcpTrajectory leaving = cold;
+  const int n = w.ocp.intervals();
+  for (int j = 0; j <= n; ++j) {
+    const double away = std::max(0.0, (j - 12.0) / (n - 12.0));
+    leaving.x[j](kVx) += 2.0 * away;
+    leaving.x[j](kSteer) += 0.08 * away;
+    leaving.x[j](kVy) = -0.05 * away;
+    leaving.x[j](kYawRate) = 0.3 * away;
+    if (j < n) leaving.u[j](kDSteer) = 0.01 * j;
+  }
+  for (const std::string prior : {"zero", "nominal"}) {
+    for (const std::string mode : {"nn", "sod"}) {
+      SCOPED_TRACE(prior + ", " + mode);
+      model.prior = prior;
+      GpControllerSettings settings;
+      settings.mode = mode;
+      GpIntervalModels models(model, settings, n, &w.nominal);
+      const UncertaintyPenalty penalty = gpUncertaintyPenalty(model, settings);
+      const Ocp plain(OcpSettings{}, w.dynamics, w.reference, w.params, &models);
+      const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params, &models, penalty);
+      ASSERT_TRUE(ocp.penalisesUncertainty());
+      ASSERT_FALSE(plain.penalisesUncertainty());
+      models.prepare(leaving);
+
+      // The cost is the plain one plus 1/2 |r_j|^2; the hinge is off near the data.
+      double penalty_cost = 0.0;
+      int active = 0;
+      for (int j = 0; j <= n; ++j) {
+        const Eigen::Vector2d r = ocp.uncertaintyResidual(j, leaving.x[j], nullptr);
+        penalty_cost += 0.5 * r.squaredNorm();
+        active += r.squaredNorm() > 0.0 ? 1 : 0;
+        if (j <= 5 || j == n) {
+          EXPECT_EQ(r.squaredNorm(), 0.0) << j;
+        }
+      }
+      EXPECT_GT(active, 5);
+      EXPECT_NEAR(ocp.cost(3.0, leaving) - plain.cost(3.0, leaving), penalty_cost,
+                  1e-12 * penalty_cost);
+
+      // The residual's Jacobian against finite differences; the cost's gradient is the plain
+      // one plus J' r, its Gauss-Newton curvature J' J.
+      std::vector<StateVector> gx(n + 1), gx_plain(n + 1);
+      std::vector<InputVector> gu(n), gu_plain(n);
+      std::vector<Ocp::UncertaintyJacobian> jacobians(n);
+      ocp.costGradient(3.0, leaving, gx, gu, &jacobians);
+      plain.costGradient(3.0, leaving, gx_plain, gu_plain);
+      for (int j = 1; j < n; ++j) {
+        SCOPED_TRACE(j);
+        Ocp::UncertaintyJacobian jacobian;
+        const Eigen::Vector2d r = ocp.uncertaintyResidual(j, leaving.x[j], &jacobian);
+        EXPECT_TRUE(test::compareMatrices(jacobians[j], jacobian, 1e-14));
+        const Eigen::MatrixXd numeric = centralDifferenceJacobian(
+            [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
+              return ocp.uncertaintyResidual(j, StateVector(x), nullptr);
+            },
+            leaving.x[j]);
+        EXPECT_TRUE(test::compareMatrices(jacobian, numeric, test::kFiniteDifferenceTolerance));
+        EXPECT_TRUE(test::compareMatrices(gx[j] - gx_plain[j], jacobian.transpose() * r, 1e-12));
+        Eigen::Matrix<double, kStateSize, kStateSize> curvature =
+            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
+        ocp.addUncertaintyCurvature(j, leaving.x[j], curvature);
+        EXPECT_TRUE(test::compareMatrices(curvature, jacobian.transpose() * jacobian, 1e-12));
+      }
+    }
+  }
+}
+
+TEST(GpIntervalModels, TheCautiousPlanStaysNearerTheData) {
+  // The same data and start, the OCP solved to convergence by the SQP with and without
+  // the penalty: without it the plan speeds up to where the GP has no data (its std far
+  // above the bound); with it, much less far. (A converged SQP is at a KKT point of the
+  // NLP. Ipopt, the independent check of the nominal OCP, does not converge on the
+  // penalised one within 300 iterations: the std's curvature, which Gauss-Newton leaves
+  // out, is large where the GP leaves its data; started at the SQP's solution it stays
+  // there, no lower in cost.)
+  World w;
+  StateVector x0 = StateVector::Zero();
+  x0(kVx) = 6.0;
+  const OcpTrajectory cold = w.ocp.coldStart(x0);
+  const GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 3, 0.1);
+  const int n = w.ocp.intervals();
+  const AccelerationOutput bound = gpCoverageBound(model);
+  RtiSolverSettings converging;
+  converging.cold_iterations = converging.interval_model_iterations = 100;
+  converging.step_tolerance = 1e-9;
+  converging.rescue = false;
+  IpoptSolverSettings patient = test::untimedIpopt();
+  patient.max_iterations = 300;
+  double worst[2] = {0.0, 0.0}, top_speed[2] = {0.0, 0.0};
+  for (const bool cautious : {false, true}) {
+    SCOPED_TRACE(cautious ? "cautious" : "plain");
+    GpIntervalModels models(model, GpControllerSettings{}, n);
+    const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params, &models,
+                  cautious ? gpUncertaintyPenalty(model, GpControllerSettings{})
+                           : UncertaintyPenalty{});
+    models.prepare(cold);
+    OcpSolution warm;
+    warm.primal = cold;
+    RtiOcpSolver rti(converging);
+    const SolveResult result = rti.solve(ocp, 3.0, x0, &warm);
+    ASSERT_EQ(result.status, SolveStatus::kSolved);
+    EXPECT_LT(result.iterations, 100) << "the SQP should converge, not hit its cap";
+    for (int j = 1; j < n; ++j) {
+      const StateVector& x = result.solution.primal.x[j];
+      const AccelerationOutput deviation =
+          models.intervalModel(j).standardDeviation(accelerationInputOf(x));
+      worst[cautious] = std::max(worst[cautious], (deviation - bound).maxCoeff());
+      top_speed[cautious] = std::max(top_speed[cautious], x(kVx));
+    }
+    IpoptOcpSolver ipopt(patient);
+    const SolveResult from_sqp = ipopt.solve(ocp, 3.0, x0, &result.solution);
+    EXPECT_GE(from_sqp.cost, result.cost - 1e-6 * result.cost);
+  }
+  EXPECT_GT(worst[0], 0.0);  // without the penalty the plan leaves the data
+  EXPECT_LT(worst[1], 0.5 * worst[0]);
+  EXPECT_LT(top_speed[1], top_speed[0] - 1.0);  // by holding back the speed
 }
 
 TEST(GpIntervalModels, RefusesBadSettingsAndShortGuesses) {

@@ -175,14 +175,16 @@ TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
   EXPECT_EQ(result.status, SolveStatus::kSolved);
 }
 
-/// The LbNMPC's OCP on the shipped GP model (local GPs per node), on the fixture's track.
+/// The LbNMPC's OCP on the shipped GP model (local GPs per node, the cautious penalty on
+/// their std), on the fixture's track.
 struct GpOcpFixture {
   test::OcpFixture f;
   GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
   SodGpModel sod{model};
   SpatialDynamics dynamics{sod, f.track};
   GpIntervalModels nodes{model, GpControllerSettings{}, f.ocp.intervals()};
-  Ocp ocp{OcpSettings{}, dynamics, f.reference, f.params, &nodes};
+  Ocp ocp{OcpSettings{}, dynamics, f.reference, f.params, &nodes,
+          gpUncertaintyPenalty(model, GpControllerSettings{})};
 };
 
 TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
