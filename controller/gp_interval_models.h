@@ -17,13 +17,20 @@
 
 namespace kart {
 
+/// Where a GP is taken to have data (docs/gp.md's coverage): a posterior std within this many
+/// of its sigma_n above the std it has on its data (GpOutputModel::data_std).
+inline constexpr double kCoverageNoiseMultiple = 2.0;
+
 /// The cautious LbNMPC's penalty on the GP's uncertainty along the plan (Ocp's
 /// UncertaintyPenalty): a soft bound on each output's posterior std at each node.
 struct CautiousSettings {
-  double weight = 1.0;  ///< [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC)
+  /// [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC). On nine models of the
+  /// default pipeline 0.03 and 0.1 raced every one three laps without violation, 1 let one
+  /// take seven solver failures and slowed three by 1-4 % (docs/gp.md).
+  double weight = 0.1;
   /// The std allowed free of cost: the model's data_std plus this many of its sigma_n (by
   /// default the coverage measure's bound, kCoverageNoiseMultiple).
-  double noise_multiple = 2.0;
+  double noise_multiple = kCoverageNoiseMultiple;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -72,10 +79,6 @@ double fastestDataSpeed(const GpModelFile& model);
 /// (and kept above vx_min).
 OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
                           const GpControllerSettings& settings);
-
-/// Where a GP is taken to have data (docs/gp.md's coverage): a posterior std within this many
-/// of its sigma_n above the std it has on its data (GpOutputModel::data_std).
-inline constexpr double kCoverageNoiseMultiple = 2.0;
 
 /// Per output, the std below which the model has data: data_std + kCoverageNoiseMultiple
 /// sigma_n.

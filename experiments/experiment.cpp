@@ -75,7 +75,9 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
     }
     requireNonNegative(e.line_offset_max_m, source, "learning.explore.line_offset_max_m");
     requireNonNegative(e.weight_decades, source, "learning.explore.weight_decades");
-    requireNonNegative(e.noise_multiple, source, "learning.explore.noise_multiple");
+    requireNonNegative(e.cautious.weight, source, "learning.explore.cautious.weight");
+    requireNonNegative(e.cautious.noise_multiple, source,
+                       "learning.explore.cautious.noise_multiple");
     requireNonNegative(e.speed_margin_m_per_s, source, "learning.explore.speed_margin_m_per_s");
     validateRaceConfig(staged.collect.race, source + " (collect.race)");
     RaceConfig race = staged.race;

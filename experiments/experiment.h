@@ -13,16 +13,18 @@
 
 namespace kart::experiments {
 
-/// How the LbNMPC drives while it collects the data of a later learning round: with more
-/// of the GP's uncertainty allowed and a speed cap past its data than when it races, and its
-/// commands perturbed and its reference line and terminal weights varied per lap as round 0's
-/// nominal driver's are, so that the data reach past the envelope it races in.
+/// How the LbNMPC drives while it collects the data of a later learning round: less
+/// cautious and with a speed cap past its data than when it races, its commands perturbed
+/// and its reference line and terminal weights varied per lap as round 0's nominal
+/// driver's are, so that the data reach past the envelope it races in.
 struct ExplorationSettings {
   PerturbationConfig perturbation;  ///< as round 0's by default
   double line_offset_max_m = 0.5;   ///< |shift| of the reference line per lap [m]
   double weight_decades = 0.5;      ///< terminal weights scaled by 10^U(-w, w) per lap
-  /// The cautious bound while exploring: the data's std plus this many sigma_n (racing: 2).
-  double noise_multiple = 4.0;
+  /// The exploring driver's caution: the racing bound, a third of the racing weight. (A
+  /// bound of 3 or 4 sigma_n let the LbNMPC plan where its GP is wrong: slower laps, up to
+  /// ten solver failures a race, and off-track data; measured, docs/gp.md.)
+  CautiousSettings cautious{0.03, kCoverageNoiseMultiple};
   double speed_margin_m_per_s = 0.5;  ///< the speed cap this far past the data's fastest [m/s]
 
   template <class Visitor>
@@ -30,8 +32,7 @@ struct ExplorationSettings {
     v("perturbation", perturbation, "perturbations of the exploring LbNMPC's commands");
     v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]");
     v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)");
-    v("noise_multiple", noise_multiple,
-      "cautious bound while exploring: the data's std plus this many sigma_n [-]");
+    v("cautious", cautious, "the exploring LbNMPC's caution");
     v("speed_margin_m_per_s", speed_margin_m_per_s,
       "speed cap this far past the data's fastest vx [m/s]");
   }
@@ -44,6 +45,11 @@ struct LearningSettings {
   int rounds = 2;
   int round_laps = 3;        ///< laps each of those rounds collects
   int data_lap_budget = 20;  ///< the most laps of driving for data, all rounds and validation
+  /// Whether later rounds fit the GPs' hyperparameters again; by default they keep round
+  /// 0's and only add data (as Kabzan et al.'s online GP): the marginal likelihood of
+  /// 1000 of the aggregate's points gave lengthscales a third of round 0's for some
+  /// subsets, and SoD sets of up to five times the size, which race worse (docs/gp.md).
+  bool refit_hyperparameters = false;
   ExplorationSettings explore;
 
   template <class Visitor>
@@ -52,6 +58,8 @@ struct LearningSettings {
     v("round_laps", round_laps, "laps each of those rounds collects");
     v("data_lap_budget", data_lap_budget,
       "the most laps driven for data (rounds and validation together)");
+    v("refit_hyperparameters", refit_hyperparameters,
+      "later rounds fit the hyperparameters again (false: keep round 0's)");
     v("explore", explore, "how the LbNMPC drives while collecting");
   }
 };

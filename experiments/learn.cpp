@@ -43,7 +43,7 @@ CollectConfig explorationDriver(const ExperimentConfig& config, const std::strin
   out.race.nmpc.max_consecutive_failures = config.collect.race.nmpc.max_consecutive_failures;
   out.race.controller = ControllerKind::kGp;
   out.race.gp_model = model;
-  out.race.gp.cautious.noise_multiple = e.noise_multiple;
+  out.race.gp.cautious = e.cautious;
   out.race.gp.speed_margin_m_per_s = e.speed_margin_m_per_s;
   out.perturbation = e.perturbation;
   out.randomisation.grip_scale_min = out.randomisation.grip_scale_max =
@@ -269,8 +269,13 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
     data.push_back(loadGpData((dir / "data" / "dataset.csv").string()));
 
     const GpData all = concatenateGpData(data);
-    const TrainReport report =
-        trainGpModel(all, validation ? *validation : all, params, config.train);
+    // Later rounds keep round 0's hyperparameters unless told to fit them again.
+    std::optional<GpModelFile> first;
+    if (k > 0 && !config.learning.refit_hyperparameters) {
+      first = loadGpModel((out / "round_0" / "gp" / "model.json").string());
+    }
+    const TrainReport report = trainGpModel(all, validation ? *validation : all, params,
+                                            config.train, first ? &*first : nullptr);
     writeTrainOutputs(report, model_path);
     model = model_path;
     r.samples = report.train_samples;

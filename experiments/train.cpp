@@ -102,7 +102,7 @@ GpData concatenateGpData(const std::vector<GpData>& sets) {
 }
 
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
-                         const TrainConfig& config) {
+                         const TrainConfig& config, const GpModelFile* hyperparameters) {
   if (config.t_nn_dvy < 1 || config.t_nn_dyaw_rate < 1) {
     throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
   }
@@ -127,14 +127,19 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
   report.train_samples = static_cast<int>(train.inputs.rows());
   report.validation_samples = static_cast<int>(validation.inputs.rows());
   report.model.prior = config.prior;
+  if (hyperparameters != nullptr && hyperparameters->prior != config.prior) {
+    throw std::invalid_argument("GP training: hyperparameters of another prior");
+  }
   report.model.dvy = fitGpOutputModel(train.inputs, dvy, config.training, config.sod_threshold,
-                                      config.t_nn_dvy, &report.dvy_training);
-  report.model.dyaw_rate =
-      fitGpOutputModel(train.inputs, dyaw_rate, config.training, config.sod_threshold,
-                       config.t_nn_dyaw_rate, &report.dyaw_rate_training);
+                                      config.t_nn_dvy, &report.dvy_training,
+                                      hyperparameters ? &hyperparameters->dvy : nullptr);
+  report.model.dyaw_rate = fitGpOutputModel(
+      train.inputs, dyaw_rate, config.training, config.sod_threshold, config.t_nn_dyaw_rate,
+      &report.dyaw_rate_training, hyperparameters ? &hyperparameters->dyaw_rate : nullptr);
   report.train_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   report.model.extra["training"] = {{"samples", report.train_samples},
+                                    {"hyperparameters", hyperparameters ? "kept" : "fitted"},
                                     {"sod_threshold", config.sod_threshold},
                                     {"max_points", config.training.max_points},
                                     {"min_noise_std", config.training.min_noise_std}};

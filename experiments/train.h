@@ -64,9 +64,11 @@ struct TrainReport {
 
 /// Trains both GPs on `train` (on the nominal model's residual for prior "nominal", the
 /// nominal model of `params`), reduces them by SoD and compares nominal, SoD and NN on
-/// `validation` (each GP added to its prior).
+/// `validation` (each GP added to its prior). With `hyperparameters` (a model of the same
+/// prior) its hyperparameters and prior means are kept and only the data are new.
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
-                         const TrainConfig& config);
+                         const TrainConfig& config,
+                         const GpModelFile* hyperparameters = nullptr);
 
 /// The report as JSON (train_report.json) and as a Markdown table, with the paper's
 /// numbers (Tab. sim_comp_err) beside ours.

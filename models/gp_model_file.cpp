@@ -133,8 +133,14 @@ GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_
 
 GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
                                const GpTrainingSettings& settings, double sod_threshold, int t_nn,
-                               GpTrainingResult* training) {
-  const GpTrainingResult fit = trainGaussianProcess(inputs, targets, settings);
+                               GpTrainingResult* training, const GpOutputModel* fixed) {
+  GpTrainingResult fit;
+  if (fixed != nullptr) {
+    fit.hyper = fixed->hyper;
+    fit.output_mean = fixed->output_mean;
+  } else {
+    fit = trainGaussianProcess(inputs, targets, settings);
+  }
   if (training != nullptr) *training = fit;
   const std::vector<int> kept = selectSubsetOfData(inputs, fit.hyper, sod_threshold);
   Eigen::MatrixXd sod_inputs(static_cast<Eigen::Index>(kept.size()), inputs.cols());

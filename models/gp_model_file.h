@@ -76,10 +76,13 @@ GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_
 
 /// One output's whole offline pipeline: hyperparameters by marginal likelihood on
 /// (inputs, targets), the Subset of Data at `sod_threshold` sigma_n^2, the stored model.
-/// With `training` non-null also what the fit gave.
+/// With `training` non-null also what the fit gave. With `fixed` non-null its
+/// hyperparameters and prior mean are taken instead of fitted (`training` then says so,
+/// with no iterations).
 GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
                                const GpTrainingSettings& settings, double sod_threshold, int t_nn,
-                               GpTrainingResult* training = nullptr);
+                               GpTrainingResult* training = nullptr,
+                               const GpOutputModel* fixed = nullptr);
 
 /// Reads a model file. Throws InputError naming the file and the field at fault (e.g.
 /// "outputs.dvy.lengthscales[2]: must be positive"): wrong format tag, missing keys, wrong
