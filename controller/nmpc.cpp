@@ -160,6 +160,11 @@ NmpcStep NmpcController::step(const Observation& observation) {
   }
   const Ocp* planner = &ocp_;
   CommandSource source = CommandSource::kSolver;
+  const auto largest_slack = [](const SolveResult& r) {
+    double largest = 0.0;
+    for (const InputVector& u : r.solution.primal.u) largest = std::max(largest, std::abs(u(kSlack)));
+    return largest;
+  };
   if (!usable(ocp_, result)) {
     if (backup_ocp_ == nullptr) return fail();
     result = solve(*backup_ocp_, *backup_solver_);
@@ -168,6 +173,17 @@ NmpcStep NmpcController::step(const Observation& observation) {
     ++backups_;
     planner = backup_ocp_;
     source = CommandSource::kBackup;
+  } else if (backup_ocp_ != nullptr &&
+             largest_slack(result) > ocp_.settings().bounds.track_margin_m) {
+    // The plan leaves the track (its slack takes the kart past the edge): if the backup's
+    // model finds one that leaves it less, that one is driven.
+    SolveResult backup = solve(*backup_ocp_, *backup_solver_);
+    if (usable(*backup_ocp_, backup) && largest_slack(backup) < largest_slack(result)) {
+      result = std::move(backup);
+      ++backups_;
+      planner = backup_ocp_;
+      source = CommandSource::kBackup;
+    }
   }
   const OcpTrajectory& plan = result.solution.primal;
   consecutive_failures_ = 0;

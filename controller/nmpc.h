@@ -108,7 +108,10 @@ class NmpcController {
   /// Plans with `ocp` and `solver` (e.g. the nominal model's, for a learned primary) in a
   /// step whose primary solve fails, from the same warm start; both must outlive this and
   /// `ocp` must have the primary's grid. A backup plan counts the primary's failure but not
-  /// towards the safe stop, and the next step warm-starts the primary from it.
+  /// towards the safe stop, and the next step warm-starts the primary from it. A primary
+  /// plan whose slack takes the kart past the track's edge (more than the bounds'
+  /// track_margin_m) is also planned again by the backup, whose plan is driven if it leaves
+  /// the track less (not a failure).
   void setBackup(Ocp& ocp, OcpSolver& solver) {
     backup_ocp_ = &ocp;
     backup_solver_ = &solver;

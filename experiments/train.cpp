@@ -101,7 +101,19 @@ GpData concatenateGpData(const std::vector<GpData>& sets) {
   return out;
 }
 
-TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
+GpData mirroredGpData(const GpData& data) {
+  GpData image = data;
+  for (const int input : {kInputVy, kInputYawRate, kInputSteer, kInputTv}) {
+    image.inputs.col(input) *= -1.0;
+  }
+  for (Eigen::VectorXd* target :
+       {&image.dvy, &image.dyaw_rate, &image.true_dvy, &image.true_dyaw_rate}) {
+    *target *= -1.0;
+  }
+  return concatenateGpData({data, image});
+}
+
+TrainReport trainGpModel(const GpData& given, const GpData& validation, const KartParams& params,
                          const TrainConfig& config, const GpModelFile* hyperparameters) {
   if (config.t_nn_dvy < 1 || config.t_nn_dyaw_rate < 1) {
     throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
@@ -112,6 +124,7 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
                      "must be zero or nominal, not '" + config.prior + "'");
   }
   const auto begin = std::chrono::steady_clock::now();
+  const GpData train = config.mirror ? mirroredGpData(given) : given;
   const NominalModel nominal(params);
   const bool grey = config.prior == "nominal";
   // The targets: the accelerations, or what the nominal model gets wrong of them.
@@ -124,7 +137,7 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
     }
   }
   TrainReport report;
-  report.train_samples = static_cast<int>(train.inputs.rows());
+  report.train_samples = static_cast<int>(given.inputs.rows());
   report.validation_samples = static_cast<int>(validation.inputs.rows());
   report.model.prior = config.prior;
   if (hyperparameters != nullptr && hyperparameters->prior != config.prior) {
@@ -140,6 +153,7 @@ TrainReport trainGpModel(const GpData& train, const GpData& validation, const Ka
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   report.model.extra["training"] = {{"samples", report.train_samples},
                                     {"hyperparameters", hyperparameters ? "kept" : "fitted"},
+                                    {"mirror", config.mirror},
                                     {"sod_threshold", config.sod_threshold},
                                     {"max_points", config.training.max_points},
                                     {"min_noise_std", config.training.min_noise_std}};

@@ -21,11 +21,21 @@ struct TrainConfig {
   /// "zero": the GPs learn the accelerations (the paper's black box); "nominal": they learn
   /// what the nominal model of the kart file gets wrong (grey box, GreyBoxModel).
   std::string prior = "zero";
+  /// Whether every sample is also trained on mirrored (ours; false: the paper's): the kart
+  /// is left-right symmetric, so (vx, -vy, -r, acc, -steer, -tv) has the accelerations
+  /// (-dvy/dt, -d yaw_rate/dt). Data of one driver on one track confound what the
+  /// symmetry separates: braking came with turning in, and a GP trained on them alone
+  /// predicted a yaw acceleration of 1.5 rad/s^2 for braking hard on a straight at 15 m/s
+  /// (a grey box on tracks/flowing.csv, whose LbNMPC then could not brake for the corner;
+  /// docs/gp.md).
+  bool mirror = true;
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("training", training, "marginal-likelihood fit");
     v("prior", prior, "zero (black box, the paper's) or nominal (GP of the nominal's residual)");
+    v("mirror", mirror,
+      "train on every sample mirrored left-right too (ours; false: the paper's)");
     v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2");
     v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP");
     v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP");
@@ -44,6 +54,10 @@ GpData loadGpData(const std::string& path);
 
 /// The data sets one after another (the truth kept only if every set has it).
 GpData concatenateGpData(const std::vector<GpData>& sets);
+
+/// The samples followed by their mirror images: vy, yaw rate, steering and torque
+/// vectoring negated in the inputs, and the accelerations (and their truth) negated.
+GpData mirroredGpData(const GpData& data);
 
 /// RMSE of one model on one output set.
 struct OutputErrors {
