@@ -192,10 +192,10 @@ int learningDataLaps(const ExperimentConfig& config) {
 
 LearningOutcome runLearning(const ExperimentConfig& given, const std::string& source,
                             const std::string& out_dir) {
-  validateExperimentConfig(given, source);
   if (given.collect_laps < 1) {
     throw InputError(source, 0, "collect_laps", "learning needs round 0's laps (at least 1)");
   }
+  validateExperimentConfig(given, source);
   const ExperimentConfig config = withPlant(given);
   TrackLoadOptions load_options;
   load_options.allow_self_crossing = config.allow_self_crossing;

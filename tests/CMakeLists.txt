@@ -92,6 +92,7 @@ if(KART_BUILD_CLI)
     kart_add_cli_test(cli_lbnmpc lbnmpc_test.sh)
     kart_add_cli_test(cli_report_command report_command_test.sh)
     kart_add_cli_test(cli_campaign_command campaign_command_test.sh)
+    kart_add_cli_test(cli_learn_command learn_command_test.sh)
     # Starts its own one-node Slurm cluster (skipped where it cannot).
     kart_add_cli_test(cli_slurm_campaign slurm_campaign_test.sh)
     set_tests_properties(cli_slurm_campaign PROPERTIES RUN_SERIAL ON)
