@@ -92,8 +92,8 @@ std::string comparisonMarkdown(const std::vector<RunSummary>& runs) {
   std::ostringstream out;
   const double baseline = runs.empty() ? 0.0 : runs.front().flyingLapMean();
   out << "| run | controller | track | laps | flying lap [s] | vs first | max violation [m] | "
-         "one-step RMSE vy [m/s] | yaw rate [rad/s] | solve mean / p99 / max [ms] |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|\n";
+         "one-step RMSE vy [m/s] | yaw rate [rad/s] | solve mean / p99 / max [ms] | coverage |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const RunSummary& run : runs) {
     const double lap = run.flyingLapMean();
     const bool comparable = baseline > 0.0 && lap > 0.0;
@@ -103,7 +103,8 @@ std::string comparisonMarkdown(const std::vector<RunSummary>& runs) {
         << (comparable ? relative(lap, baseline) : std::string("-")) << " | "
         << fixed(run.max_track_violation_m, 3) << " | " << fixed(run.one_step_rmse_vy, 4) << " | "
         << fixed(run.one_step_rmse_yaw_rate, 4) << " | " << fixed(run.solve_ms_mean, 1) << " / "
-        << fixed(run.solve_ms_p99, 1) << " / " << fixed(run.solve_ms_max, 1) << " |\n";
+        << fixed(run.solve_ms_p99, 1) << " / " << fixed(run.solve_ms_max, 1) << " | "
+        << (run.controller == "gp" ? fixed(run.coverage, 3) : std::string("-")) << " |\n";
   }
   out << "\nThe paper (simulation; solve times on the real kart's Xeon D-1540):\n\n"
       << "| controller | lap [s] | vs nominal | one-step RMSE vy [m/s] | yaw rate [rad/s] | "
@@ -123,6 +124,7 @@ nlohmann::json comparisonJson(const std::vector<RunSummary>& runs) {
         {{"directory", run.directory},
          {"controller", run.controller},
          {"gp_mode", run.gp_mode},
+         {"coverage", run.coverage},
          {"gp_prior", run.gp_prior},
          {"solver", run.solver},
          {"track", run.track},

@@ -1,7 +1,8 @@
 # The mismatch study: the default plant (small mismatch) and the large one (15 % less grip,
-# CoG 5 cm back; configs/mismatch_large.yaml), each raced by the nominal NMPC and by the
-# LbNMPC trained on that plant, and the large one by the nominal NMPC with Ipopt too. Under the large mismatch the collecting driver believes in
-# less grip so that it survives (configs/collect_large_mismatch.yaml).
+# CoG 5 cm back; configs/mismatch_large.yaml), each raced by the nominal NMPC, by the
+# informed NMPC (the nominal model given the plant's parameters: the yardstick) and by the
+# LbNMPC learned on that plant (the default pipeline: ten laps, two learning rounds; its
+# rounds in runs/ID/learning/), and the large one by the nominal NMPC with Ipopt too.
 #   kart campaign --config experiments/configs/mismatch.yaml --out results/campaigns/mismatch --jobs 2
 name: mismatch
 timeout_s: 3600
@@ -10,6 +11,8 @@ base:
   laps: 3
 cases:
   - name: default, nominal
+  - name: default, informed
+    race.controller: informed
   - name: default, gp
     race.controller: gp
     collect_laps: 10
@@ -21,10 +24,11 @@ cases:
   - name: large, nominal, ipopt
     mismatch: *large
     race.solver: ipopt
+  - name: large, informed
+    mismatch: *large
+    race.controller: informed
   - name: large, gp
     mismatch: *large
     race.controller: gp
     collect_laps: 10
     validation_laps: 3
-    collect.race.model_grip_scale: 0.8
-    collect.randomisation: {grip_scale_min: 0.7, grip_scale_max: 0.85, line_offset_max_m: 0.3}

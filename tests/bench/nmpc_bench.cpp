@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,22 +25,18 @@ namespace {
 const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv";
 
 /// Solve-time statistics of the NMPC over one closed-loop lap with `solver`: the nominal
-/// model, or with `gp` the LbNMPC on the shipped GP model. `defect_tolerance`, if given,
-/// replaces both of the RTI's (0: every second QP solved; the defaults skip some for the
-/// nominal model only).
+/// model, or with `gp` the LbNMPC on the shipped GP model (the defaults: the cautious
+/// LbNMPC), with `adjust` applied to the race config.
 void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false,
-                        std::optional<double> defect_tolerance = std::nullopt) {
+                        const std::function<void(kart::experiments::RaceConfig&)>& adjust = {}) {
   const kart::Track track = kart::loadTrack(kTrack);
   kart::experiments::RaceConfig config;
   config.solver = solver;
-  if (defect_tolerance) {
-    config.rti.defect_tolerance = *defect_tolerance;
-    config.rti.interval_model_defect_tolerance = *defect_tolerance;
-  }
   if (gp) {
     config.controller = kart::ControllerKind::kGp;
     config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
   }
+  if (adjust) adjust(config);
   kart::experiments::SolveTimeStatistics times, driving;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
@@ -72,11 +69,26 @@ void BM_IpoptGpSolveTimesOverALap(benchmark::State& state) {
   solveTimesOverALap(state, "ipopt", true);
 }
 void BM_RtiGpSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti", true); }
+/// The defect tolerance `tolerance` for both models (0: every second QP solved; the
+/// defaults skip some for the nominal model only).
+std::function<void(kart::experiments::RaceConfig&)> defectTolerance(double tolerance) {
+  return [tolerance](kart::experiments::RaceConfig& config) {
+    config.rti.defect_tolerance = tolerance;
+    config.rti.interval_model_defect_tolerance = tolerance;
+  };
+}
 void BM_RtiEveryQpSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", false, 0.0);
+  solveTimesOverALap(state, "rti", false, defectTolerance(0.0));
 }
 void BM_RtiGpSkippingSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", true, kart::RtiSolverSettings{}.defect_tolerance);
+  solveTimesOverALap(state, "rti", true,
+                     defectTolerance(kart::RtiSolverSettings{}.defect_tolerance));
+}
+/// The paper's plain LbNMPC formulation: no uncertainty penalty.
+void BM_RtiGpPlainSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
+    config.gp.cautious.weight = 0.0;
+  });
 }
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
@@ -84,6 +96,7 @@ BENCHMARK(BM_IpoptGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond)
 BENCHMARK(BM_RtiGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiEveryQpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiGpSkippingSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiGpPlainSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 
 /// One solve entering the first U-turn of indoor180 at 8 m/s, cold or warm (from the
 /// solution of the same problem 0.4 m earlier, shifted).

@@ -203,8 +203,8 @@ TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
   const fs::path before = fs::current_path();
   fs::current_path(KART_SOURCE_DIR);
   const std::vector<std::pair<std::string, std::size_t>> examples = {
-      {"paper_study", 2},  {"t_nn_sweep", 7}, {"grids", 6},
-      {"sensor_noise", 3}, {"mismatch", 5},   {"gp_seeds", 12}};
+      {"paper_study", 3},  {"t_nn_sweep", 7}, {"grids", 6},
+      {"sensor_noise", 3}, {"mismatch", 7},   {"gp_seeds", 12}, {"learning", 22}};
   for (const auto& [name, runs] : examples) {
     const Campaign campaign = loadCampaign("experiments/configs/" + name + ".yaml");
     EXPECT_EQ(campaign.name, name);
@@ -212,10 +212,17 @@ TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
   }
   const Campaign mismatch = loadCampaign("experiments/configs/mismatch.yaml");
   ExperimentConfig large;
-  readConfigText(mismatch.runs[4].spec, "large, gp", large);
+  readConfigText(mismatch.runs[6].spec, "large, gp", large);
   EXPECT_EQ(large.mismatch.tyre_front_peak_scale, 0.85);  // through a YAML alias
-  EXPECT_EQ(large.collect.randomisation.grip_scale_max, 0.85);
+  EXPECT_EQ(large.race.controller, ControllerKind::kGp);
   EXPECT_EQ(large.collect_laps, 10);
+  EXPECT_EQ(large.learning.rounds, 2);  // the defaults learn
+  ExperimentConfig paper;
+  readConfigText(loadCampaign("experiments/configs/paper_study.yaml").runs[1].spec, "paper",
+                 paper);
+  EXPECT_EQ(paper.learning.rounds, 0);  // the paper's pipeline: no rounds, no caution
+  EXPECT_FALSE(paper.train.mirror);
+  EXPECT_EQ(paper.race.gp.cautious.weight, 0.0);
   fs::current_path(before);
 }
 
