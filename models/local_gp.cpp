@@ -169,38 +169,36 @@ double LocalGpWorkspace::variance(const double* x, double* gradient) const {
   if (!ready()) throw std::logic_error("local GP: variance before a selection");
   const auto n = static_cast<Eigen::Index>(neighbours.size());
   const Eigen::Index d = scaled_inputs.cols();
+  if (!factor_inverse_ready) {
+    // L^-1, once per set: each variance is then a triangular product with it (vectorised
+    // down its columns) instead of a triangular solve (a dependent chain per row).
+    auto inverse = factor_inverse.topLeftCorner(n, n);
+    inverse.setIdentity();
+    cholesky.triangularView<Eigen::Lower>().solveInPlace(inverse);
+    factor_inverse_ready = true;
+  }
   double z[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
-  auto k = kernel_terms.head(n);
-  for (Eigen::Index a = 0; a < n; ++a) {
-    double squared = 0.0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-      const double delta = scaled_inputs(a, i) - z[i];
-      squared += delta * delta;
-    }
-    k(a) = signal_variance * std::exp(-0.5 * squared);
+  // k over every row (the padding's rows meet the inverse's zero columns).
+  if (d == 6) {
+    squaredDistancesOf<6>(scaled_inputs, z, kernel_terms.data());
+  } else {
+    squaredDistancesOf<-1>(scaled_inputs, z, kernel_terms.data());
   }
-  // L v = k by columns (each an axpy down the factor's column-major storage: at these
-  // sizes three times faster than Eigen's triangular solve).
-  auto v = solved.head(n);
-  v = k;
-  for (Eigen::Index c = 0; c < n; ++c) {
-    v(c) /= cholesky(c, c);
-    v.tail(n - c - 1).noalias() -= v(c) * cholesky.col(c).tail(n - c - 1);
-  }
-  const double variance = signal_variance - v.squaredNorm();
+  kernel_terms = signal_variance * (-0.5 * kernel_terms.array()).exp();
+  solved.noalias() = factor_inverse.triangularView<Eigen::Lower>() * kernel_terms;  // L^-1 k
+  const double variance = signal_variance - solved.squaredNorm();
   if (gradient != nullptr) {
-    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k and dk_a/dz_i =
-    // k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i. L' w = v by columns (dots).
-    for (Eigen::Index c = n - 1; c >= 0; --c) {
-      v(c) = (v(c) - cholesky.col(c).tail(n - c - 1).dot(v.tail(n - c - 1))) / cholesky(c, c);
-    }
-    v.array() *= k.array();
-    const double total = v.sum();
+    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k = L^-T L^-1 k and
+    // dk_a/dz_i = k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i.
+    weights_of_k.noalias() = factor_inverse.triangularView<Eigen::Lower>().transpose() * solved;
+    weights_of_k.array() *= kernel_terms.array();
+    const double total = weights_of_k.sum();
     for (Eigen::Index i = 0; i < d; ++i) {
-      gradient[i] = variance > 0.0 ? 2.0 * (total * z[i] - scaled_inputs.col(i).head(n).dot(v)) *
-                                         inverse_lengthscales(i)
-                                   : 0.0;
+      gradient[i] = variance > 0.0
+                        ? 2.0 * (total * z[i] - scaled_inputs.col(i).dot(weights_of_k)) *
+                              inverse_lengthscales(i)
+                        : 0.0;
     }
   }
   return std::max(0.0, variance);
@@ -264,8 +262,10 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   w.weights.setZero(padded);
   w.terms.setZero(padded);
   w.cholesky.setZero(t_nn_, t_nn_);
-  w.kernel_terms.setZero(t_nn_);
-  w.solved.setZero(t_nn_);
+  w.factor_inverse.setZero(padded, padded);
+  w.kernel_terms.setZero(padded);
+  w.solved.setZero(padded);
+  w.weights_of_k.setZero(padded);
   w.inverse_lengthscales = inverse_lengthscales_;
 }
 
@@ -325,8 +325,11 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   w.weights.tail(padded - t_nn_).setZero();
   w.terms.resize(padded);
   w.cholesky.resize(t_nn_, t_nn_);
-  w.kernel_terms.resize(t_nn_);
-  w.solved.resize(t_nn_);
+  if (w.factor_inverse.rows() != padded) w.factor_inverse.setZero(padded, padded);
+  w.factor_inverse_ready = false;
+  w.kernel_terms.resize(padded);
+  w.solved.resize(padded);
+  w.weights_of_k.resize(padded);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
   w.signal_variance = signal;

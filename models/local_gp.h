@@ -47,7 +47,12 @@ struct LocalGpWorkspace {
   Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
   std::vector<Eigen::Index> order;  ///< its candidates' indices, partially ordered
   mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per row
-  mutable Eigen::VectorXd kernel_terms, solved;  ///< scratch of variance(): k, then L^-1 k
+  /// L^-1, the inverse of the set's factor, rows and columns padded with zeros as
+  /// scaled_inputs; made at the first variance() after a selection (the mean needs none).
+  mutable Eigen::MatrixXd factor_inverse;
+  mutable bool factor_inverse_ready = false;
+  /// Scratch of variance(): k, L^-1 k, K^-1 k.
+  mutable Eigen::VectorXd kernel_terms, solved, weights_of_k;
 };
 
 /// How a local GP finds a query's nearest points.

@@ -71,6 +71,9 @@ GpModelFile modelTrainedOnNominal(const AccelerationModel& nominal,
   }
   GpTrainingSettings training;
   training.min_noise_std = min_noise_std;
+  // The data are a narrow cloud around the trajectories and the function smooth: its
+  // lengthscales are many times the cloud's spread (the default caps them at 3 of it).
+  training.max_lengthscale = 100.0;
   training.max_points = 300;
   training.max_iterations = 100;
   GpModelFile model;
