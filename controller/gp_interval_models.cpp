@@ -80,12 +80,19 @@ class GpIntervalModels::NodeModel final : public AccelerationModel {
   bool hasUncertainty() const override { return true; }
   AccelerationOutput standardDeviation(const AccelerationInput& input,
                                        AccelerationJacobian* jacobian) const override {
+    return standardDeviationAbove(input, AccelerationOutput::Zero(), jacobian);
+  }
+  AccelerationOutput standardDeviationAbove(const AccelerationInput& input,
+                                            const AccelerationOutput& floor,
+                                            AccelerationJacobian* jacobian) const override {
     if (!dvy.ready() || !dyaw_rate.ready()) {
       throw std::logic_error("GP interval model evaluated before its neighbours were selected");
     }
     Eigen::Matrix<double, 6, 1> g0, g1;
-    const double a = dvy.variance(input.data(), jacobian ? g0.data() : nullptr);
-    const double b = dyaw_rate.variance(input.data(), jacobian ? g1.data() : nullptr);
+    const double a =
+        dvy.variance(input.data(), jacobian ? g0.data() : nullptr, floor(0) * std::abs(floor(0)));
+    const double b = dyaw_rate.variance(input.data(), jacobian ? g1.data() : nullptr,
+                                        floor(1) * std::abs(floor(1)));
     return stackGpStandardDeviations(a, b, g0, g1, jacobian);
   }
 

@@ -183,11 +183,12 @@ Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
   const AccelerationModel& model = intervalModel(j);
   const AccelerationInput input = accelerationInputOf(x);
-  AccelerationOutput std = model.standardDeviation(input);
-  // The gradients only where the hinge is active: within its bound a node costs nothing.
+  // Within its bound a node costs nothing: the stds only above it, the gradients only
+  // where the hinge is active.
+  AccelerationOutput std = model.standardDeviationAbove(input, penalty_.limit, nullptr);
   AccelerationJacobian d_std;
   if (jacobian != nullptr && (std - penalty_.limit).maxCoeff() > 0.0) {
-    std = model.standardDeviation(input, &d_std);
+    std = model.standardDeviationAbove(input, penalty_.limit, &d_std);
   }
   const double root = std::sqrt(penalty_.weight * lengths_[j]);
   Eigen::Vector2d residual;

@@ -49,6 +49,15 @@ class AccelerationModel {
     static_cast<void>(input);
     return AccelerationOutput::Zero();
   }
+  /// standardDeviation() where only stds above `floor` matter (a bound's check): an output
+  /// whose std is at most its floor may be reported as any value in [0, floor], with a zero
+  /// Jacobian row; the others exactly. By default every output exactly.
+  virtual AccelerationOutput standardDeviationAbove(const AccelerationInput& input,
+                                                    const AccelerationOutput& floor,
+                                                    AccelerationJacobian* jacobian) const {
+    static_cast<void>(floor);
+    return standardDeviation(input, jacobian);
+  }
 };
 
 }  // namespace kart

@@ -34,6 +34,11 @@ class GreyBoxModel final : public AccelerationModel {
                                        AccelerationJacobian* jacobian = nullptr) const override {
     return residual_.standardDeviation(input, jacobian);
   }
+  AccelerationOutput standardDeviationAbove(const AccelerationInput& input,
+                                            const AccelerationOutput& floor,
+                                            AccelerationJacobian* jacobian) const override {
+    return residual_.standardDeviationAbove(input, floor, jacobian);
+  }
 
  private:
   const AccelerationModel& prior_;

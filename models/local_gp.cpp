@@ -165,43 +165,52 @@ double LocalGpWorkspace::mean(const double* x, double* gradient) const {
   }
 }
 
-double LocalGpWorkspace::variance(const double* x, double* gradient) const {
+double LocalGpWorkspace::variance(const double* x, double* gradient, double floor) const {
   if (!ready()) throw std::logic_error("local GP: variance before a selection");
   const auto n = static_cast<Eigen::Index>(neighbours.size());
   const Eigen::Index d = scaled_inputs.cols();
-  if (!factor_inverse_ready) {
-    // L^-1, once per set: each variance is then a triangular product with it (vectorised
-    // down its columns) instead of a triangular solve (a dependent chain per row).
-    auto inverse = factor_inverse.topLeftCorner(n, n);
-    inverse.setIdentity();
-    cholesky.triangularView<Eigen::Lower>().solveInPlace(inverse);
-    factor_inverse_ready = true;
-  }
   double z[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
-  // k over every row (the padding's rows meet the inverse's zero columns).
+  // k over every row, padding included, as the mean's kernel terms (vectorised distances
+  // and exp); the solves below use the first n.
   if (d == 6) {
     squaredDistancesOf<6>(scaled_inputs, z, kernel_terms.data());
   } else {
     squaredDistancesOf<-1>(scaled_inputs, z, kernel_terms.data());
   }
   kernel_terms = signal_variance * (-0.5 * kernel_terms.array()).exp();
-  solved.noalias() = factor_inverse.triangularView<Eigen::Lower>() * kernel_terms;  // L^-1 k
-  const double variance = signal_variance - solved.squaredNorm();
+  auto k = kernel_terms.head(n);
+  // L v = k by columns (each an axpy down the factor's column-major storage: at these
+  // sizes three times faster than Eigen's triangular solve). v_c is final at column c, and
+  // s^2 - |v_0..c|^2 is the variance given the c + 1 nearest points, which only falls as
+  // points are added: below the floor the rest cannot matter.
+  auto v = solved.head(n);
+  v = k;
+  floor = std::max(floor, 0.0);  // so that a variance past the loop is positive
+  double variance = signal_variance;
+  for (Eigen::Index c = 0; c < n; ++c) {
+    v(c) /= cholesky(c, c);
+    variance -= v(c) * v(c);
+    if (variance <= floor) {
+      if (gradient != nullptr) std::fill(gradient, gradient + d, 0.0);
+      return std::max(0.0, variance);
+    }
+    v.tail(n - c - 1).noalias() -= v(c) * cholesky.col(c).tail(n - c - 1);
+  }
   if (gradient != nullptr) {
-    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k = L^-T L^-1 k and
-    // dk_a/dz_i = k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i.
-    weights_of_k.noalias() = factor_inverse.triangularView<Eigen::Lower>().transpose() * solved;
-    weights_of_k.array() *= kernel_terms.array();
-    const double total = weights_of_k.sum();
+    // d/dx (s^2 - k' K^-1 k) = -2 sum_a w_a dk_a/dx with w = K^-1 k and dk_a/dz_i =
+    // k_a (s_ai - z_i): 2 sum_a w_a k_a (z_i - s_ai) / l_i. L' w = v by columns (dots).
+    for (Eigen::Index c = n - 1; c >= 0; --c) {
+      v(c) = (v(c) - cholesky.col(c).tail(n - c - 1).dot(v.tail(n - c - 1))) / cholesky(c, c);
+    }
+    v.array() *= k.array();
+    const double total = v.sum();
     for (Eigen::Index i = 0; i < d; ++i) {
-      gradient[i] = variance > 0.0
-                        ? 2.0 * (total * z[i] - scaled_inputs.col(i).dot(weights_of_k)) *
-                              inverse_lengthscales(i)
-                        : 0.0;
+      gradient[i] =
+          2.0 * (total * z[i] - scaled_inputs.col(i).head(n).dot(v)) * inverse_lengthscales(i);
     }
   }
-  return std::max(0.0, variance);
+  return variance;
 }
 
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
@@ -252,8 +261,10 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   const auto k = static_cast<std::size_t>(t_nn_);
   const Eigen::Index padded = paddedRows(t_nn_);
   w.search_indices.assign(k, 0);
+  w.search_sorted.assign(k, 0);
   w.search_distances.assign(k, 0.0);
   w.neighbours.reserve(k);
+  w.rows.reserve(k);
   if (!tree_) {
     w.all_distances.setZero(scaled_inputs_.rows());
     w.order.assign(static_cast<std::size_t>(scaled_inputs_.rows()), 0);
@@ -262,10 +273,8 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   w.weights.setZero(padded);
   w.terms.setZero(padded);
   w.cholesky.setZero(t_nn_, t_nn_);
-  w.factor_inverse.setZero(padded, padded);
   w.kernel_terms.setZero(padded);
-  w.solved.setZero(padded);
-  w.weights_of_k.setZero(padded);
+  w.solved.setZero(t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
 }
 
@@ -309,11 +318,16 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     const auto kth = w.order.begin() + static_cast<std::ptrdiff_t>(k) - 1;
     std::nth_element(w.order.begin(), kth,
                      w.order.begin() + static_cast<std::ptrdiff_t>(candidates), nearer);
+    std::sort(w.order.begin(), kth + 1, nearer);
     std::copy(w.order.begin(), kth + 1, w.search_indices.begin());
   }
-  std::sort(w.search_indices.begin(), w.search_indices.end());
-  if (w.ready() && w.search_indices == w.neighbours) return false;
-  w.neighbours = w.search_indices;
+  // The k-d tree's and the search's points come nearest first: the rows' order. The set is
+  // compared sorted.
+  w.search_sorted = w.search_indices;
+  std::sort(w.search_sorted.begin(), w.search_sorted.end());
+  if (w.ready() && w.search_sorted == w.neighbours) return false;
+  w.neighbours = w.search_sorted;
+  w.rows = w.search_indices;
   // The local GP on the set: K + sigma_n^2 I factorised in place, alpha, and the scaled
   // inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
@@ -325,20 +339,17 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   w.weights.tail(padded - t_nn_).setZero();
   w.terms.resize(padded);
   w.cholesky.resize(t_nn_, t_nn_);
-  if (w.factor_inverse.rows() != padded) w.factor_inverse.setZero(padded, padded);
-  w.factor_inverse_ready = false;
   w.kernel_terms.resize(padded);
-  w.solved.resize(padded);
-  w.weights_of_k.resize(padded);
+  w.solved.resize(t_nn_);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
   w.signal_variance = signal;
   for (int a = 0; a < t_nn_; ++a) {
-    w.scaled_inputs.row(a) = scaled_inputs_.row(w.neighbours[a]);
-    w.weights(a) = targets_(w.neighbours[a]) - output_mean_;
+    w.scaled_inputs.row(a) = scaled_inputs_.row(w.rows[a]);
+    w.weights(a) = targets_(w.rows[a]) - output_mean_;
   }
   // The lower triangle: gathered down the whole set's columns, or evaluated.
-  const Eigen::Index* set = w.neighbours.data();
+  const Eigen::Index* set = w.rows.data();
   for (int b = 0; b < t_nn_; ++b) {
     double* out = w.cholesky.col(b).data();
     if (kernel_.size() > 0) {

@@ -21,8 +21,11 @@ struct LocalGpWorkspace {
   /// `gradient` if non-null. Requires a selection (ready()).
   double mean(const double* x, double* gradient = nullptr) const;
   /// The local GP's posterior variance of the latent function at x (without the noise),
-  /// >= 0, with d variance / dx into `gradient` if non-null. Requires a selection.
-  double variance(const double* x, double* gradient = nullptr) const;
+  /// >= 0, with d variance / dx into `gradient` if non-null. Requires a selection. Where
+  /// the variance is at most `floor`, the result may be any value in [0, floor] with a zero
+  /// gradient: the solve stops once the set's nearest points alone bring it that low (the
+  /// variance given a subset of the points bounds the variance given all from above).
+  double variance(const double* x, double* gradient = nullptr, double floor = 0.0) const;
   /// Whether a neighbour set has been selected and factorised.
   bool ready() const { return !neighbours.empty(); }
 
@@ -31,6 +34,8 @@ struct LocalGpWorkspace {
   static constexpr Eigen::Index kMeanRowBlock = 4;
 
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
+  /// The set's points in the order of the rows below: nearest to the selection first.
+  std::vector<Eigen::Index> rows;
   /// The set's inputs / lengthscales, one row each, then zero rows up to a multiple of
   /// kMeanRowBlock (column-major: the mean runs over all neighbours at once).
   Eigen::MatrixXd scaled_inputs;
@@ -40,19 +45,17 @@ struct LocalGpWorkspace {
   Eigen::VectorXd inverse_lengthscales;
   double output_mean = 0.0;
   double signal_variance = 0.0;  ///< s^2
-  Eigen::MatrixXd cholesky;  ///< lower factor of K + sigma_n^2 I on the set (for variances)
-  long factorisations = 0;   ///< how often a new set was factorised
+  /// The lower factor of K + sigma_n^2 I on the set (rows as above), for variances.
+  Eigen::MatrixXd cholesky;
+  long factorisations = 0;                   ///< how often a new set was factorised
   std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
+  std::vector<Eigen::Index> search_sorted;   ///< the same, sorted
   std::vector<double> search_distances;
-  Eigen::VectorXd all_distances;    ///< scratch of the exhaustive search: to every point
-  std::vector<Eigen::Index> order;  ///< its candidates' indices, partially ordered
-  mutable Eigen::VectorXd terms;    ///< scratch of mean(): the kernel terms, one per row
-  /// L^-1, the inverse of the set's factor, rows and columns padded with zeros as
-  /// scaled_inputs; made at the first variance() after a selection (the mean needs none).
-  mutable Eigen::MatrixXd factor_inverse;
-  mutable bool factor_inverse_ready = false;
-  /// Scratch of variance(): k, L^-1 k, K^-1 k.
-  mutable Eigen::VectorXd kernel_terms, solved, weights_of_k;
+  Eigen::VectorXd all_distances;         ///< scratch of the exhaustive search: to every point
+  std::vector<Eigen::Index> order;       ///< its candidates' indices, partially ordered
+  mutable Eigen::VectorXd terms;         ///< scratch of mean(): the kernel terms, one per row
+  mutable Eigen::VectorXd kernel_terms;  ///< scratch of variance(): k, one per (padded) row
+  mutable Eigen::VectorXd solved;        ///< scratch of variance(): L^-1 k, then K^-1 k
 };
 
 /// How a local GP finds a query's nearest points.

@@ -203,8 +203,8 @@ TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
   const fs::path before = fs::current_path();
   fs::current_path(KART_SOURCE_DIR);
   const std::vector<std::pair<std::string, std::size_t>> examples = {
-      {"paper_study", 3},  {"t_nn_sweep", 7}, {"grids", 6},
-      {"sensor_noise", 3}, {"mismatch", 7},   {"gp_seeds", 12}, {"learning", 22}};
+      {"paper_study", 3}, {"t_nn_sweep", 7}, {"grids", 6},     {"sensor_noise", 3},
+      {"mismatch", 7},    {"gp_seeds", 12},  {"learning", 22}, {"learning_ablation", 48}};
   for (const auto& [name, runs] : examples) {
     const Campaign campaign = loadCampaign("experiments/configs/" + name + ".yaml");
     EXPECT_EQ(campaign.name, name);
@@ -218,11 +218,18 @@ TEST(ExampleCampaigns, AllPlanFromTheProjectRoot) {
   EXPECT_EQ(large.collect_laps, 10);
   EXPECT_EQ(large.learning.rounds, 2);  // the defaults learn
   ExperimentConfig paper;
-  readConfigText(loadCampaign("experiments/configs/paper_study.yaml").runs[1].spec, "paper",
-                 paper);
+  readConfigText(loadCampaign("experiments/configs/paper_study.yaml").runs[1].spec, "paper", paper);
   EXPECT_EQ(paper.learning.rounds, 0);  // the paper's pipeline: no rounds, no caution
   EXPECT_FALSE(paper.train.mirror);
   EXPECT_EQ(paper.race.gp.cautious.weight, 0.0);
+  // A case's nested map replaces only the keys it names.
+  ExperimentConfig still;
+  readConfigText(loadCampaign("experiments/configs/learning_ablation.yaml").runs[24].spec,
+                 "no exploration", still);
+  EXPECT_EQ(still.learning.explore.perturbation.acc_std, 0.0);
+  EXPECT_EQ(still.learning.explore.perturbation.correlation_s, 0.5);
+  EXPECT_EQ(still.learning.explore.cautious.weight, 0.03);
+  EXPECT_EQ(still.learning.rounds, 2);
   fs::current_path(before);
 }
 

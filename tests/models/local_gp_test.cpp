@@ -232,5 +232,29 @@ TEST(NearestNeighbourGp, VarianceGradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(NearestNeighbourGp, AVarianceBelowItsFloorStopsEarlyAndOneAboveIsExact) {
+  // The bound the cautious NMPC checks: above the floor the exact variance and gradient,
+  // at or below it anything in [0, floor] with a zero gradient.
+  const Data d = sample(200, 4);
+  const NearestNeighbourGp local(d.x, d.y, hyper(), 0.0, 50);
+  for (const double scale : {0.1, 0.5, 1.0, 2.5}) {
+    LocalGpWorkspace workspace;
+    const Eigen::VectorXd x =
+        scale * (Eigen::VectorXd(6) << -0.3, 0.4, 0.2, -0.5, 0.3, 0.1).finished();
+    local.select(x, workspace);
+    double exact_gradient[6];
+    const double exact = workspace.variance(x.data(), exact_gradient);
+    ASSERT_GT(exact, 0.0);
+    double gradient[6];
+    EXPECT_EQ(workspace.variance(x.data(), gradient, 0.5 * exact), exact) << scale;
+    for (int i = 0; i < 6; ++i) EXPECT_EQ(gradient[i], exact_gradient[i]) << scale;
+    const double floor = 2.0 * exact;
+    const double stopped = workspace.variance(x.data(), gradient, floor);
+    EXPECT_GE(stopped, exact) << scale;  // the variance given fewer points
+    EXPECT_LE(stopped, floor) << scale;
+    for (const double g : gradient) EXPECT_EQ(g, 0.0) << scale;
+  }
+}
+
 }  // namespace
 }  // namespace kart
