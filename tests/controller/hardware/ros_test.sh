@@ -293,8 +293,8 @@ PY
 }
 
 # The recorded grey box through ROS. One lap of one driver's line is thin data, and a GP
-# trained on it plans where the driver never went (docs/gp.md, "A learned model that predicts
-# well may still not race"): in process (kart race) it drives from a few seconds to half a lap.
+# trained on it plans where the driver never went (docs/gp.md, "What makes learning pay"): in
+# process (kart race) it drives from a few seconds to half a lap.
 # So the check is the deployment, not the racing: the node builds its LbNMPC from the file
 # and drives the first straight (1.5 s after the launch) on its own solves (28 of its 30
 # steps at least), and whatever follows, every command is finite and within range.
