@@ -5,7 +5,7 @@
 //   enum class Fruit { kApple, kPear };
 //   template <>
 //   struct EnumNames<Fruit> {
-//     static constexpr std::pair<Fruit, std::string_view> values[] = {
+//     static constexpr std::pair<Fruit, std::string_view> kValues[] = {
 //         {Fruit::kApple, "apple"}, {Fruit::kPear, "pear"}};
 //   };
 //
@@ -20,20 +20,20 @@
 
 namespace kart {
 
-/// Specialised per enum with `values`, an array of (value, word) pairs.
+/// Specialised per enum with `kValues`, an array of (value, word) pairs.
 template <typename E>
 struct EnumNames;
 
 /// An enum with names.
 template <typename E>
 concept NamedEnum = std::is_enum_v<E> && requires {
-  EnumNames<E>::values;
+  EnumNames<E>::kValues;
 };
 
 /// The word of `value` ("?" for a value without one, which is a bug).
 template <NamedEnum E>
 constexpr std::string_view enumName(E value) {
-  for (const auto& [v, name] : EnumNames<E>::values) {
+  for (const auto& [v, name] : EnumNames<E>::kValues) {
     if (v == value) return name;
   }
   return "?";
@@ -42,7 +42,7 @@ constexpr std::string_view enumName(E value) {
 /// The value named `name`, if any.
 template <NamedEnum E>
 constexpr std::optional<E> parseEnum(std::string_view name) {
-  for (const auto& [v, word] : EnumNames<E>::values) {
+  for (const auto& [v, word] : EnumNames<E>::kValues) {
     if (word == name) return v;
   }
   return std::nullopt;
@@ -52,10 +52,10 @@ constexpr std::optional<E> parseEnum(std::string_view name) {
 template <NamedEnum E>
 std::string enumNameList() {
   std::string out;
-  constexpr std::size_t count = std::size(EnumNames<E>::values);
-  for (std::size_t i = 0; i < count; ++i) {
-    if (i > 0) out += i + 1 == count ? " or " : ", ";
-    out += EnumNames<E>::values[i].second;
+  constexpr std::size_t kCount = std::size(EnumNames<E>::kValues);
+  for (std::size_t i = 0; i < kCount; ++i) {
+    if (i > 0) out += i + 1 == kCount ? " or " : ", ";
+    out += EnumNames<E>::kValues[i].second;
   }
   return out;
 }

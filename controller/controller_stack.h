@@ -35,7 +35,7 @@ enum class ControllerKind {
 
 template <>
 struct EnumNames<ControllerKind> {
-  static constexpr std::pair<ControllerKind, std::string_view> values[] = {
+  static constexpr std::pair<ControllerKind, std::string_view> kValues[] = {
       {ControllerKind::kNominal, "nominal"},
       {ControllerKind::kGp, "gp"},
       {ControllerKind::kInformed, "informed"}};
