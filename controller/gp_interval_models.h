@@ -34,7 +34,8 @@ struct CautiousSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("weight", weight, "cost per metre of a std sigma_n above its bound [1/m]; 0: off (the paper's)");
+    v("weight", weight,
+      "cost per metre of a std sigma_n above its bound [1/m]; 0: off (the paper's)");
     v("noise_multiple", noise_multiple,
       "the bound: the data's std plus this many sigma_n of the model [-]");
   }

@@ -72,15 +72,15 @@ struct ExperimentConfig {
   /// How the plant differs from the nominal model: one plant for every stage, so this is
   /// what collect.race.sim.mismatch and race.sim.mismatch are set to (set it here only).
   sim::MismatchConfig mismatch;
-  int collect_laps = 0;     ///< > 0: collect this many laps (round 0), learn, race the model
-  int collect_seed = 1;     ///< seed of the training data's noise, perturbations, lap settings
-  int validation_laps = 0;  ///< > 0: a validation set of this many laps (else the training set)
-  int validation_seed = 2;  ///< its seed
-  CollectConfig collect;    ///< the data-collecting driver (its plant's mismatch: see above)
-  TrainConfig train;        ///< how the GP is trained
+  int collect_laps = 0;       ///< > 0: collect this many laps (round 0), learn, race the model
+  int collect_seed = 1;       ///< seed of the training data's noise, perturbations, lap settings
+  int validation_laps = 0;    ///< > 0: a validation set of this many laps (else the training set)
+  int validation_seed = 2;    ///< its seed
+  CollectConfig collect;      ///< the data-collecting driver (its plant's mismatch: see above)
+  TrainConfig train;          ///< how the GP is trained
   LearningSettings learning;  ///< the rounds after round 0 (with collect_laps > 0)
-  int laps = 3;             ///< laps raced
-  RaceConfig race;          ///< the race (its gp_model is the trained one when collecting)
+  int laps = 3;               ///< laps raced
+  RaceConfig race;            ///< the race (its gp_model is the trained one when collecting)
 
   template <class Visitor>
   void visit(Visitor& v) {

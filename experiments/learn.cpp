@@ -140,10 +140,9 @@ void writeRoundsTable(const LearningOutcome& o, const fs::path& out) {
            << r.laps_completed << ',' << r.laps_requested << ',' << r.flying_lap_s << ','
            << ratio(r.flying_lap_s, o.nominal_flying_lap_s) << ','
            << ratio(r.flying_lap_s, o.informed_flying_lap_s) << ',' << r.max_violation_m << ','
-           << (r.safe_stop ? 1 : 0) << ',' << r.solver_failures << ',' << r.one_step_rmse_vy
-           << ',' << r.one_step_rmse_yaw_rate << ',' << r.solve_ms_mean << ',' << r.solve_ms_max
-           << ',' << r.coverage << ',' << o.nominal_flying_lap_s << ','
-           << o.informed_flying_lap_s << '\n';
+           << (r.safe_stop ? 1 : 0) << ',' << r.solver_failures << ',' << r.one_step_rmse_vy << ','
+           << r.one_step_rmse_yaw_rate << ',' << r.solve_ms_mean << ',' << r.solve_ms_max << ','
+           << r.coverage << ',' << o.nominal_flying_lap_s << ',' << o.informed_flying_lap_s << '\n';
     }
   });
   writeFileAtomically((out / "rounds.md").string(), [&](std::ostream& file) {
@@ -156,12 +155,12 @@ void writeRoundsTable(const LearningOutcome& o, const fs::path& out) {
       file << "| " << r.round << " | " << r.driver << " | " << r.collected_laps << "/"
            << r.data_laps << " | " << r.samples << " | " << r.sod_dvy << " / " << r.sod_dyaw_rate
            << " | " << r.laps_completed << "/" << r.laps_requested
-           << (r.safe_stop ? " (safe stop)" : "") << " | " << std::setprecision(2)
-           << r.flying_lap_s << " | " << ratio(r.flying_lap_s, o.nominal_flying_lap_s) << " | "
+           << (r.safe_stop ? " (safe stop)" : "") << " | " << std::setprecision(2) << r.flying_lap_s
+           << " | " << ratio(r.flying_lap_s, o.nominal_flying_lap_s) << " | "
            << ratio(r.flying_lap_s, o.informed_flying_lap_s) << " | " << std::setprecision(3)
            << r.max_violation_m << " | " << std::setprecision(4) << r.one_step_rmse_vy << " / "
-           << r.one_step_rmse_yaw_rate << " | " << std::setprecision(2) << r.solve_ms_mean
-           << " / " << r.solve_ms_max << " | " << std::setprecision(3) << r.coverage << " |\n";
+           << r.one_step_rmse_yaw_rate << " | " << std::setprecision(2) << r.solve_ms_mean << " / "
+           << r.solve_ms_max << " | " << std::setprecision(3) << r.coverage << " |\n";
     }
     file << "\nThe nominal NMPC's flying lap on the same plant: " << std::setprecision(2)
          << o.nominal_flying_lap_s << " s; the informed NMPC's (the nominal model given the "
@@ -239,11 +238,11 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
   outcome.informed_flying_lap_s = referenceLap(track, params, config, ControllerKind::kInformed,
                                                out / "references" / "informed");
   std::cout << "learn: references on this plant: nominal NMPC " << std::setprecision(2)
-            << outcome.nominal_flying_lap_s << " s, informed NMPC "
-            << outcome.informed_flying_lap_s << " s (flying laps)" << std::endl;
+            << outcome.nominal_flying_lap_s << " s, informed NMPC " << outcome.informed_flying_lap_s
+            << " s (flying laps)" << std::endl;
 
   std::vector<GpData> data;
-  std::string model;   // the last round's
+  std::string model;    // the last round's
   bool redone = false;  // a round was run now: the later ones on disk are not its successors
   for (int k = 0; k <= config.learning.rounds; ++k) {
     const fs::path dir = out / ("round_" + std::to_string(k));
@@ -302,14 +301,14 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
     r.coverage = raced.coverage;
     writeFileAtomically((dir / "round.json").string(),
                         [&](std::ostream& file) { file << roundJson(r).dump(2) << '\n'; });
-    std::cout << "learn: round " << k << " (" << r.driver << " driver): " << r.collected_laps
-              << "/" << r.data_laps << " laps collected, " << r.samples << " samples, SoD "
-              << r.sod_dvy << "/" << r.sod_dyaw_rate << "; raced " << r.laps_completed << "/"
-              << r.laps_requested << " laps, flying lap " << std::setprecision(2)
-              << r.flying_lap_s << " s (" << ratio(r.flying_lap_s, outcome.nominal_flying_lap_s)
-              << " x nominal, " << ratio(r.flying_lap_s, outcome.informed_flying_lap_s)
-              << " x informed), violation " << std::setprecision(3) << r.max_violation_m
-              << " m, coverage " << r.coverage << std::endl;
+    std::cout << "learn: round " << k << " (" << r.driver << " driver): " << r.collected_laps << "/"
+              << r.data_laps << " laps collected, " << r.samples << " samples, SoD " << r.sod_dvy
+              << "/" << r.sod_dyaw_rate << "; raced " << r.laps_completed << "/" << r.laps_requested
+              << " laps, flying lap " << std::setprecision(2) << r.flying_lap_s << " s ("
+              << ratio(r.flying_lap_s, outcome.nominal_flying_lap_s) << " x nominal, "
+              << ratio(r.flying_lap_s, outcome.informed_flying_lap_s) << " x informed), violation "
+              << std::setprecision(3) << r.max_violation_m << " m, coverage " << r.coverage
+              << std::endl;
     outcome.rounds.push_back(r);
   }
   writeRoundsTable(outcome, out);

@@ -143,9 +143,9 @@ TrainReport trainGpModel(const GpData& given, const GpData& validation, const Ka
   if (hyperparameters != nullptr && hyperparameters->prior != config.prior) {
     throw std::invalid_argument("GP training: hyperparameters of another prior");
   }
-  report.model.dvy = fitGpOutputModel(train.inputs, dvy, config.training, config.sod_threshold,
-                                      config.t_nn_dvy, &report.dvy_training,
-                                      hyperparameters ? &hyperparameters->dvy : nullptr);
+  report.model.dvy =
+      fitGpOutputModel(train.inputs, dvy, config.training, config.sod_threshold, config.t_nn_dvy,
+                       &report.dvy_training, hyperparameters ? &hyperparameters->dvy : nullptr);
   report.model.dyaw_rate = fitGpOutputModel(
       train.inputs, dyaw_rate, config.training, config.sod_threshold, config.t_nn_dyaw_rate,
       &report.dyaw_rate_training, hyperparameters ? &hyperparameters->dyaw_rate : nullptr);

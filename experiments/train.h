@@ -34,8 +34,7 @@ struct TrainConfig {
   void visit(Visitor& v) {
     v("training", training, "marginal-likelihood fit");
     v("prior", prior, "zero (black box, the paper's) or nominal (GP of the nominal's residual)");
-    v("mirror", mirror,
-      "train on every sample mirrored left-right too (ours; false: the paper's)");
+    v("mirror", mirror, "train on every sample mirrored left-right too (ours; false: the paper's)");
     v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2");
     v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP");
     v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP");
@@ -81,8 +80,7 @@ struct TrainReport {
 /// `validation` (each GP added to its prior). With `hyperparameters` (a model of the same
 /// prior) its hyperparameters and prior means are kept and only the data are new.
 TrainReport trainGpModel(const GpData& train, const GpData& validation, const KartParams& params,
-                         const TrainConfig& config,
-                         const GpModelFile* hyperparameters = nullptr);
+                         const TrainConfig& config, const GpModelFile* hyperparameters = nullptr);
 
 /// The report as JSON (train_report.json) and as a Markdown table, with the paper's
 /// numbers (Tab. sim_comp_err) beside ours.

@@ -85,9 +85,9 @@ struct GpTrainingSettings {
   /// round; at 3 stds every run of the learning campaign raced without violation
   /// (docs/gp.md). The paper's pipeline: 1e2.
   double max_lengthscale = 3.0;
-  int max_points = 1000;          ///< the likelihood is fitted on at most this many points
-  int max_iterations = 200;       ///< L-BFGS-B iterations at most
-  int seed = 1;                   ///< for choosing the points when there are more
+  int max_points = 1000;     ///< the likelihood is fitted on at most this many points
+  int max_iterations = 200;  ///< L-BFGS-B iterations at most
+  int seed = 1;              ///< for choosing the points when there are more
   /// "lbfgsb" (the likelihood of max_points points, L-BFGS-B with bounds) or "minibatch"
   /// (the paper's: Adam on the likelihood of mini-batches of all the points).
   std::string optimiser = "lbfgsb";

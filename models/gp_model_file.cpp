@@ -42,9 +42,8 @@ GpOutputModel readOutput(const JsonFieldReader& r, const nlohmann::json& node,
     r.fail(field("t_nn"), "must be a whole number >= 1");
   }
   out.t_nn = t_nn.get<int>();
-  out.data_std = node.contains("data_std")
-                     ? r.number(node.at("data_std"), field("data_std"), true)
-                     : out.hyper.noise_std;
+  out.data_std = node.contains("data_std") ? r.number(node.at("data_std"), field("data_std"), true)
+                                           : out.hyper.noise_std;
   // The stored alpha must be the SoD set's: recompute and compare.
   const GaussianProcess gp(out.sod_inputs, out.sod_targets, out.hyper, out.output_mean);
   const double scale = std::max(1.0, gp.alpha().cwiseAbs().maxCoeff());

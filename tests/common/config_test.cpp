@@ -24,7 +24,7 @@ enum class Shape { kRound, kSquare };
 template <>
 struct EnumNames<Shape> {
   static constexpr std::pair<Shape, std::string_view> kValues[] = {{Shape::kRound, "round"},
-                                                                  {Shape::kSquare, "square"}};
+                                                                   {Shape::kSquare, "square"}};
 };
 
 namespace {

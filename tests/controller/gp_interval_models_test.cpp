@@ -12,8 +12,8 @@
 
 #include "common/finite_difference.h"
 #include "controller/ipopt_solver.h"
-#include "controller/rti_solver.h"
 #include "controller/nmpc.h"
+#include "controller/rti_solver.h"
 #include "models/nominal_model.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/input_error_assertions.h"
@@ -330,9 +330,9 @@ TEST(GpIntervalModels, TheCautiousPlanStaysNearerTheData) {
   for (const bool cautious : {false, true}) {
     SCOPED_TRACE(cautious ? "cautious" : "plain");
     GpIntervalModels models(model, GpControllerSettings{}, n);
-    const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params, &models,
-                  cautious ? gpUncertaintyPenalty(model, GpControllerSettings{})
-                           : UncertaintyPenalty{});
+    const Ocp ocp(
+        OcpSettings{}, w.dynamics, w.reference, w.params, &models,
+        cautious ? gpUncertaintyPenalty(model, GpControllerSettings{}) : UncertaintyPenalty{});
     models.prepare(cold);
     OcpSolution warm;
     warm.primal = cold;
