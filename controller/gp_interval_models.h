@@ -24,9 +24,8 @@ inline constexpr double kCoverageNoiseMultiple = 2.0;
 /// The cautious LbNMPC's penalty on the GP's uncertainty along the plan (Ocp's
 /// UncertaintyPenalty): a soft bound on each output's posterior std at each node.
 struct CautiousSettings {
-  /// [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC). On nine models of the
-  /// default pipeline 0.03 and 0.1 raced every one three laps without violation, 1 let one
-  /// take seven solver failures and slowed three by 1-4 % (docs/gp.md).
+  /// [1/m] per sigma_n^2 of excess; 0: off (the paper's LbNMPC). The default is chosen on
+  /// the learning campaign (docs/gp.md).
   double weight = 0.1;
   /// The std allowed free of cost: the model's data_std plus this many of its sigma_n (by
   /// default the coverage measure's bound, kCoverageNoiseMultiple).

@@ -183,13 +183,10 @@ Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
   const AccelerationModel& model = intervalModel(j);
   const AccelerationInput input = accelerationInputOf(x);
-  // Within its bound a node costs nothing: the stds only above it, the gradients only
-  // where the hinge is active.
-  AccelerationOutput std = model.standardDeviationAbove(input, penalty_.limit, nullptr);
+  // Within its bound a node costs nothing: the stds (and gradients) only above it.
   AccelerationJacobian d_std;
-  if (jacobian != nullptr && (std - penalty_.limit).maxCoeff() > 0.0) {
-    std = model.standardDeviationAbove(input, penalty_.limit, &d_std);
-  }
+  const AccelerationOutput std =
+      model.standardDeviationAbove(input, penalty_.limit, jacobian != nullptr ? &d_std : nullptr);
   const double root = std::sqrt(penalty_.weight * lengths_[j]);
   Eigen::Vector2d residual;
   for (int i = 0; i < 2; ++i) {

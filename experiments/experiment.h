@@ -21,9 +21,8 @@ struct ExplorationSettings {
   PerturbationConfig perturbation;  ///< as round 0's by default
   double line_offset_max_m = 0.5;   ///< |shift| of the reference line per lap [m]
   double weight_decades = 0.5;      ///< terminal weights scaled by 10^U(-w, w) per lap
-  /// The exploring driver's caution: the racing bound, a third of the racing weight. (A
-  /// bound of 3 or 4 sigma_n let the LbNMPC plan where its GP is wrong: slower laps, up to
-  /// ten solver failures a race, and off-track data; measured, docs/gp.md.)
+  /// The exploring driver's caution: by default the racing bound at a third of the racing
+  /// weight (docs/gp.md).
   CautiousSettings cautious{0.03, kCoverageNoiseMultiple};
   double speed_margin_m_per_s = 0.5;  ///< the speed cap this far past the data's fastest [m/s]
 
@@ -46,9 +45,7 @@ struct LearningSettings {
   int round_laps = 3;        ///< laps each of those rounds collects
   int data_lap_budget = 20;  ///< the most laps of driving for data, all rounds and validation
   /// Whether later rounds fit the GPs' hyperparameters again; by default they keep round
-  /// 0's and only add data (as Kabzan et al.'s online GP): the marginal likelihood of
-  /// 1000 of the aggregate's points gave lengthscales a third of round 0's for some
-  /// subsets, and SoD sets of up to five times the size, which race worse (docs/gp.md).
+  /// 0's and only add data, as Kabzan et al.'s online GP (why: docs/gp.md).
   bool refit_hyperparameters = false;
   ExplorationSettings explore;
 

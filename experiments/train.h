@@ -23,11 +23,7 @@ struct TrainConfig {
   std::string prior = "zero";
   /// Whether every sample is also trained on mirrored (ours; false: the paper's): the kart
   /// is left-right symmetric, so (vx, -vy, -r, acc, -steer, -tv) has the accelerations
-  /// (-dvy/dt, -d yaw_rate/dt). Data of one driver on one track confound what the
-  /// symmetry separates: braking came with turning in, and a GP trained on them alone
-  /// predicted a yaw acceleration of 1.5 rad/s^2 for braking hard on a straight at 15 m/s
-  /// (a grey box on tracks/flowing.csv, whose LbNMPC then could not brake for the corner;
-  /// docs/gp.md).
+  /// (-dvy/dt, -d yaw_rate/dt); it separates what one driver's data confound (docs/gp.md).
   bool mirror = true;
 
   template <class Visitor>

@@ -79,11 +79,8 @@ double logMarginalLikelihood(const Eigen::MatrixXd& inputs, const Eigen::VectorX
 struct GpTrainingSettings {
   double min_noise_std = 0.15;    ///< sigma_n >= this, in the output's physical unit
   double min_lengthscale = 1e-2;  ///< in units of the input's standard deviation
-  /// The same, above. Longer lengthscales make a GP a near-linear trend across its data
-  /// that extrapolates with little variance: the grey boxes of tracks/flowing.csv fitted
-  /// lengthscales of 60 stds and signal stds of 70 rad/s^2 and crashed in every learning
-  /// round; at 3 stds every run of the learning campaign raced without violation
-  /// (docs/gp.md). The paper's pipeline: 1e2.
+  /// The same, above: longer lengthscales make a GP a near-linear trend across its data
+  /// that extrapolates with little variance (docs/gp.md). The paper's pipeline: 1e2.
   double max_lengthscale = 3.0;
   int max_points = 1000;     ///< the likelihood is fitted on at most this many points
   int max_iterations = 200;  ///< L-BFGS-B iterations at most

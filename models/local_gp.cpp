@@ -180,10 +180,9 @@ double LocalGpWorkspace::variance(const double* x, double* gradient, double floo
   }
   kernel_terms = signal_variance * (-0.5 * kernel_terms.array()).exp();
   auto k = kernel_terms.head(n);
-  // L v = k by columns (each an axpy down the factor's column-major storage: at these
-  // sizes three times faster than Eigen's triangular solve). v_c is final at column c, and
-  // s^2 - |v_0..c|^2 is the variance given the c + 1 nearest points, which only falls as
-  // points are added: below the floor the rest cannot matter.
+  // L v = k by columns (each an axpy down the factor's column-major storage). v_c is
+  // final at column c, and s^2 - |v_0..c|^2 is the variance given the c + 1 nearest
+  // points, which only falls as points are added: below the floor the rest cannot matter.
   auto v = solved.head(n);
   v = k;
   floor = std::max(floor, 0.0);  // so that a variance past the loop is positive
