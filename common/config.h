@@ -10,9 +10,10 @@
 //     }
 //   };
 //
-// Supported field types: double, int, bool, std::string, std::vector<double>, an enum with
-// names (common/enum_names.h; its word), and any struct with its own `visit` (a nested
-// mapping). A key absent from the YAML keeps its default.
+// Supported field types: double, int, bool, std::string, std::vector of any of these, an
+// enum with names (common/enum_names.h; its word), any struct with its own `visit` (a nested
+// mapping) and std::vector of such structs (a list of mappings). A key absent from the YAML keeps
+// its default.
 
 #include <yaml-cpp/yaml.h>
 
@@ -97,9 +98,13 @@ class YamlReader {
   template <typename T>
   void read(const YAML::Node& value, const std::string& key, std::vector<T>& field) const {
     if (!value.IsSequence()) {
-      fail(value, key,
-           std::is_same_v<T, std::string> ? "expected a list of strings"
-                                          : "expected a list of numbers");
+      if constexpr (std::is_same_v<T, std::string>) {
+        fail(value, key, "expected a list of strings");
+      } else if constexpr (std::is_arithmetic_v<T>) {
+        fail(value, key, "expected a list of numbers");
+      } else {
+        fail(value, key, "expected a list of mappings");
+      }
     }
     field.clear();
     for (std::size_t i = 0; i < value.size(); ++i) {
@@ -146,7 +151,13 @@ class YamlWriter {
   }
   template <typename T>
   void write(const std::vector<T>& value) {
-    out_ << YAML::Flow << value;
+    if constexpr (std::is_arithmetic_v<T> || std::is_same_v<T, std::string>) {
+      out_ << YAML::Flow << value;
+    } else {  // mappings, one per element
+      out_ << YAML::BeginSeq;
+      for (const T& element : value) write(element);
+      out_ << YAML::EndSeq;
+    }
   }
   template <typename T>
   void write(const T& value) {

@@ -65,6 +65,7 @@ TyreModel plantTyre(const PacejkaParams& axle, const TyreConfig& config) {
 }  // namespace
 
 struct KartPlant::Impl {
+  KartParams nominal_params;  // the parameters the mismatch is applied to
   KartParams params;
   SimConfig config;
   double dt = 0.001;
@@ -103,7 +104,10 @@ struct KartPlant::Impl {
     world.removeRigidBody(chassis.get());
     world.removeRigidBody(ground.get());
   }
-  void buildWheels();
+  /// The wheels' geometry and tyres from params; `at_rest`: also their state at rest.
+  void buildWheels(bool at_rest);
+  /// The chassis's mass, inertia and effective mass from params.
+  void updateMass();
   void updateSteering();
   void updateDrive();
   void applyWheel(int i, const btTransform& pose, const btVector3& velocity,
@@ -114,7 +118,9 @@ struct KartPlant::Impl {
 
 KartPlant::Impl::Impl(const KartParams& nominal, const SimConfig& sim_config,
                       const StartState& start)
-    : params(plantParams(nominal, sim_config.mismatch)), config(sim_config) {
+    : nominal_params(nominal),
+      params(plantParams(nominal, sim_config.mismatch)),
+      config(sim_config) {
   validateSimConfig(config, "sim config");
   validateKartParams(params, "plant parameters (nominal with mismatch)");
   dt = 1.0 / config.physics_rate_hz;
@@ -124,7 +130,7 @@ KartPlant::Impl::Impl(const KartParams& nominal, const SimConfig& sim_config,
   steering_lag = {config.actuators.steering_lag_s, dt};
   motor_lag = {config.actuators.motor_lag_s, dt};
   acceleration_filter = {config.actuators.tracking_filter_s, dt};
-  buildWheels();
+  buildWheels(true);
 
   world.setGravity(toBt(0, 0, -kGravity));
   ground = std::make_unique<btRigidBody>(
@@ -153,13 +159,23 @@ KartPlant::Impl::Impl(const KartParams& nominal, const SimConfig& sim_config,
     wheels[i].spin = start.speed_m_per_s / geometry[i].radius;
     state.wheels[i].spin_rad_per_s = wheels[i].spin;
   }
-  effective_mass = mass;
-  for (const WheelGeometry& g : geometry) effective_mass += g.inertia / (g.radius * g.radius);
+  updateMass();
   last_velocity = velocity;
   updateState(true);
 }
 
-void KartPlant::Impl::buildWheels() {
+void KartPlant::Impl::updateMass() {
+  mass = params.chassis.mass_kg;
+  const ChassisBodyConfig& body = config.body;
+  chassis->setMassProps(mass, btVector3(body.roll_inertia_kgm2, body.pitch_inertia_kgm2,
+                                        params.chassis.yaw_inertia_kgm2));
+  chassis->updateInertiaTensor();
+  chassis->setGravity(world.getGravity());  // Bullet keeps the weight, not g
+  effective_mass = mass;
+  for (const WheelGeometry& g : geometry) effective_mass += g.inertia / (g.radius * g.radius);
+}
+
+void KartPlant::Impl::buildWheels(bool at_rest) {
   const ChassisParams& c = params.chassis;
   const double wheelbase = params.wheelbase();
   const SuspensionConfig& s = config.suspension;
@@ -194,6 +210,7 @@ void KartPlant::Impl::buildWheels() {
     g.rest_length = static_length + static_compression;
     g.bump_length = static_length - s.travel_m;
     g.tyre = plantTyre(*l.axle, config.tyre);
+    if (!at_rest) continue;
     state.wheels[i].in_contact = true;
     state.wheels[i].normal_load_n = l.static_load;
     state.wheels[i].compression_m = static_compression;
@@ -411,5 +428,27 @@ const PlantState& KartPlant::state() const { return impl_->state; }
 double KartPlant::stepSeconds() const { return impl_->dt; }
 
 const KartParams& KartPlant::params() const { return impl_->params; }
+
+void KartPlant::setMismatch(const MismatchConfig& mismatch) {
+  Impl& p = *impl_;
+  const KartParams params = plantParams(p.nominal_params, mismatch);
+  validateKartParams(params, "plant parameters (nominal with mismatch)");
+  const double shift = mismatch.cog_forward_shift_m - p.config.mismatch.cog_forward_shift_m;
+  p.config.mismatch = mismatch;
+  p.params = params;
+  p.mass = params.chassis.mass_kg;
+  p.buildWheels(false);
+  p.updateMass();
+  if (shift != 0.0) {
+    // The CoG moves along the body, which stays where it is: the body frame's origin (the
+    // CoG's) moves by the shift, its velocity by the rotation's at the new point.
+    btTransform pose = p.chassis->getCenterOfMassTransform();
+    const btVector3 offset = pose.getBasis() * btVector3(shift, 0, 0);
+    pose.setOrigin(pose.getOrigin() + offset);
+    p.chassis->setCenterOfMassTransform(pose);
+    p.chassis->setLinearVelocity(p.chassis->getLinearVelocity() +
+                                 p.chassis->getAngularVelocity().cross(offset));
+  }
+}
 
 }  // namespace kart::sim

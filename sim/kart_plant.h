@@ -81,6 +81,11 @@ class KartPlant {
   double stepSeconds() const;
   /// The plant's own parameters (nominal with the mismatch applied).
   const KartParams& params() const;
+  /// Makes the plant the nominal kart with `mismatch` from now on (a plant that changes
+  /// during a run): masses, inertia, tyres and the CoG's place in the body. The motion
+  /// carries over; a CoG shift moves the CoG, not the body. Throws InputError for a
+  /// mismatch that makes no kart.
+  void setMismatch(const MismatchConfig& mismatch);
 
  private:
   struct Impl;

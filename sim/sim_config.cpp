@@ -1,6 +1,8 @@
 #include "sim/sim_config.h"
 
+#include <array>
 #include <cmath>
+#include <type_traits>
 
 #include "common/config.h"
 #include "common/input_error.h"
@@ -32,6 +34,31 @@ void validateChannel(const SensorChannelConfig& c, double physics_rate, const st
     throw InputError(source, 0, "sensors." + name + ".angle_bias", "not finite");
   }
 }
+
+void validateMismatch(const MismatchConfig& m, const std::string& source, const std::string& key) {
+  requirePositive(m.mass_scale, source, key + ".mass_scale");
+  requirePositive(m.yaw_inertia_scale, source, key + ".yaw_inertia_scale");
+  requirePositive(m.tyre_front_peak_scale, source, key + ".tyre_front_peak_scale");
+  requirePositive(m.tyre_rear_peak_scale, source, key + ".tyre_rear_peak_scale");
+  requirePositive(m.tyre_stiffness_scale, source, key + ".tyre_stiffness_scale");
+  if (!(std::abs(m.cog_forward_shift_m) < 0.4)) {
+    throw InputError(source, 0, key + ".cog_forward_shift_m",
+                     "must be within +-0.4 m (the CoG stays between the axles)");
+  }
+  if (!(m.tyre_curvature_e <= 1.0)) {
+    throw InputError(source, 0, key + ".tyre_curvature_e", "must be <= 1");
+  }
+}
+
+/// Pointers to a visitable struct's double fields, in the order it visits them.
+struct DoubleFields {
+  std::array<double*, 16> fields{};
+  std::size_t count = 0;
+  template <class T>
+  void operator()(const char* /*key*/, T& field, const char* /*doc*/) {
+    if constexpr (std::is_same_v<T, double>) fields.at(count++) = &field;
+  }
+};
 
 }  // namespace
 
@@ -81,17 +108,20 @@ void validateSimConfig(const SimConfig& c, const std::string& source) {
   validateChannel(c.sensors.pose, c.physics_rate_hz, source, "pose");
   validateChannel(c.sensors.velocity, c.physics_rate_hz, source, "velocity");
   validateChannel(c.sensors.imu, c.physics_rate_hz, source, "imu");
-  requirePositive(c.mismatch.mass_scale, source, "mismatch.mass_scale");
-  requirePositive(c.mismatch.yaw_inertia_scale, source, "mismatch.yaw_inertia_scale");
-  requirePositive(c.mismatch.tyre_front_peak_scale, source, "mismatch.tyre_front_peak_scale");
-  requirePositive(c.mismatch.tyre_rear_peak_scale, source, "mismatch.tyre_rear_peak_scale");
-  requirePositive(c.mismatch.tyre_stiffness_scale, source, "mismatch.tyre_stiffness_scale");
-  if (!(std::abs(c.mismatch.cog_forward_shift_m) < 0.4)) {
-    throw InputError(source, 0, "mismatch.cog_forward_shift_m",
-                     "must be within +-0.4 m (the CoG stays between the axles)");
-  }
-  if (!(c.mismatch.tyre_curvature_e <= 1.0)) {
-    throw InputError(source, 0, "mismatch.tyre_curvature_e", "must be <= 1");
+  validateMismatch(c.mismatch, source, "mismatch");
+  double earliest = 0.0;  // the next phase's from_s at least
+  for (std::size_t i = 0; i < c.mismatch_schedule.size(); ++i) {
+    const MismatchPhase& phase = c.mismatch_schedule[i];
+    const std::string key = "mismatch_schedule[" + std::to_string(i) + "]";
+    requireNonNegative(phase.from_s, source, key + ".from_s");
+    requireNonNegative(phase.ramp_s, source, key + ".ramp_s");
+    if (phase.from_s < earliest) {
+      throw InputError(source, 0, key + ".from_s",
+                       "overlaps the phase before (starts before its from_s + ramp_s = " +
+                           std::to_string(earliest) + " s)");
+    }
+    earliest = phase.from_s + phase.ramp_s;
+    validateMismatch(phase.mismatch, source, key + ".mismatch");
   }
   requirePositive(c.termination.max_tilt_rad, source, "termination.max_tilt_rad");
   requirePositive(c.termination.max_speed_m_per_s, source, "termination.max_speed_m_per_s");
@@ -104,6 +134,35 @@ SimConfig loadSimConfig(const std::string& path) {
   loadConfigFile(path, config);
   validateSimConfig(config, path);
   return config;
+}
+
+int mismatchPhaseAt(const SimConfig& config, double t) {
+  int phase = 0;
+  for (std::size_t i = 0; i < config.mismatch_schedule.size(); ++i) {
+    if (t >= config.mismatch_schedule[i].from_s) phase = static_cast<int>(i) + 1;
+  }
+  return phase;
+}
+
+MismatchConfig mismatchAt(const SimConfig& config, double t) {
+  const int phase = mismatchPhaseAt(config, t);
+  if (phase == 0) return config.mismatch;
+  const MismatchPhase& now = config.mismatch_schedule[static_cast<std::size_t>(phase - 1)];
+  if (!(now.ramp_s > 0.0) || t >= now.from_s + now.ramp_s) return now.mismatch;
+  // Within the ramp, from the phase before at its end (its ramp is over: phases do not
+  // overlap).
+  const MismatchConfig& before =
+      phase == 1 ? config.mismatch
+                 : config.mismatch_schedule[static_cast<std::size_t>(phase - 2)].mismatch;
+  const double w = (t - now.from_s) / now.ramp_s;
+  MismatchConfig blended = before;
+  MismatchConfig target = now.mismatch;
+  DoubleFields from, to;
+  blended.visit(from);
+  target.visit(to);
+  for (std::size_t i = 0; i < from.count; ++i)
+    *from.fields[i] += w * (*to.fields[i] - *from.fields[i]);
+  return blended;
 }
 
 KartParams plantParams(const KartParams& nominal, const MismatchConfig& m) {

@@ -5,6 +5,7 @@
 // rental-class electric kart; each comment says where a figure comes from.
 
 #include <string>
+#include <vector>
 
 #include "models/kart_params.h"
 
@@ -193,6 +194,22 @@ struct MismatchConfig {
   }
 };
 
+/// One phase of a plant that changes during a run: from `from_s` of simulated time on, the
+/// plant is `mismatch` (keys absent keep MismatchConfig's defaults, not the phase before's),
+/// blended linearly from the plant in force over `ramp_s` (0: at once).
+struct MismatchPhase {
+  double from_s = 0.0;  ///< [s] of simulated time, >= 0
+  double ramp_s = 0.0;  ///< [s], >= 0; the next phase starts no earlier than from_s + ramp_s
+  MismatchConfig mismatch;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("from_s", from_s, "simulated time this plant takes over [s]");
+    v("ramp_s", ramp_s, "blended in from the plant before over this long [s] (0: at once)");
+    v("mismatch", mismatch, "the plant from then on (keys absent: the defaults)");
+  }
+};
+
 /// When a run ends on its own.
 struct TerminationConfig {
   double max_tilt_rad = 1.0;        ///< tilt of the body's up axis that is a roll-over (57 deg)
@@ -219,7 +236,9 @@ struct SimConfig {
   AeroConfig aero;
   ActuatorConfig actuators;
   SensorConfig sensors;
-  MismatchConfig mismatch;
+  MismatchConfig mismatch;  ///< the plant from the start
+  /// Later plants, in order of from_s (empty: the plant never changes).
+  std::vector<MismatchPhase> mismatch_schedule;
   TerminationConfig termination;
 
   template <class Visitor>
@@ -232,7 +251,9 @@ struct SimConfig {
     v("aero", aero, "");
     v("actuators", actuators, "");
     v("sensors", sensors, "");
-    v("mismatch", mismatch, "");
+    v("mismatch", mismatch, "the plant from the start");
+    v("mismatch_schedule", mismatch_schedule,
+      "later plants: [{from_s, ramp_s, mismatch}], in order of from_s");
     v("termination", termination, "");
   }
 };
@@ -244,6 +265,14 @@ SimConfig loadSimConfig(const std::string& path);
 /// Throws InputError (naming `source` and the field) if `config` cannot be simulated:
 /// non-positive rates, inertias or stiffnesses, rates that do not divide the physics rate.
 void validateSimConfig(const SimConfig& config, const std::string& source);
+
+/// The phase in force at simulated time `t` [s]: 0 for config.mismatch, i for
+/// config.mismatch_schedule[i - 1] (from its from_s on, its ramp included).
+int mismatchPhaseAt(const SimConfig& config, double t);
+
+/// The plant's mismatch at simulated time `t` [s]: the phase in force, blended linearly
+/// from the one before while within its ramp.
+MismatchConfig mismatchAt(const SimConfig& config, double t);
 
 /// The plant's own kart: the nominal parameters with the mismatch scales applied.
 KartParams plantParams(const KartParams& nominal, const MismatchConfig& mismatch);

@@ -34,7 +34,7 @@ SimVehicle::SimVehicle(const KartParams& nominal, const SimConfig& config, const
   }
   // Track edges are checked at 100 Hz (or every step if the physics is slower).
   check_period_steps_ = std::max(1L, std::lround(config.physics_rate_hz / 100.0));
-  if (log_period_steps_ > 0) log_.push_back({command_, read(), plant_.state()});
+  if (log_period_steps_ > 0) log_.push_back({command_, read(), plant_.state(), phase_});
 }
 
 Observation SimVehicle::read() { return sensors_.observation(time()); }
@@ -65,13 +65,27 @@ void SimVehicle::waitUntil(double t) {
   if (status_ == SimStatus::kRunning) status_time_ = time();
 }
 
+void SimVehicle::followSchedule() {
+  if (config_.mismatch_schedule.empty()) return;
+  const double t = time();
+  const int phase = mismatchPhaseAt(config_, t);
+  if (phase == 0) return;
+  const MismatchPhase& now = config_.mismatch_schedule[static_cast<std::size_t>(phase - 1)];
+  const bool ramping = t < now.from_s + now.ramp_s;
+  if (phase == phase_ && !ramping && !ramping_) return;
+  plant_.setMismatch(mismatchAt(config_, t));
+  phase_ = phase;
+  ramping_ = ramping;
+}
+
 void SimVehicle::stepOnce() {
+  followSchedule();
   plant_.step();
   ++step_;
   sensors_.update(plant_.state(), step_);
   checkStatus();
   if (log_period_steps_ > 0 && step_ % log_period_steps_ == 0) {
-    log_.push_back({command_, read(), plant_.state()});
+    log_.push_back({command_, read(), plant_.state(), phase_});
   }
 }
 
@@ -143,7 +157,8 @@ const std::vector<std::string>& simLogColumns() {
                                                    "alpha_rear_right",
                                                    "kappa_front",
                                                    "kappa_rear_left",
-                                                   "kappa_rear_right"};
+                                                   "kappa_rear_right",
+                                                   "plant_phase"};
   return columns;
 }
 
@@ -211,7 +226,7 @@ void writeSimLog(const std::string& path, const std::vector<SimLogRow>& rows) {
         if (i) out << ',';
         writeNumber(out, values[i]);
       }
-      out << '\n';
+      out << ',' << r.plant_phase << '\n';
     }
   });
 }

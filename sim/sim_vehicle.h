@@ -39,6 +39,7 @@ struct SimLogRow {
   Command command;
   Observation measured;
   PlantState truth;
+  int plant_phase = 0;  ///< the mismatch phase in force (mismatchPhaseAt)
 };
 
 /// The simulated kart.
@@ -63,11 +64,16 @@ class SimVehicle final : public VehicleInterface {
   const CommandCounts& commandCounts() const { return counts_; }
   /// The command in force.
   const Command& command() const { return command_; }
+  /// The phase of config.mismatch_schedule the plant is in (0: config.mismatch), which the
+  /// vehicle applies as the clock passes each phase's from_s (and through its ramp).
+  int plantPhase() const { return phase_; }
   /// The log rows so far (at config.log_rate_hz; the first row is the start).
   const std::vector<SimLogRow>& log() const { return log_; }
 
  private:
   void stepOnce();
+  /// Applies the mismatch schedule at the current time.
+  void followSchedule();
   void checkStatus();
 
   SimConfig config_;
@@ -80,6 +86,8 @@ class SimVehicle final : public VehicleInterface {
   SimStatus status_ = SimStatus::kRunning;
   double status_time_ = 0.0;
   long step_ = 0;
+  int phase_ = 0;
+  bool ramping_ = false;  ///< the last phase applied was within its ramp
   long log_period_steps_ = 0;
   long check_period_steps_ = 1;
   std::optional<double> track_s_;

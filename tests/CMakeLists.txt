@@ -63,6 +63,7 @@ endif()
 if(KART_HAVE_BULLET)
   kart_add_test(sim_tyre_test sim/tyre_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
+  kart_add_test(sim_mismatch_schedule_test sim/mismatch_schedule_test.cpp DEPS kart_sim)
   kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
   kart_add_test(controller_hardware_supervised_loop_test
