@@ -10,11 +10,11 @@ namespace kart {
 
 namespace {
 
-/// The IMU's measurement of dvy/dt: ay - r vx.
-std::vector<double> lateralRate(const SampledSignals& signals) {
+/// The IMU's measurements of dvy/dt, one per sample.
+std::vector<double> lateralRates(const SampledSignals& signals) {
   std::vector<double> rate(signals.size());
   for (std::size_t k = 0; k < rate.size(); ++k) {
-    rate[k] = signals.ay[k] - signals.yaw_rate[k] * signals.vx[k];
+    rate[k] = lateralRate(signals.ay[k], signals.yaw_rate[k], signals.vx[k]);
   }
   return rate;
 }
@@ -23,12 +23,12 @@ std::vector<double> lateralRate(const SampledSignals& signals) {
 
 SmoothedTargets smoothTargets(const SampledSignals& signals, double dt,
                               const TargetSmoothing& smoothing) {
-  return {smoothSignal(signals.vy, lateralRate(signals), dt, smoothing.vy_smoother),
+  return {smoothSignal(signals.vy, lateralRates(signals), dt, smoothing.vy_smoother),
           smoothSignal(signals.yaw_rate, {}, dt, smoothing.yaw_rate_smoother)};
 }
 
 SmoothedTargets smoothTargetsAt(const SampledSignals& signals, const TargetSmoothing& smoothing) {
-  return {smoothSignalAt(signals.time, signals.vy, lateralRate(signals), smoothing.vy_smoother),
+  return {smoothSignalAt(signals.time, signals.vy, lateralRates(signals), smoothing.vy_smoother),
           smoothSignalAt(signals.time, signals.yaw_rate, {}, smoothing.yaw_rate_smoother)};
 }
 

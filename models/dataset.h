@@ -55,6 +55,9 @@ struct TargetSmoothing {
   }
 };
 
+/// The IMU's measurement of dvy/dt: ay - r vx [m/s^2] (the vy smoother's rate).
+inline double lateralRate(double ay, double yaw_rate, double vx) { return ay - yaw_rate * vx; }
+
 /// The smoothed vy and yaw rate, with their rates (the targets dvy/dt, d yaw_rate/dt).
 struct SmoothedTargets {
   SmoothedSignal vy, yaw_rate;

@@ -23,15 +23,15 @@ using RowBlock = Eigen::Array<double, kRowBlock, 1>;
 /// A neighbour set's row count padded to whole blocks of kRowBlock (with zero weights).
 Eigen::Index paddedRows(int t_nn) { return (t_nn + kRowBlock - 1) / kRowBlock * kRowBlock; }
 
-/// Every row's squared distance to z, `out[a] = |points.row(a) - z|^2`, for points of `Dim`
+/// The first n rows' squared distances to z, `out[a] = |points.row(a) - z|^2`, for points of `Dim`
 /// columns (-1: any; column-major): a block of kRowBlock rows (one AVX2 vector) at a time,
 /// with the sum over the columns unrolled when Dim is known, then the rows left one by one.
 /// Inlined: a call from the mean, which runs at every RK4 stage, cost a fifth of its time.
 template <int Dim>
 [[gnu::always_inline]] inline void squaredDistancesOf(const Eigen::MatrixXd& points,
-                                                      const double* z, double* __restrict out) {
+                                                      const double* z, double* __restrict out,
+                                                      Eigen::Index n) {
   const Eigen::Index d = Dim > 0 ? Dim : points.cols();
-  const Eigen::Index n = points.rows();
   const double* column[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) column[i] = points.col(i).data();
   Eigen::Index a = 0;
@@ -49,13 +49,13 @@ template <int Dim>
   }
 }
 
-/// The same into `out`, sized to the rows; the acceleration models' six inputs unrolled.
-void squaredDistances(const Eigen::MatrixXd& points, const double* z, Eigen::VectorXd& out) {
-  out.resize(points.rows());
+/// The same; the acceleration models' six inputs unrolled.
+void squaredDistancesOfRows(const Eigen::MatrixXd& points, const double* z, double* out,
+                            Eigen::Index n) {
   if (points.cols() == 6) {
-    squaredDistancesOf<6>(points, z, out.data());
+    squaredDistancesOf<6>(points, z, out, n);
   } else {
-    squaredDistancesOf<-1>(points, z, out.data());
+    squaredDistancesOf<-1>(points, z, out, n);
   }
 }
 
@@ -127,7 +127,7 @@ double meanOf(const LocalGpWorkspace& w, const double* x, double* gradient) {
   const Eigen::Index n = w.scaled_inputs.rows();
   double z[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * w.inverse_lengthscales(i);
-  squaredDistancesOf<Dim>(w.scaled_inputs, z, w.terms.data());
+  squaredDistancesOf<Dim>(w.scaled_inputs, z, w.terms.data(), n);
   w.terms = w.weights.array() * (-0.5 * w.terms.array()).exp();
   const double* terms = w.terms.data();
   RowBlock total = RowBlock::Zero();
@@ -173,11 +173,7 @@ double LocalGpWorkspace::variance(const double* x, double* gradient, double floo
   for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales(i);
   // k over every row, padding included, as the mean's kernel terms (vectorised distances
   // and exp); the solves below use the first n.
-  if (d == 6) {
-    squaredDistancesOf<6>(scaled_inputs, z, kernel_terms.data());
-  } else {
-    squaredDistancesOf<-1>(scaled_inputs, z, kernel_terms.data());
-  }
+  squaredDistancesOfRows(scaled_inputs, z, kernel_terms.data(), scaled_inputs.rows());
   kernel_terms = signal_variance * (-0.5 * kernel_terms.array()).exp();
   auto k = kernel_terms.head(n);
   // L v = k by columns (each an axpy down the factor's column-major storage). v_c is
@@ -214,38 +210,49 @@ double LocalGpWorkspace::variance(const double* x, double* gradient, double floo
 
 NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
                                        SeArdHyperparameters hyper, double output_mean, int t_nn,
-                                       NeighbourSearch search)
-    : inputs_(std::move(inputs)),
-      targets_(std::move(targets)),
-      hyper_(std::move(hyper)),
-      output_mean_(output_mean) {
-  if (inputs_.rows() == 0 || inputs_.rows() != targets_.size()) {
+                                       NeighbourSearch search, Eigen::Index capacity)
+    : hyper_(std::move(hyper)), output_mean_(output_mean) {
+  const Eigen::Index n = inputs.rows();
+  if (n == 0 || n != targets.size()) {
     throw std::invalid_argument("local GP: one target per input row, at least one row");
   }
-  if (hyper_.lengthscales.size() != inputs_.cols() || !(hyper_.lengthscales.array() > 0.0).all()) {
+  if (hyper_.lengthscales.size() != inputs.cols() || !(hyper_.lengthscales.array() > 0.0).all()) {
     throw std::invalid_argument("local GP: one positive lengthscale per input needed");
   }
   if (t_nn < 1) throw std::invalid_argument("local GP: T_NN must be at least 1");
-  t_nn_ = static_cast<int>(std::min<Eigen::Index>(t_nn, inputs_.rows()));
+  if (inputs.cols() > kMaxInputs) throw std::invalid_argument("local GP: at most 16 inputs");
+  const bool growing = capacity > n;
+  if (growing && search == NeighbourSearch::kTree) {
+    throw std::invalid_argument("local GP: a set that grows is searched exhaustively");
+  }
+  capacity = std::max(capacity, n);
+  t_nn_ = t_nn;
+  inputs_.setZero(capacity, inputs.cols());
+  inputs_.topRows(n) = inputs;
+  targets_.setZero(capacity);
+  targets_.head(n) = targets;
+  size_ = n;
+  stamps_.resize(static_cast<std::size_t>(capacity));
+  for (Eigen::Index a = 0; a < n; ++a) stamps_[static_cast<std::size_t>(a)] = next_stamp_++;
   inverse_lengthscales_ = hyper_.lengthscales.cwiseInverse();
-  TreeOf<-1>::Matrix scaled = inputs_ * inverse_lengthscales_.asDiagonal();
-  if (inputs_.rows() <= kPrecomputedKernelRows) {
+  scaled_inputs_.setZero(capacity, inputs.cols());  // column-major: the sets' rows, the search
+  scaled_inputs_.topRows(n) = inputs * inverse_lengthscales_.asDiagonal();
+  if (capacity <= kPrecomputedKernelRows) {
     const double signal = hyper_.signal_std * hyper_.signal_std;
     const double noise = hyper_.noise_std * hyper_.noise_std;
-    const Eigen::Index n = inputs_.rows();
-    kernel_.resize(n, n);
+    kernel_.setZero(capacity, capacity);
     for (Eigen::Index b = 0; b < n; ++b) {
       for (Eigen::Index a = b; a < n; ++a) {
         kernel_(a, b) = kernel_(b, a) =
-            scaledKernel(signal, scaled.row(a), scaled.row(b)) + (a == b ? noise : 0.0);
+            scaledKernel(signal, scaled_inputs_.row(a), scaled_inputs_.row(b)) +
+            (a == b ? noise : 0.0);
       }
     }
   }
-  const bool exhaustive =
-      search == NeighbourSearch::kExhaustive ||
-      (search == NeighbourSearch::kAuto && inputs_.rows() <= kExhaustiveSearchRows);
-  scaled_inputs_ = scaled;  // column-major: the sets' rows, the exhaustive search
+  const bool exhaustive = growing || search == NeighbourSearch::kExhaustive ||
+                          (search == NeighbourSearch::kAuto && n <= kExhaustiveSearchRows);
   if (!exhaustive) {
+    TreeOf<-1>::Matrix scaled = scaled_inputs_.topRows(n);
     if (inputs_.cols() == 6) {  // the acceleration model's inputs: the allocation-free tree
       tree_ = std::make_unique<TreeOf<6>>(std::move(scaled));
     } else {
@@ -254,38 +261,89 @@ NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd t
   }
 }
 
+void NearestNeighbourGp::squaredDistances(const double* x, double* out) const {
+  const Eigen::Index d = inputs_.cols();
+  double z[kMaxInputs];
+  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales_(i);
+  squaredDistancesOfRows(scaled_inputs_, z, out, size_);
+}
+
+Eigen::Index NearestNeighbourGp::insert(const double* x, double y) {
+  if (size_ == capacity()) throw std::length_error("local GP: the set is at its capacity");
+  if (tree_) throw std::logic_error("local GP: a set with a k-d tree cannot grow");
+  const Eigen::Index row = size_++;
+  const Eigen::Index d = inputs_.cols();
+  for (Eigen::Index i = 0; i < d; ++i) {
+    inputs_(row, i) = x[i];
+    scaled_inputs_(row, i) = x[i] * inverse_lengthscales_(i);
+  }
+  targets_(row) = y;
+  stamps_[static_cast<std::size_t>(row)] = next_stamp_++;
+  if (kernel_.size() > 0) {
+    const double signal = hyper_.signal_std * hyper_.signal_std;
+    const double noise = hyper_.noise_std * hyper_.noise_std;
+    for (Eigen::Index a = 0; a < size_; ++a) {
+      kernel_(a, row) = kernel_(row, a) =
+          scaledKernel(signal, scaled_inputs_.row(a), scaled_inputs_.row(row)) +
+          (a == row ? noise : 0.0);
+    }
+  }
+  return row;
+}
+
+void NearestNeighbourGp::remove(Eigen::Index row) {
+  if (row < 0 || row >= size_) throw std::out_of_range("local GP: no such row");
+  if (tree_) throw std::logic_error("local GP: a set with a k-d tree cannot shrink");
+  const Eigen::Index last = --size_;
+  if (row == last) return;
+  inputs_.row(row) = inputs_.row(last);
+  scaled_inputs_.row(row) = scaled_inputs_.row(last);
+  targets_(row) = targets_(last);
+  stamps_[static_cast<std::size_t>(row)] = stamps_[static_cast<std::size_t>(last)];
+  if (kernel_.size() > 0) {
+    for (Eigen::Index a = 0; a < size_; ++a) {
+      kernel_(a, row) = kernel_(row, a) = kernel_(a == row ? last : a, last);
+    }
+  }
+}
+
 NearestNeighbourGp::~NearestNeighbourGp() = default;
 
 void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
-  const auto k = static_cast<std::size_t>(t_nn_);
-  const Eigen::Index padded = paddedRows(t_nn_);
+  const auto k = static_cast<std::size_t>(neighbourCount());
+  const auto room = static_cast<std::size_t>(t_nn_);  // the sets' size once the set has grown
+  const Eigen::Index padded = paddedRows(neighbourCount());
+  w.search_indices.reserve(room);
+  w.search_sorted.reserve(room);
+  w.search_distances.reserve(room);
+  w.neighbours.reserve(room);
+  w.rows.reserve(room);
+  w.stamps.reserve(room);
   w.search_indices.assign(k, 0);
   w.search_sorted.assign(k, 0);
   w.search_distances.assign(k, 0.0);
-  w.neighbours.reserve(k);
-  w.rows.reserve(k);
   if (!tree_) {
-    w.all_distances.setZero(scaled_inputs_.rows());
-    w.order.assign(static_cast<std::size_t>(scaled_inputs_.rows()), 0);
+    w.all_distances.setZero(capacity());
+    w.order.reserve(static_cast<std::size_t>(capacity()));
+    w.order.assign(static_cast<std::size_t>(size_), 0);
   }
   w.scaled_inputs.setZero(padded, inputs_.cols());
   w.weights.setZero(padded);
   w.terms.setZero(padded);
-  w.cholesky.setZero(t_nn_, t_nn_);
+  w.cholesky.setZero(neighbourCount(), neighbourCount());
   w.kernel_terms.setZero(padded);
-  w.solved.setZero(t_nn_);
+  w.solved.setZero(neighbourCount());
   w.inverse_lengthscales = inverse_lengthscales_;
 }
 
 bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
                                 LocalGpWorkspace& w) const {
   const Eigen::Index d = inputs_.cols();
-  if (x.size() != d || d > kMaxInputs) {
-    throw std::invalid_argument("local GP: query of the wrong size");
-  }
+  if (x.size() != d) throw std::invalid_argument("local GP: query of the wrong size");
   double scaled[kMaxInputs];
   for (Eigen::Index i = 0; i < d; ++i) scaled[i] = x(i) * inverse_lengthscales_(i);
-  const auto k = static_cast<std::size_t>(t_nn_);
+  const int t_nn = neighbourCount();
+  const auto k = static_cast<std::size_t>(t_nn);
   w.search_indices.resize(k);
   w.search_distances.resize(k);
   if (tree_) {
@@ -295,10 +353,11 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     // set is exactly defined). Any k points bound the k-th smallest distance by their
     // farthest one's; with the previous set's only the points no farther are candidates (a
     // few more than k where the query moved little, as between solves).
-    const Eigen::Index n = scaled_inputs_.rows();
-    squaredDistances(scaled_inputs_, scaled, w.all_distances);
+    const Eigen::Index n = size_;
+    if (w.all_distances.size() < capacity()) w.all_distances.resize(capacity());
+    squaredDistancesOfRows(scaled_inputs_, scaled, w.all_distances.data(), n);
     const double* distance = w.all_distances.data();
-    w.order.resize(static_cast<std::size_t>(n));  // sized once: no fill after the first
+    w.order.resize(static_cast<std::size_t>(n));  // within the room reserve() made
     std::size_t candidates = 0;
     if (w.ready() && w.neighbours.size() == k && w.neighbours.back() < n) {  // sorted
       double bound = 0.0;
@@ -324,38 +383,48 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   // compared sorted.
   w.search_sorted = w.search_indices;
   std::sort(w.search_sorted.begin(), w.search_sorted.end());
-  if (w.ready() && w.search_sorted == w.neighbours) return false;
+  if (w.ready() && w.search_sorted == w.neighbours && w.stamps.size() == w.rows.size()) {
+    bool unchanged = true;  // no point of the set written since it was factorised
+    for (std::size_t a = 0; a < w.rows.size() && unchanged; ++a) {
+      unchanged = stamps_[static_cast<std::size_t>(w.rows[a])] == w.stamps[a];
+    }
+    if (unchanged) return false;
+  }
   w.neighbours = w.search_sorted;
   w.rows = w.search_indices;
+  w.stamps.resize(w.rows.size());
+  for (std::size_t a = 0; a < w.rows.size(); ++a) {
+    w.stamps[a] = stamps_[static_cast<std::size_t>(w.rows[a])];
+  }
   // The local GP on the set: K + sigma_n^2 I factorised in place, alpha, and the scaled
   // inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
   const double noise = hyper_.noise_std * hyper_.noise_std;
-  const Eigen::Index padded = paddedRows(t_nn_);
+  const Eigen::Index padded = paddedRows(t_nn);
   w.scaled_inputs.resize(padded, d);
-  w.scaled_inputs.bottomRows(padded - t_nn_).setZero();
+  w.scaled_inputs.bottomRows(padded - t_nn).setZero();
   w.weights.resize(padded);
-  w.weights.tail(padded - t_nn_).setZero();
+  w.weights.tail(padded - t_nn).setZero();
   w.terms.resize(padded);
-  w.cholesky.resize(t_nn_, t_nn_);
+  w.cholesky.resize(t_nn, t_nn);
   w.kernel_terms.resize(padded);
-  w.solved.resize(t_nn_);
+  w.solved.resize(t_nn);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
   w.signal_variance = signal;
-  for (int a = 0; a < t_nn_; ++a) {
+  for (int a = 0; a < t_nn; ++a) {
     w.scaled_inputs.row(a) = scaled_inputs_.row(w.rows[a]);
     w.weights(a) = targets_(w.rows[a]) - output_mean_;
   }
   // The lower triangle: gathered down the whole set's columns, or evaluated.
   const Eigen::Index* set = w.rows.data();
-  for (int b = 0; b < t_nn_; ++b) {
+  for (int b = 0; b < t_nn; ++b) {
     double* out = w.cholesky.col(b).data();
     if (kernel_.size() > 0) {
       const double* column = kernel_.col(set[b]).data();
-      for (int a = b; a < t_nn_; ++a) out[a] = column[set[a]];
+      for (int a = b; a < t_nn; ++a) out[a] = column[set[a]];
     } else {
-      for (int a = b; a < t_nn_; ++a) {
+      for (int a = b; a < t_nn; ++a) {
         out[a] = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
                  (a == b ? noise : 0.0);
       }
@@ -366,7 +435,7 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     throw std::runtime_error(
         "local GP: the kernel matrix of a neighbour set is not positive definite");
   }
-  auto alpha = w.weights.head(t_nn_);
+  auto alpha = w.weights.head(t_nn);
   w.cholesky.triangularView<Eigen::Lower>().solveInPlace(alpha);  // L L' alpha = y
   w.cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(alpha);
   alpha *= signal;

@@ -1,11 +1,14 @@
 #pragma once
-// The nearest-neighbour local GP (the paper's online reduction, MISSION.md step 4): for a
+// The nearest-neighbour local GP (the paper's online reduction, docs/method.md): for a
 // query, the T_NN points of the SoD set nearest in the lengthscale-weighted distance
-// sum_i ((a_i - b_i) / l_i)^2, and the GP conditioned on them alone. The model is immutable;
-// the factorised local GP lives in a workspace that a caller keeps per query site (one per
-// OCP node), so an unchanged neighbour set is not factorised again.
+// sum_i ((a_i - b_i) / l_i)^2, and the GP conditioned on them alone. The factorised local GP
+// lives in a workspace that a caller keeps per query site (one per OCP node), so an
+// unchanged neighbour set is not factorised again. The point set is fixed, or, with room
+// reserved, gains and loses points while it is used (a model that learns online).
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -36,6 +39,9 @@ struct LocalGpWorkspace {
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
   /// The set's points in the order of the rows below: nearest to the selection first.
   std::vector<Eigen::Index> rows;
+  /// The points' stamps (NearestNeighbourGp::stamp) when the set was factorised, per row: a
+  /// point written since makes the set a new one.
+  std::vector<std::uint64_t> stamps;
   /// The set's inputs / lengthscales, one row each, then zero rows up to a multiple of
   /// kMeanRowBlock (column-major: the mean runs over all neighbours at once).
   Eigen::MatrixXd scaled_inputs;
@@ -68,10 +74,13 @@ enum class NeighbourSearch {
 /// The local GP over a fixed SoD set.
 class NearestNeighbourGp {
  public:
-  /// `t_nn` nearest points per query (clamped to the set's size). Throws
-  /// std::invalid_argument for empty or mismatched data or invalid hyperparameters.
+  /// `t_nn` nearest points per query (fewer while the set has fewer). `capacity` > the
+  /// data's rows reserves room for points insert()ed later (the search is then exhaustive:
+  /// the k-d tree is built once); 0: the data's rows, fixed. Throws std::invalid_argument for
+  /// empty or mismatched data, invalid hyperparameters, or kTree with room reserved.
   NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets, SeArdHyperparameters hyper,
-                     double output_mean, int t_nn, NeighbourSearch search = NeighbourSearch::kAuto);
+                     double output_mean, int t_nn, NeighbourSearch search = NeighbourSearch::kAuto,
+                     Eigen::Index capacity = 0);
   ~NearestNeighbourGp();
   NearestNeighbourGp(const NearestNeighbourGp&) = delete;
   NearestNeighbourGp& operator=(const NearestNeighbourGp&) = delete;
@@ -92,7 +101,29 @@ class NearestNeighbourGp {
   /// even the first selection allocates: a controller does this before its loop.
   void reserve(LocalGpWorkspace& workspace) const;
 
-  int neighbourCount() const { return t_nn_; }
+  /// Adds the point (x, y) (x of the model's input size) as row size() - 1 and returns its
+  /// row. Allocates nothing. Throws std::length_error when the set is at its capacity.
+  Eigen::Index insert(const double* x, double y);
+  /// Removes row `row`: the last row takes its place (its row number changes to `row`).
+  /// Allocates nothing.
+  void remove(Eigen::Index row);
+  /// Points in the set now, and room for at most.
+  Eigen::Index size() const { return size_; }
+  Eigen::Index capacity() const { return inputs_.rows(); }
+  /// The model's input size.
+  Eigen::Index inputSize() const { return inputs_.cols(); }
+  /// Row `row`'s input (a copy) and target.
+  Eigen::VectorXd input(Eigen::Index row) const { return inputs_.row(row).transpose(); }
+  double target(Eigen::Index row) const { return targets_(row); }
+  /// A number that changes whenever row `row` is written (insert(), or remove() moving the
+  /// last row into it); larger for later writes: the order in which points came.
+  std::uint64_t stamp(Eigen::Index row) const { return stamps_[static_cast<std::size_t>(row)]; }
+  /// The squared scaled distance sum_i ((x_i - input_i) / l_i)^2 from x to every row, into
+  /// `out` (size() entries).
+  void squaredDistances(const double* x, double* out) const;
+
+  /// Neighbours per query (the requested T_NN, or the set's size if smaller).
+  int neighbourCount() const { return static_cast<int>(std::min<Eigen::Index>(t_nn_, size_)); }
   /// Sets of at most this many points keep their whole kernel matrix (8 * n^2 bytes: 32 MB).
   static constexpr Eigen::Index kPrecomputedKernelRows = 2048;
   /// NeighbourSearch::kAuto searches sets of at most this many points exhaustively. A new
@@ -104,15 +135,19 @@ class NearestNeighbourGp {
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }
 
  private:
+  /// The set's rows in the first size_ rows of capacity.
   Eigen::MatrixXd inputs_;
   Eigen::VectorXd targets_;
+  std::vector<std::uint64_t> stamps_;
+  std::uint64_t next_stamp_ = 0;
+  Eigen::Index size_ = 0;
   SeArdHyperparameters hyper_;
   double output_mean_;
-  int t_nn_;
+  int t_nn_;  ///< requested
   Eigen::VectorXd inverse_lengthscales_;
-  /// K + sigma_n^2 I over the whole SoD set when it has at most kPrecomputedKernelRows
-  /// points (empty otherwise): a new neighbour set's kernel matrix is then gathered from it
-  /// instead of evaluated, which is most of a selection's cost (one exp per pair).
+  /// K + sigma_n^2 I over the whole SoD set (capacity rows) when that is at most
+  /// kPrecomputedKernelRows (empty otherwise): a new neighbour set's kernel matrix is then gathered
+  /// from it instead of evaluated, which is most of a selection's cost (one exp per pair).
   Eigen::MatrixXd kernel_;
   /// The inputs / lengthscales, column-major: the neighbour sets' rows are copied from it,
   /// and the exhaustive search runs down its columns.

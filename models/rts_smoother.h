@@ -5,6 +5,8 @@
 // pipeline estimates accelerations from sampled velocities, as on the real kart.
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace kart {
@@ -40,5 +42,44 @@ SmoothedSignal smoothSignal(const std::vector<double>& values, const std::vector
 /// Throws std::invalid_argument also for times not increasing.
 SmoothedSignal smoothSignalAt(const std::vector<double>& times, const std::vector<double>& values,
                               const std::vector<double>& rates, const SmootherSettings& settings);
+
+/// The causal counterpart of smoothSignalAt, for estimates while the kart drives: the same
+/// Kalman filter, its estimate of each sample smoothed by an RTS pass over the `lag` samples
+/// after it, so that sample k's estimate is known when sample k + lag arrives (lag 0: the
+/// filter alone). Costs O(lag) per sample and allocates nothing after construction.
+class FixedLagSmoother {
+ public:
+  /// Throws std::invalid_argument for lag < 0 or non-positive noise levels.
+  FixedLagSmoother(const SmootherSettings& settings, int lag);
+
+  /// Adds the measurement `value` at time `t` [s] (after the last one's), with a measured
+  /// rate `rate` if finite (NaN: none). Throws std::invalid_argument for t not increasing.
+  void push(double t, double value, double rate = std::numeric_limits<double>::quiet_NaN());
+  /// Forgets every sample (a new stretch of data starts).
+  void reset();
+  /// Whether lag + 1 samples have arrived, so that estimate() answers.
+  bool ready() const;
+  /// The smoothed value and rate of the sample `lag` samples before the newest.
+  struct Estimate {
+    double time = 0.0;  ///< that sample's [s]
+    double value = 0.0;
+    double rate = 0.0;
+  };
+  /// That estimate. Throws std::logic_error before ready().
+  Estimate estimate() const;
+  int lag() const { return static_cast<int>(window_.size()) - 1; }
+
+ private:
+  struct Entry {
+    double time = 0.0;
+    Eigen::Vector2d predicted, filtered;
+    Eigen::Matrix2d predicted_cov, filtered_cov;
+  };
+  SmootherSettings settings_;
+  std::vector<Entry> window_;  ///< a ring of the last lag + 1 samples
+  std::size_t count_ = 0;      ///< samples since the start or reset()
+  Eigen::Vector2d x_;
+  Eigen::Matrix2d p_;
+};
 
 }  // namespace kart

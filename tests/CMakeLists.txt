@@ -36,6 +36,9 @@ kart_add_test(models_gaussian_process_test models/gaussian_process_test.cpp DEPS
 kart_add_test(models_local_gp_test models/local_gp_test.cpp DEPS kart_models)
 kart_add_test(models_gp_model_file_test models/gp_model_file_test.cpp DEPS kart_models)
 kart_add_test(models_rts_smoother_test models/rts_smoother_test.cpp DEPS kart_models)
+kart_add_test(models_causal_targets_test models/causal_targets_test.cpp DEPS kart_models)
+kart_add_test(models_online_gp_test models/online_gp_test.cpp
+              DEPS kart_models kart_allocation_counter)
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)

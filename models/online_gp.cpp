@@ -1,0 +1,86 @@
+#include "models/online_gp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "common/input_error.h"
+
+namespace kart {
+
+void validateOnlineGpSettings(const OnlineGpSettings& s, const std::string& source) {
+  if (s.max_points < 1) throw InputError(source, 0, "max_points", "must be >= 1");
+  requireNonNegative(s.sod_threshold, source, "sod_threshold");
+  requirePositive(s.contradiction_sigmas, source, "contradiction_sigmas");
+  requireNonNegative(s.forget_radius, source, "forget_radius");
+  if (s.max_forgotten < 0) throw InputError(source, 0, "max_forgotten", "must be >= 0");
+  if (s.lag_steps < 0) throw InputError(source, 0, "lag_steps", "must be >= 0");
+  requireNonNegative(s.min_speed_m_per_s, source, "min_speed_m_per_s");
+  requireNonNegative(s.max_step_ms, source, "max_step_ms");
+  if (s.queue_length < 1) throw InputError(source, 0, "queue_length", "must be >= 1");
+}
+
+OnlineGp::OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings)
+    : gp_(gp),
+      settings_((validateOnlineGpSettings(settings, "online GP settings"), settings)),
+      noise_variance_(gp.hyperparameters().noise_std * gp.hyperparameters().noise_std) {
+  if (gp.capacity() < onlineCapacity(gp.size(), settings)) {
+    throw std::invalid_argument("online GP: the local GP has less room than max_points");
+  }
+  doomed_.reserve(static_cast<std::size_t>(settings.max_forgotten));
+  distances_.setZero(gp.capacity());
+  gp.reserve(probe_);
+}
+
+void OnlineGp::add(const double* x, double y) {
+  if (gp_.size() == gp_.capacity()) forgetOldest();
+  gp_.insert(x, y);
+  ++added_;
+}
+
+void OnlineGp::forget(Eigen::Index row) {
+  gp_.remove(row);
+  ++forgotten_;
+}
+
+void OnlineGp::forgetOldest() {
+  Eigen::Index oldest = 0;
+  for (Eigen::Index row = 1; row < gp_.size(); ++row) {
+    if (gp_.stamp(row) < gp_.stamp(oldest)) oldest = row;
+  }
+  forget(oldest);
+}
+
+OnlineUpdate OnlineGp::offer(const double* x, double y) {
+  const Eigen::Index d = gp_.inputSize();
+  for (Eigen::Index i = 0; i < d; ++i) {
+    if (!std::isfinite(x[i])) return OnlineUpdate::kRejected;
+  }
+  if (!std::isfinite(y)) return OnlineUpdate::kRejected;
+  gp_.select(Eigen::Map<const Eigen::VectorXd>(x, d), probe_);
+  const double mean = probe_.mean(x);
+  const double variance = probe_.variance(x);
+  const double kappa = settings_.contradiction_sigmas;
+  if (std::abs(y - mean) <= kappa * std::sqrt(variance + noise_variance_)) {
+    if (variance <= settings_.sod_threshold * noise_variance_) return OnlineUpdate::kRejected;
+    add(x, y);
+    return OnlineUpdate::kAdded;
+  }
+  // It contradicts the points near it: those whose targets disagree with its own go, from
+  // the highest row down (a row's removal moves only the last row, then none of those left).
+  const double radius_squared = settings_.forget_radius * settings_.forget_radius;
+  const double disagreement = kappa * std::sqrt(2.0 * noise_variance_);
+  gp_.squaredDistances(x, distances_.data());
+  doomed_.clear();
+  for (const Eigen::Index row : probe_.rows) {  // nearest first
+    if (static_cast<int>(doomed_.size()) >= settings_.max_forgotten) break;
+    if (distances_(row) > radius_squared) break;
+    if (std::abs(gp_.target(row) - y) > disagreement) doomed_.push_back(row);
+  }
+  std::sort(doomed_.begin(), doomed_.end(), std::greater<>());
+  for (const Eigen::Index row : doomed_) forget(row);
+  add(x, y);
+  return OnlineUpdate::kReplaced;
+}
+
+}  // namespace kart

@@ -1,0 +1,106 @@
+#pragma once
+// A local GP that learns while it is used: samples offered one at a time join its point set
+// (the dictionary) by Subset of Data's rule on the local GP, the posterior variance given the
+// sample's T_NN nearest points (which bounds the variance given all points from above, and
+// is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
+// plant that changed) makes the dictionary forget those points; a full dictionary forgets
+// its oldest point. Each offer costs O(n + T_NN^3) for n points (no factor of the whole
+// set is kept: docs/gp.md). The hyperparameters stay the offline training's.
+
+#include <algorithm>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "models/local_gp.h"
+
+namespace kart {
+
+/// How the LbNMPC's GPs learn online (the race config's and the kart node's `gp.online`).
+struct OnlineGpSettings {
+  bool enabled = false;
+  /// Points per output at most (the dictionary's budget, its memory reserved up front); a
+  /// model file with more keeps them all and forgets its oldest for each point added.
+  int max_points = 1000;
+  /// A sample is kept where the local GP's posterior variance exceeds this many sigma_n^2
+  /// (SoD's threshold).
+  double sod_threshold = 1.0;
+  /// A sample whose target is more than this many predictive stds from the local GP's mean
+  /// contradicts the points near it.
+  double contradiction_sigmas = 2.0;
+  /// The points a contradicting sample makes the dictionary forget: within this scaled
+  /// distance of it (in lengthscales), with targets more than contradiction_sigmas sqrt(2)
+  /// sigma_n from its own.
+  double forget_radius = 1.5;
+  int max_forgotten = 16;  ///< points one sample makes it forget at most
+  /// The causal target estimate: smoothed over this many control periods after the sample.
+  int lag_steps = 4;
+  double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
+  /// Updates start only while the control step (its solve included) has used less than this
+  /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
+  /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
+  double max_step_ms = 0.0;
+  int queue_length = 8;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("enabled", enabled, "learn while driving");
+    v("max_points", max_points, "points per output at most (memory reserved)");
+    v("sod_threshold", sod_threshold, "keep a sample whose variance exceeds this many sigma_n^2");
+    v("contradiction_sigmas", contradiction_sigmas,
+      "a sample this many predictive stds off the mean contradicts its neighbours");
+    v("forget_radius", forget_radius, "contradicted points within this distance [lengthscales]");
+    v("max_forgotten", max_forgotten, "points one sample makes the model forget at most");
+    v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]");
+    v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]");
+    v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any");
+    v("queue_length", queue_length, "samples waiting for update time at most");
+  }
+};
+
+/// Throws InputError naming `source` and the field for settings that cannot learn.
+void validateOnlineGpSettings(const OnlineGpSettings& settings, const std::string& source);
+
+/// The room a local GP on `points` points needs to learn with `settings`.
+inline Eigen::Index onlineCapacity(Eigen::Index points, const OnlineGpSettings& settings) {
+  return std::max<Eigen::Index>(points, settings.max_points);
+}
+
+/// What offering a sample did.
+enum class OnlineUpdate : std::uint8_t {
+  kRejected,  ///< the points already explain it
+  kAdded,     ///< kept: the posterior variance there was above the threshold
+  kReplaced,  ///< kept: it contradicted the points near it, which were forgotten
+};
+
+/// One output's dictionary. Not thread-safe; the GP's workspaces see the change at their
+/// next selection.
+class OnlineGp {
+ public:
+  /// Learns into `gp`, which must outlive this and have room for max(its points,
+  /// settings.max_points) (onlineCapacity()): its capacity is the budget. Throws
+  /// std::invalid_argument for less room or invalid settings.
+  OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings);
+
+  /// Offers the sample (x, y): x the model's input, y the GP's target (the residual for a
+  /// grey box). Allocates nothing.
+  OnlineUpdate offer(const double* x, double y);
+
+  long added() const { return added_; }          ///< samples kept
+  long forgotten() const { return forgotten_; }  ///< points forgotten
+ private:
+  void add(const double* x, double y);
+  void forget(Eigen::Index row);
+  /// Forgets the point that came first (the smallest stamp).
+  void forgetOldest();
+
+  NearestNeighbourGp& gp_;
+  OnlineGpSettings settings_;
+  double noise_variance_;
+  LocalGpWorkspace probe_;  ///< the local GP at the sample
+  Eigen::VectorXd distances_;
+  std::vector<Eigen::Index> doomed_;
+  long added_ = 0, forgotten_ = 0;
+};
+
+}  // namespace kart

@@ -1,0 +1,184 @@
+// The local GP that learns: a set grown and shrunk point by point is the GP on the points it
+// holds; a workspace notices a point written into its set; SoD's rule keeps a sample where
+// the local GP is uncertain and drops one it already explains; a plant that changed makes the
+// dictionary forget what the new samples contradict, so that its mean follows the new plant;
+// a full dictionary forgets its oldest point; and offering samples allocates nothing.
+
+#include "models/online_gp.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "tests/test_util/allocation_counter.h"
+
+namespace kart {
+namespace {
+
+SeArdHyperparameters hyper() {
+  SeArdHyperparameters h;
+  h.lengthscales = Eigen::Vector2d(0.5, 0.7);
+  h.signal_std = 1.0;
+  h.noise_std = 0.05;
+  return h;
+}
+
+double plant(const Eigen::Vector2d& x, double offset = 0.0) {
+  return std::sin(2.0 * x(0)) * std::cos(x(1)) + offset;
+}
+
+Eigen::MatrixXd randomInputs(int n, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  Eigen::MatrixXd x(n, 2);
+  for (int i = 0; i < n; ++i) x.row(i) << u(random), u(random);
+  return x;
+}
+
+Eigen::VectorXd targetsOf(const Eigen::MatrixXd& x) {
+  Eigen::VectorXd y(x.rows());
+  for (Eigen::Index i = 0; i < x.rows(); ++i) y(i) = plant(x.row(i).transpose());
+  return y;
+}
+
+TEST(OnlineLocalGp, AGrownAndShrunkSetIsTheGpOnThePointsItHolds) {
+  const Eigen::MatrixXd x = randomInputs(120, 1);
+  const Eigen::VectorXd y = targetsOf(x);
+  NearestNeighbourGp grown(x.topRows(60), y.head(60), hyper(), 0.1, 20,
+                           NeighbourSearch::kExhaustive, 200);
+  for (Eigen::Index i = 60; i < 120; ++i) {
+    const Eigen::Vector2d p = x.row(i).transpose();
+    grown.insert(p.data(), y(i));
+  }
+  // Remove every third of the first points: each removal moves the last row into its place.
+  std::vector<Eigen::Index> kept;
+  for (Eigen::Index i = 0; i < 120; ++i) kept.push_back(i);
+  for (Eigen::Index i = 57; i >= 0; i -= 3) {
+    grown.remove(i);
+    kept[static_cast<std::size_t>(i)] = kept.back();
+    kept.pop_back();
+  }
+  ASSERT_EQ(grown.size(), static_cast<Eigen::Index>(kept.size()));
+  Eigen::MatrixXd fresh_x(kept.size(), 2);
+  Eigen::VectorXd fresh_y(kept.size());
+  for (std::size_t a = 0; a < kept.size(); ++a) {
+    fresh_x.row(static_cast<Eigen::Index>(a)) = x.row(kept[a]);
+    fresh_y(static_cast<Eigen::Index>(a)) = y(kept[a]);
+    EXPECT_EQ(grown.input(static_cast<Eigen::Index>(a)), x.row(kept[a]).transpose());
+  }
+  const NearestNeighbourGp fresh(fresh_x, fresh_y, hyper(), 0.1, 20, NeighbourSearch::kExhaustive);
+  LocalGpWorkspace a, b;
+  for (const Eigen::Vector2d& query :
+       {Eigen::Vector2d(0.3, -0.4), Eigen::Vector2d(-1.5, 1.2), Eigen::Vector2d(1.9, 1.9)}) {
+    Eigen::VectorXd ga, gb;
+    EXPECT_NEAR(grown.mean(query, a, &ga), fresh.mean(query, b, &gb), 1e-10);
+    EXPECT_LT((ga - gb).norm(), 1e-9);
+    EXPECT_NEAR(grown.variance(query, a), fresh.variance(query, b), 1e-10);
+  }
+}
+
+TEST(OnlineLocalGp, AWorkspaceSeesAPointWrittenIntoItsSet) {
+  const Eigen::MatrixXd x = randomInputs(40, 2);
+  const Eigen::VectorXd y = targetsOf(x);
+  NearestNeighbourGp gp(x, y, hyper(), 0.0, 10, NeighbourSearch::kExhaustive, 41);
+  LocalGpWorkspace w;
+  gp.reserve(w);
+  const Eigen::Vector2d query(0.1, 0.2);
+  gp.select(query, w);
+  const double before = w.mean(query.data());
+  EXPECT_FALSE(gp.select(query, w));  // nothing changed
+  // The set's farthest point is replaced by the last (a new row number for it, the same
+  // neighbours' indices may come back): the workspace must factorise again.
+  const Eigen::Index farthest = w.rows.back();
+  gp.insert(Eigen::Vector2d(query(0), query(1)).data(), 5.0);  // a point at the query
+  gp.remove(farthest);
+  EXPECT_TRUE(gp.select(query, w));
+  EXPECT_GT(w.mean(query.data()), before + 1.0);  // pulled toward the new point's 5
+}
+
+OnlineGpSettings learning() {
+  OnlineGpSettings s;
+  s.enabled = true;
+  s.max_points = 300;
+  return s;
+}
+
+TEST(OnlineGp, KeepsASampleWhereTheGpIsUncertainAndDropsOneItExplains) {
+  const Eigen::MatrixXd x = randomInputs(200, 3) * 0.5;  // inputs in [-1, 1]^2
+  NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
+                        onlineCapacity(200, learning()));
+  OnlineGp online(gp, learning());
+  const Eigen::Vector2d inside(0.2, -0.3), outside(1.9, 1.8);
+  EXPECT_EQ(online.offer(inside.data(), plant(inside)), OnlineUpdate::kRejected);
+  EXPECT_EQ(gp.size(), 200);
+  EXPECT_EQ(online.offer(outside.data(), plant(outside)), OnlineUpdate::kAdded);
+  EXPECT_EQ(gp.size(), 201);
+  EXPECT_EQ(gp.target(200), plant(outside));
+  const double nan = std::nan("");
+  const Eigen::Vector2d bad(nan, 0.0);
+  EXPECT_EQ(online.offer(bad.data(), 1.0), OnlineUpdate::kRejected);
+  EXPECT_EQ(online.added(), 1);
+}
+
+TEST(OnlineGp, FollowsAPlantThatChangedByForgettingWhatItContradicts) {
+  const Eigen::MatrixXd x = randomInputs(250, 4) * 0.5;
+  NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
+                        onlineCapacity(250, learning()));
+  OnlineGp online(gp, learning());
+  // The new plant is the old one plus 0.5 (ten sigma_n): samples of it, as driving gives.
+  const Eigen::MatrixXd driven = randomInputs(600, 5) * 0.5;
+  long replaced = 0;
+  for (Eigen::Index i = 0; i < driven.rows(); ++i) {
+    const Eigen::Vector2d p = driven.row(i).transpose();
+    replaced += online.offer(p.data(), plant(p, 0.5)) == OnlineUpdate::kReplaced ? 1 : 0;
+  }
+  EXPECT_GT(replaced, 10);
+  EXPECT_GT(online.forgotten(), 100);
+  LocalGpWorkspace w;
+  double worst = 0.0;
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(-0.6, 0.4),
+                                   Eigen::Vector2d(0.7, -0.7), Eigen::Vector2d(-0.3, -0.8)}) {
+    worst = std::max(worst, std::abs(gp.mean(q, w) - plant(q, 0.5)));
+  }
+  EXPECT_LT(worst, 0.1);  // within two sigma_n of the new plant (the old is 0.5 away)
+}
+
+TEST(OnlineGp, AFullDictionaryForgetsItsOldestPoint) {
+  const Eigen::MatrixXd x = randomInputs(50, 6) * 0.5;
+  OnlineGpSettings s = learning();
+  s.max_points = 50;  // full from the start
+  NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 10, NeighbourSearch::kExhaustive,
+                        onlineCapacity(50, s));
+  OnlineGp online(gp, s);
+  const Eigen::Vector2d far(1.9, -1.9);
+  ASSERT_EQ(online.offer(far.data(), plant(far)), OnlineUpdate::kAdded);
+  EXPECT_EQ(gp.size(), 50);
+  // Row 0 (the first point) is gone: the last one moved into it; the new point is the last.
+  EXPECT_EQ(gp.input(0), x.row(49).transpose());
+  EXPECT_EQ(gp.input(49), far);
+  EXPECT_EQ(online.forgotten(), 1);
+}
+
+TEST(OnlineGp, OfferingSamplesAllocatesNothing) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  const Eigen::MatrixXd x = randomInputs(200, 7) * 0.5;
+  NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
+                        onlineCapacity(200, learning()));
+  OnlineGp online(gp, learning());
+  LocalGpWorkspace node;
+  gp.reserve(node);
+  const Eigen::MatrixXd driven = randomInputs(400, 8);
+  const long before = test::heapAllocations();
+  for (Eigen::Index i = 0; i < driven.rows(); ++i) {
+    const Eigen::Vector2d p = driven.row(i).transpose();
+    online.offer(p.data(), plant(p, 0.3));
+    gp.select(p, node);
+  }
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_GT(online.added(), 100);  // it grew and forgot
+  EXPECT_GT(online.forgotten(), 50);
+}
+
+}  // namespace
+}  // namespace kart
