@@ -3,7 +3,7 @@
 # the GP interval models of the LbNMPC, and the NMPC loop. Never Bullet, GL or ROS.
 kart_add_library(kart_controller
   SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp
-          rti_solver.cpp gp_interval_models.cpp nmpc.cpp controller_stack.cpp
+          rti_solver.cpp gp_interval_models.cpp online_learner.cpp nmpc.cpp controller_stack.cpp
   DEPS kart_models kart_tracks kart_common
   PRIVATE_DEPS PkgConfig::IPOPT)
 

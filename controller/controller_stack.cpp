@@ -46,6 +46,10 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step
+  if (interval_models_ && interval_models_->learning()) {
+    learner_ = std::make_unique<OnlineLearner>(*interval_models_, settings.gp.online);
+    controller_.setLearner(*learner_);
+  }
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
     backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params);

@@ -86,6 +86,9 @@ class ControllerStack {
   NmpcController& controller() { return controller_; }
   const NmpcController& controller() const { return controller_; }
   const Ocp& ocp() const { return ocp_; }
+  /// The gp controller's local GPs (null for the others).
+  GpIntervalModels* intervalModels() { return interval_models_.get(); }
+  const GpIntervalModels* intervalModels() const { return interval_models_.get(); }
   const ReferenceLine& line() const { return line_; }
 
  private:
@@ -97,6 +100,7 @@ class ControllerStack {
   std::unique_ptr<SodGpModel> sod_;         ///< the gp controller's SoD GP
   std::unique_ptr<GreyBoxModel> grey_sod_;  ///< nominal + sod for a grey-box model file
   std::unique_ptr<GpIntervalModels> interval_models_;  ///< the gp controller's local GPs
+  std::unique_ptr<OnlineLearner> learner_;             ///< with gp.online.enabled
   SpatialDynamics dynamics_;
   Ocp ocp_;
   std::unique_ptr<OcpSolver> solver_;

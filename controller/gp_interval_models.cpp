@@ -18,6 +18,10 @@ void validateGpControllerSettings(const GpControllerSettings& s, const std::stri
   if (s.t_nn_dyaw_rate < 0) {
     throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
   }
+  validateOnlineGpSettings(s.online, source + " (online)");
+  if (s.online.enabled && s.mode != "nn") {
+    throw InputError(source, 0, "online.enabled", "online learning needs mode nn");
+  }
 }
 
 double fastestDataSpeed(const GpModelFile& model) {
@@ -105,6 +109,21 @@ int neighboursOf(const GpOutputModel& output, int setting) {
   return setting > 0 ? setting : output.t_nn;
 }
 
+/// The local GP of `output`, with room to learn if `online` is enabled.
+NearestNeighbourGp localGpOf(const GpOutputModel& output, int t_nn_setting,
+                             const OnlineGpSettings& online) {
+  const Eigen::Index capacity =
+      online.enabled ? onlineCapacity(output.sod_inputs.rows(), online) : 0;
+  // A set that changes is searched exhaustively (the k-d tree is built once).
+  return {output.sod_inputs,
+          output.sod_targets,
+          output.hyper,
+          output.output_mean,
+          neighboursOf(output, t_nn_setting),
+          online.enabled ? NeighbourSearch::kExhaustive : NeighbourSearch::kAuto,
+          capacity};
+}
+
 }  // namespace
 
 GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
@@ -112,11 +131,8 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
     : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
       prior_(model.prior == "nominal" ? prior : nullptr),
       sod_(model),
-      dvy_(model.dvy.sod_inputs, model.dvy.sod_targets, model.dvy.hyper, model.dvy.output_mean,
-           neighboursOf(model.dvy, settings.t_nn_dvy)),
-      dyaw_rate_(model.dyaw_rate.sod_inputs, model.dyaw_rate.sod_targets, model.dyaw_rate.hyper,
-                 model.dyaw_rate.output_mean,
-                 neighboursOf(model.dyaw_rate, settings.t_nn_dyaw_rate)) {
+      dvy_(localGpOf(model.dvy, settings.t_nn_dvy, settings.online)),
+      dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)) {
   if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
   if (model.prior == "nominal" && prior == nullptr) {
     throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
@@ -128,6 +144,13 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
     dvy_.reserve(nodes_.back()->dvy);  // no allocation in the loop, not even the first
     dyaw_rate_.reserve(nodes_.back()->dyaw_rate);
   }
+  if (settings.online.enabled) {
+    dvy_online_ = std::make_unique<OnlineGp>(dvy_, settings.online);
+    dyaw_rate_online_ = std::make_unique<OnlineGp>(dyaw_rate_, settings.online);
+  }
+  probe_ = std::make_unique<NodeModel>();
+  dvy_.reserve(probe_->dvy);
+  dyaw_rate_.reserve(probe_->dyaw_rate);
   if (prior_ != nullptr) {  // [0]: the SoD GP's, [1 + j]: node j's
     grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, sod_));
     for (const auto& node : nodes_) grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, *node));
@@ -157,6 +180,30 @@ void GpIntervalModels::prepare(const OcpTrajectory& guess) {
     dvy_.select(sites_[j], nodes_[j]->dvy);
     dyaw_rate_.select(sites_[j], nodes_[j]->dyaw_rate);
   }
+}
+
+void GpIntervalModels::learn(const GpSample& sample) {
+  if (!learning()) throw std::logic_error("GP interval models: learning is off");
+  AccelerationOutput target = sample.target;
+  if (prior_ != nullptr) target -= prior_->evaluate(sample.input);
+  dvy_online_->offer(sample.input.data(), target(0));
+  dyaw_rate_online_->offer(sample.input.data(), target(1));
+}
+
+long GpIntervalModels::pointsAdded() const {
+  return learning() ? dvy_online_->added() + dyaw_rate_online_->added() : 0;
+}
+
+long GpIntervalModels::pointsForgotten() const {
+  return learning() ? dvy_online_->forgotten() + dyaw_rate_online_->forgotten() : 0;
+}
+
+AccelerationOutput GpIntervalModels::predict(const AccelerationInput& input) {
+  dvy_.select(input, probe_->dvy);
+  dyaw_rate_.select(input, probe_->dyaw_rate);
+  AccelerationOutput out = probe_->evaluate(input, nullptr);
+  if (prior_ != nullptr) out += prior_->evaluate(input);
+  return out;
 }
 
 const std::vector<Eigen::Index>& GpIntervalModels::neighbours(int j, int output) const {

@@ -12,8 +12,10 @@
 #include <vector>
 
 #include "controller/ocp.h"
+#include "models/causal_targets.h"
 #include "models/gp_model_file.h"
 #include "models/grey_box_model.h"
+#include "models/online_gp.h"
 
 namespace kart {
 
@@ -55,6 +57,7 @@ struct GpControllerSettings {
   /// start), rather than by replaying the last plan (NmpcController::setBackup).
   bool nominal_backup = true;
   CautiousSettings cautious;  ///< the plan kept where the GP has data (ours)
+  OnlineGpSettings online;    ///< learning while driving (nn mode; off by default)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -68,6 +71,7 @@ struct GpControllerSettings {
     v("nominal_backup", nominal_backup,
       "plan a step whose solve fails with the nominal model (ours; false: the paper's)");
     v("cautious", cautious, "the plan kept where the GP's std is low (ours)");
+    v("online", online, "learning while driving: the local GPs gain data (nn mode)");
   }
 };
 
@@ -110,6 +114,19 @@ class GpIntervalModels final : public IntervalModels {
   /// nn mode: selects node j's neighbour sets at accelerationInputOf(guess.x[j]).
   void prepare(const OcpTrajectory& guess) override;
 
+  /// Whether the GPs learn online (settings.online.enabled).
+  bool learning() const { return dvy_online_ != nullptr; }
+  /// Offers `sample` (its targets the accelerations: a grey box learns their residual of the
+  /// prior) to both outputs' dictionaries; the nodes see it at the next prepare(). Requires
+  /// learning(). Allocates nothing.
+  void learn(const GpSample& sample);
+  /// Points the online learning added and forgot, both outputs together.
+  long pointsAdded() const;
+  long pointsForgotten() const;
+  /// The model's prediction at `input` now (the local GPs at it, plus the prior for a grey
+  /// box), for the one-step check of learning; not for the solver's nodes.
+  AccelerationOutput predict(const AccelerationInput& input);
+
   /// Node j's current neighbour set (SoD row indices, sorted) of output 0 (dvy) or 1
   /// (d yaw_rate); empty in sod mode or before the first prepare().
   const std::vector<Eigen::Index>& neighbours(int j, int output) const;
@@ -127,6 +144,8 @@ class GpIntervalModels final : public IntervalModels {
   /// prior + sod_, prior + each node (grey box only).
   std::vector<std::unique_ptr<GreyBoxModel>> grey_;
   NearestNeighbourGp dvy_, dyaw_rate_;
+  std::unique_ptr<OnlineGp> dvy_online_, dyaw_rate_online_;  ///< null: fixed data
+  std::unique_ptr<NodeModel> probe_;                         ///< predict()'s local GPs
   std::vector<std::unique_ptr<NodeModel>> nodes_;
   std::vector<AccelerationInput> sites_;
 };

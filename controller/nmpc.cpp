@@ -67,6 +67,8 @@ Command NmpcController::planCommand(const OcpTrajectory& plan, double t) const {
 }
 
 NmpcStep NmpcController::step(const Observation& observation) {
+  const auto step_begin = std::chrono::steady_clock::now();
+  const Command in_force = last_command_;
   NmpcStep out;
   const Track& track = ocp_.track();
   const bool finite = isFinite(observation);
@@ -86,6 +88,10 @@ NmpcStep NmpcController::step(const Observation& observation) {
     out.source = source;
     last_command_ = out.command;
     if (finite) last_s_ = s;
+    if (learner_ != nullptr && finite) {  // after the command: the next solve plans with it
+      out.learn_seconds = learner_->step(observation, in_force, step_begin);
+      out.solve_seconds += out.learn_seconds;
+    }
     return out;
   };
   auto fail = [&]() {

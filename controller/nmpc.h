@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "controller/ocp_solver.h"
+#include "controller/online_learner.h"
 #include "controller/vehicle_interface.h"
 #include "models/kart_params.h"
 #include "tracks/track.h"
@@ -79,8 +80,9 @@ struct NmpcStep {
   std::optional<SolveStatus> solve_status;
   int iterations = 0;
   /// The step's optimisation: the OCP's preparation (the GPs' neighbour
-  /// update) and the solve [s].
+  /// update), the solve, and the online learning if on [s].
   double solve_seconds = 0.0;
+  double learn_seconds = 0.0;           ///< of that, the online learning [s]
   double feedback_seconds = 0.0;        ///< of that, the solver's feedback phase [s]
   bool rescued = false;                 ///< the solver needed its rescue for this plan
   FrenetPose frenet;                    ///< of the observation
@@ -119,6 +121,11 @@ class NmpcController {
   /// Steps the backup planned.
   int backups() const { return backups_; }
 
+  /// Learns online with `learner` (which must outlive this): every step, once its command
+  /// is known, hands it the observation and the commands in force at it.
+  void setLearner(OnlineLearner& learner) { learner_ = &learner; }
+  const OnlineLearner* learner() const { return learner_; }
+
   /// Failures so far, in a row, and whether the safe stop is latched.
   int failures() const { return failures_; }
   int consecutiveFailures() const { return consecutive_failures_; }
@@ -146,6 +153,7 @@ class NmpcController {
   std::optional<OcpSolution> previous_;
   Ocp* backup_ocp_ = nullptr;
   OcpSolver* backup_solver_ = nullptr;
+  OnlineLearner* learner_ = nullptr;
   int failures_ = 0;
   int consecutive_failures_ = 0;
   int backups_ = 0;

@@ -30,6 +30,34 @@ double percentile(std::vector<double> values, double p) {
   return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
 }
 
+/// The plant's own parameters now (its mismatch as the schedule has it).
+KartParams plantNow(const KartParams& params, const sim::SimConfig& sim, double t) {
+  return sim::plantParams(params, sim::mismatchAt(sim, t));
+}
+
+nlohmann::json lapsJson(const std::vector<LapFigures>& laps) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const LapFigures& l : laps) {
+    out.push_back({{"lap", l.lap},
+                   {"time_s", l.time_s},
+                   {"one_step_rmse",
+                    {{"vy", l.one_step_rmse(0)},
+                     {"yaw_rate", l.one_step_rmse(1)},
+                     {"vy_truth", l.one_step_rmse_truth(0)},
+                     {"yaw_rate_truth", l.one_step_rmse_truth(1)},
+                     {"predictions", l.predictions}}},
+                   {"max_violation_m", l.max_violation_m},
+                   {"plant_phase", l.plant_phase}});
+  }
+  return out;
+}
+
+nlohmann::json switchesJson(const std::vector<PlantSwitch>& switches) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const PlantSwitch& w : switches) out.push_back({{"time_s", w.time_s}, {"phase", w.phase}});
+  return out;
+}
+
 nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceConfig& config) {
   const SolveTimeStatistics times = solveTimeStatistics(o.log, config.nmpc.control_period_s);
   const bool crashed = o.sim_status != "running" || o.safe_stop;
@@ -65,6 +93,14 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
             {"yaw_rate_truth", o.one_step_rmse_truth(1)},
             {"predictions", o.one_step_predictions}}},
           {"coverage", {{"share", o.coverage}, {"nodes", o.coverage_nodes}}},
+          {"laps", lapsJson(o.laps)},
+          {"plant_switches", switchesJson(o.plant_switches)},
+          {"online", o.online ? nlohmann::json{{"points_added", o.online->points_added},
+                                               {"points_forgotten", o.online->points_forgotten},
+                                               {"samples_offered", o.online->samples_offered},
+                                               {"samples_dropped", o.online->samples_dropped}}
+                              : nlohmann::json(nullptr)},
+          {"online_points_added", o.online ? o.online->points_added : 0},
           {"sim_time_s", o.sim_time_s},
           {"wall_time_s", o.wall_time_s}};
 }
@@ -73,7 +109,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
   writeFileAtomically(path, [&rows](std::ostream& out) {
     out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
            "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m,"
-           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms\n";
+           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms\n";
     out.precision(10);
     for (const RaceLogRow& r : rows) {
       const Observation& m = r.measured;
@@ -88,7 +124,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
       } else {
         out << ',';
       }
-      out << ',' << r.feedback_ms << '\n';
+      out << ',' << r.feedback_ms << ',' << r.learn_ms << '\n';
     }
   });
 }
@@ -172,8 +208,10 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);
-  // The informed controller is the nominal one on the plant's own parameters.
-  const KartParams& model_params = config.controller == ControllerKind::kInformed ? plant : params;
+  // The informed controller is the nominal one on the plant's own parameters (those of the
+  // plant in force: it is built again when the plant changes).
+  const bool informed = config.controller == ControllerKind::kInformed;
+  KartParams model_params = informed ? plant : params;
   RaceConfig lap_config = config;
   auto lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
                                                gp ? &*gp : nullptr);
@@ -198,20 +236,47 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   // (A flag beside the vector: GCC 12 misreads std::optional<Eigen::Vector2d> as uninitialised.)
   bool have_prediction = false;
   Eigen::Vector2d prediction = Eigen::Vector2d::Zero();
+  int plant_phase = 0;
+  // Per lap: squared one-step errors (measured, truth) and their count.
+  struct LapSums {
+    Eigen::Vector2d squared = Eigen::Vector2d::Zero(), squared_truth = Eigen::Vector2d::Zero();
+    int count = 0;
+    double max_violation = 0.0;
+    int phase = 0;  ///< the plant's at the lap's end (or the run's)
+  };
+  std::vector<LapSums> lap_sums(1);
   for (int k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
     const double now = k * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
     // A latched safe stop ends the race once the kart stands still.
     if (lap->controller().safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
     vehicle.waitUntil(now);
+    if (vehicle.plantPhase() != plant_phase) {
+      plant_phase = vehicle.plantPhase();
+      outcome.plant_switches.push_back({now, plant_phase});
+      if (informed) {  // it knows the plant: the one this phase ends in
+        const sim::MismatchPhase& phase =
+            config.sim.mismatch_schedule[static_cast<std::size_t>(plant_phase - 1)];
+        model_params = sim::plantParams(params, phase.mismatch);
+        const Command in_force = vehicle.command();
+        earlier_failures += lap->controller().failures();
+        lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
+                                                nullptr);
+        lap->controller().takeOver(in_force);
+      }
+    }
     const Observation observation = vehicle.read();
     RaceLogRow row;
+    LapSums& this_lap = lap_sums.back();
     if (have_prediction) {
       const sim::PlantState& now_truth = vehicle.truth();
       row.one_step_error = prediction - Eigen::Vector2d(observation.vy, observation.yaw_rate);
       row.one_step_error_truth = prediction - Eigen::Vector2d(now_truth.vy, now_truth.yaw_rate);
       squared += row.one_step_error->cwiseAbs2();
       squared_truth += row.one_step_error_truth->cwiseAbs2();
+      this_lap.squared += row.one_step_error->cwiseAbs2();
+      this_lap.squared_truth += row.one_step_error_truth->cwiseAbs2();
+      ++this_lap.count;
       ++outcome.one_step_predictions;
     }
     NmpcStep step = lap->controller().step(observation);
@@ -252,7 +317,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     // Progress and laps from the true pose.
     const sim::PlantState& truth = vehicle.truth();
     const Pose2 pose{truth.x, truth.y, truth.yaw};
-    if (laps_counted.update(pose, now)) outcome.lap_times_s = laps_counted.lapTimes();
+    const bool new_lap = laps_counted.update(pose, now);
+    if (new_lap) outcome.lap_times_s = laps_counted.lapTimes();
 
     row.time = now;
     row.measured = observation;
@@ -264,8 +330,13 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.iterations = step.iterations;
     row.solve_ms = 1e3 * step.solve_seconds;
     row.feedback_ms = 1e3 * step.feedback_seconds;
+    row.learn_ms = 1e3 * step.learn_seconds;
     row.max_slack_m = step.max_slack;
-    row.footprint_violation_m = footprintViolation(track, plant, pose, laps_counted.s());
+    row.footprint_violation_m =
+        footprintViolation(track, plantNow(params, config.sim, now), pose, laps_counted.s());
+    this_lap.max_violation = std::max(this_lap.max_violation, row.footprint_violation_m);
+    this_lap.phase = plant_phase;
+    if (new_lap) lap_sums.emplace_back();
     outcome.log.push_back(row);
     if (hooks.after_step) hooks.after_step(row, truth);
 
@@ -286,8 +357,35 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   for (const sim::SimLogRow& row : vehicle.log()) {
     const Pose2 pose{row.truth.x, row.truth.y, row.truth.yaw};
     hint = track.toFrenet(pose, hint).s;
+    const KartParams& footprint =
+        config.sim.mismatch_schedule.empty() ? plant : plantNow(params, config.sim, row.truth.time);
     outcome.max_track_violation_m =
-        std::max(outcome.max_track_violation_m, footprintViolation(track, plant, pose, hint));
+        std::max(outcome.max_track_violation_m, footprintViolation(track, footprint, pose, hint));
+  }
+  for (std::size_t i = 0; i < lap_sums.size(); ++i) {
+    const LapSums& sums = lap_sums[i];
+    if (i == lap_sums.size() - 1 && sums.count == 0 && i > 0) break;  // none begun
+    LapFigures figures;
+    figures.lap = static_cast<int>(i) + 1;
+    if (i < outcome.lap_times_s.size()) figures.time_s = outcome.lap_times_s[i];
+    if (sums.count > 0) {
+      figures.one_step_rmse = (sums.squared / sums.count).cwiseSqrt();
+      figures.one_step_rmse_truth = (sums.squared_truth / sums.count).cwiseSqrt();
+    }
+    figures.predictions = sums.count;
+    figures.max_violation_m = sums.max_violation;
+    figures.plant_phase = sums.phase;
+    outcome.laps.push_back(figures);
+  }
+  if (const GpIntervalModels* models = lap->intervalModels(); models && models->learning()) {
+    OnlineFigures online;
+    online.points_added = models->pointsAdded();
+    online.points_forgotten = models->pointsForgotten();
+    if (const OnlineLearner* learner = lap->controller().learner()) {
+      online.samples_offered = learner->samplesOffered();
+      online.samples_dropped = learner->samplesDropped();
+    }
+    outcome.online = online;
   }
   outcome.sim_status = std::string(sim::toString(vehicle.status()));
   outcome.safe_stop = lap->controller().safeStopLatched();

@@ -62,6 +62,7 @@ struct RaceLogRow {
   int iterations = 0;
   double solve_ms = 0.0;     ///< the whole control step's optimisation (models, solver) [ms]
   double feedback_ms = 0.0;  ///< of that, the part that needed the measurement [ms]
+  double learn_ms = 0.0;     ///< of that, the online learning [ms]
   double max_slack_m = 0.0;
   double footprint_violation_m = 0.0;  ///< the footprint's distance past an edge, now
   /// The last step's one-period prediction minus this measurement (vy [m/s], yaw rate
@@ -69,6 +70,33 @@ struct RaceLogRow {
   std::optional<Eigen::Vector2d> one_step_error;
   /// The same prediction minus the plant's true velocities.
   std::optional<Eigen::Vector2d> one_step_error_truth;
+};
+
+/// One lap's figures (laps counted from 1; the last may be unfinished).
+struct LapFigures {
+  int lap = 1;
+  double time_s = 0.0;  ///< its lap time; 0 for an unfinished lap
+  /// RMSE of the one-step prediction against the next measurement and against the truth:
+  /// vy [m/s], yaw rate [rad/s], over the lap's predictions.
+  Eigen::Vector2d one_step_rmse = Eigen::Vector2d::Zero();
+  Eigen::Vector2d one_step_rmse_truth = Eigen::Vector2d::Zero();
+  int predictions = 0;
+  double max_violation_m = 0.0;  ///< the footprint past an edge, at the control steps
+  int plant_phase = 0;           ///< the plant's mismatch phase at the lap's end
+};
+
+/// What the LbNMPC's online learning did over a race.
+struct OnlineFigures {
+  long points_added = 0;      ///< both outputs
+  long points_forgotten = 0;  ///< both outputs
+  long samples_offered = 0;
+  long samples_dropped = 0;
+};
+
+/// A change of the plant during the race (SimConfig::mismatch_schedule).
+struct PlantSwitch {
+  double time_s = 0.0;
+  int phase = 0;
 };
 
 /// What a race gives.
@@ -96,6 +124,9 @@ struct RaceOutcome {
   /// the GP has data (docs/gp.md); 0 for the other controllers.
   double coverage = 0.0;
   long coverage_nodes = 0;  ///< the nodes counted
+  std::vector<LapFigures> laps;
+  std::optional<OnlineFigures> online;  ///< with gp.online.enabled
+  std::vector<PlantSwitch> plant_switches;
 };
 
 /// Solve times of the control steps where the solver ran [ms].

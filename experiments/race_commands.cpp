@@ -25,6 +25,7 @@ struct RaceOptions {
   std::string kart;
   std::string mismatch;
   int seed = -1;
+  bool adapt = false;
   bool allow_self_crossing = false;
 };
 
@@ -42,6 +43,7 @@ void runRaceCommand(const RaceOptions& options) {
   if (!options.gp_mode.empty()) config.gp.mode = options.gp_mode;
   if (!options.solver.empty()) config.solver = options.solver;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
+  if (options.adapt) config.gp.online.enabled = true;
   if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
   }
@@ -57,7 +59,12 @@ void runRaceCommand(const RaceOptions& options) {
             << " m; solver failures " << outcome.solver_failures << "; " << std::setprecision(1)
             << outcome.wall_time_s << " s wall; one-step RMSE vy " << std::setprecision(4)
             << outcome.one_step_rmse(0) << " m/s, yaw rate " << outcome.one_step_rmse(1)
-            << " rad/s\n";
+            << " rad/s";
+  if (outcome.online) {
+    std::cout << "; online points added " << outcome.online->points_added << ", forgotten "
+              << outcome.online->points_forgotten;
+  }
+  std::cout << '\n';
 }
 
 }  // namespace
@@ -89,6 +96,8 @@ void registerRaceCommands(CLI::App& app) {
   command->add_option("--mismatch", options->mismatch,
                       "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");
   command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
+  command->add_flag("--adapt", options->adapt,
+                    "the LbNMPC's GPs learn while it drives (gp.online.enabled)");
   command->add_flag("--allow-self-crossing", options->allow_self_crossing,
                     "accept a track centre line that crosses itself");
   command->callback([options]() { runRaceCommand(*options); });

@@ -19,7 +19,11 @@
 # 10. the nominal and the shipped GP controller raced again with Ipopt instead of the
 #     real-time iteration;
 # 11. campaigns on two workers: the mismatch study (experiments/configs/mismatch.yaml) and
-#     the LbNMPC's T_NN from 10 to 100 (t_nn_sweep.yaml, the shipped model).
+#     the LbNMPC's T_NN from 10 to 100 (t_nn_sweep.yaml, the shipped model);
+# 12. learning while driving: the grey box of step 8 (default plant) racing six laps on a
+#     plant that loses grip after the first (experiments/configs/plant_switch.yaml), adaptive
+#     (gp.online) beside fixed, nominal and informed, and adaptive against fixed on another
+#     track (tracks/technical.csv), with the lap-by-lap figure.
 # About 20-25 minutes after the build on a 2-core machine (the build: about 6-8 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,7 +34,7 @@ track=tracks/indoor180.csv
 mkdir -p results
 begin=$(date +%s)
 step=0
-steps=11
+steps=12
 say() {
   step=$((step + 1))
   local t=$(($(date +%s) - begin))
@@ -144,6 +148,31 @@ for campaign in mismatch t_nn_sweep; do
     --jobs 2 || echo "main job: a run of $campaign failed; see results/campaigns/$campaign/table.md"
 done
 
+say "learning while driving: a plant that loses grip after lap 1, and another track"
+model=results/learn/grey_box_default/model.json
+switch=experiments/configs/plant_switch.yaml
+rm -rf results/adapt
+"$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --adapt --laps 6 \
+  --out results/adapt/switch_adaptive &
+"$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --laps 6 \
+  --out results/adapt/switch_fixed
+wait
+"$kart" race --track "$track" --config "$switch" --controller nominal --laps 6 \
+  --out results/adapt/switch_nominal &
+"$kart" race --track "$track" --config "$switch" --controller informed --laps 6 \
+  --out results/adapt/switch_informed
+wait
+"$kart" race --track tracks/technical.csv --controller gp --gp "$model" --adapt --laps 6 \
+  --out results/adapt/technical_adaptive &
+"$kart" race --track tracks/technical.csv --controller gp --gp "$model" --laps 6 \
+  --out results/adapt/technical_fixed
+wait
+"$kart" report --runs results/adapt/switch_adaptive results/adapt/switch_fixed \
+  results/adapt/switch_nominal results/adapt/switch_informed \
+  --labels "adaptive GP" "fixed GP" nominal informed --out results/adapt/report_switch
+"$kart" report --runs results/adapt/technical_adaptive results/adapt/technical_fixed \
+  --labels "adaptive GP" "fixed GP" --out results/adapt/report_technical
+
 t=$(($(date +%s) - begin))
 cat >results/README.md <<INDEX
 # Results of the main job
@@ -157,6 +186,7 @@ Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after t
 | iterative learning, per round: data, SoD, lap time against the nominal and informed NMPC, violation, one-step RMSE, solve times, coverage | learn/*/rounds.md, learn/*/rounds.png |
 | the learned controllers' last rounds beside the nominal and informed NMPC, default plant and large mismatch | compare_learning_default.md, compare_learning_large.md |
 | the same races with Ipopt against the real-time iteration | compare_solvers_indoor180.md |
+| learning while driving: lap times and one-step RMSE lap by lap, adaptive / fixed GP / nominal / informed on a plant that loses grip after lap 1, and on another track | adapt/report_switch/laps.md, adapt/report_switch/laps.png, adapt/report_technical/laps.md |
 | the paper's figures (lines, speed, sideslip, commands, gg, a corner, the GP's fit) and tables | report_indoor180/ |
 | lap videos: the LbNMPC (ours, trained now, and the shipped model), the nominal NMPC | race_gp_indoor180/laps.mp4, race_gp_shipped_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
 | the races (logs, plans, summaries) | race_*_indoor180/ |

@@ -58,6 +58,8 @@ kart_add_test(controller_rti_solver_test controller/rti_solver_test.cpp
               DEPS kart_controller kart_allocation_counter)
 kart_add_test(controller_gp_interval_models_test controller/gp_interval_models_test.cpp
               DEPS kart_controller)
+kart_add_test(controller_online_learner_test controller/online_learner_test.cpp
+              DEPS kart_controller kart_allocation_counter)
 
 if(KART_HAVE_OSMESA)
   kart_add_test(render_scene_test render/scene_test.cpp DEPS kart_render PkgConfig::STB)

@@ -12,6 +12,7 @@ track.csv, race_config.yaml, kart.yaml) and writes into DIR:
   corner.png     e_y with its shrunk bounds, and the plan's slack eta, through a corner
   gp_fit.png     (with --model and --data) both accelerations against the data, SoD and NN
   runs.md/.csv   laps, lap times, violation, one-step RMSE and solve times per run
+  laps.png/.md   lap time and one-step RMSE lap by lap (runs whose summary has `laps`)
 Exit status 2 on bad input, with one line naming the file and what is wrong.
 """
 import argparse
@@ -252,6 +253,53 @@ def report_runs(runs, out, corner):
     plt.close(fig)
 
 
+def per_lap(runs, out):
+    """laps.png: each run's lap times and one-step RMSE lap by lap (the summary's `laps`),
+    with the laps where the plant changed marked; laps.md the same as a table."""
+    runs = [r for r in runs if r.summary.get("laps")]
+    if not runs:
+        return
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for r in runs:
+        laps = r.summary["laps"]
+        done = [l for l in laps if l["time_s"] > 0]
+        a1.plot([l["lap"] for l in done], [l["time_s"] for l in done], marker="o", label=r.label)
+        n = [l["lap"] for l in laps]
+        a2.plot(n, [l["one_step_rmse"]["vy"] for l in laps], marker="o", label=r.label)
+        a3.plot(n, [l["one_step_rmse"]["yaw_rate"] for l in laps], marker="o", label=r.label)
+    switches = runs[0].summary.get("plant_switches", [])
+    for l in runs[0].summary["laps"]:
+        if any(w["phase"] == l["plant_phase"] for w in switches) and l["plant_phase"] > 0:
+            for ax in (a1, a2, a3):
+                ax.axvline(l["lap"] - 0.5, color="0.5", ls="--", lw=0.8)
+            break
+    a1.set_ylabel("lap time [s]")
+    a1.set_title("Lap by lap (dashed: the plant changes)")
+    a2.set_ylabel("one-step RMSE vy [m/s]")
+    a3.set_ylabel("one-step RMSE yaw rate [rad/s]")
+    a3.set_xlabel("lap")
+    for ax in (a1, a2, a3):
+        ax.grid(alpha=0.3)
+    a1.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "laps.png"), dpi=130)
+    plt.close(fig)
+    count = max(len(r.summary["laps"]) for r in runs)
+    header = ["run"] + [f"lap {i + 1}: time [s], RMSE vy, yaw rate" for i in range(count)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for r in runs:
+        cells = [r.label]
+        for l in r.summary["laps"]:
+            rmse = l["one_step_rmse"]
+            time = f"{l['time_s']:.2f}" if l["time_s"] > 0 else "-"
+            cells.append(f"{time}, {rmse['vy']:.4f}, {rmse['yaw_rate']:.4f}")
+        cells += [""] * (count + 1 - len(cells))
+        lines.append("| " + " | ".join(cells) + " |")
+    with open(os.path.join(out, "laps.md.tmp"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    os.replace(os.path.join(out, "laps.md.tmp"), os.path.join(out, "laps.md"))
+
+
 def corner_of(track):
     """The tightest corner: 15 m either side of the largest curvature."""
     x, y = np.append(track.x, track.x[:2]), np.append(track.y, track.y[:2])
@@ -352,8 +400,11 @@ def main(argv):
     runs = [Run(d, args.labels[i] if args.labels else "") for i, d in enumerate(args.runs)]
     report_runs(runs, args.out, args.corner)
     tables(runs, args.out)
+    per_lap(runs, args.out)
     written = ["xy.png", "vx.png", "sideslip.png", "controls.png", "gg.png", "corner.png",
                "runs.md", "runs.csv"]
+    if any(r.summary.get("laps") for r in runs):
+        written += ["laps.png", "laps.md"]
     if args.model:
         gp_fit(args.model, args.data, args.kart_exe or "kart", args.out)
         written.append("gp_fit.png")

@@ -1,7 +1,8 @@
 // GP costs: training on 5000 samples (L-BFGS-B on 1000 of them, and the paper's mini-batch
 // Adam on all), Subset of Data over 5000 candidates, and per OCP node the local GP's build
 // (T_NN = 50, a new neighbour set) and its mean plus Jacobian (the set cached), against the
-// nominal model's accelerations plus Jacobian as the baseline.
+// nominal model's accelerations plus Jacobian as the baseline; one online sample offered to
+// a dictionary that learns.
 
 #include <benchmark/benchmark.h>
 
@@ -10,6 +11,7 @@
 #include "models/gaussian_process.h"
 #include "models/local_gp.h"
 #include "models/nominal_model.h"
+#include "models/online_gp.h"
 
 namespace {
 
@@ -120,6 +122,31 @@ void BM_LocalGpWorkspaceMeanT50(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LocalGpWorkspaceMeanT50)->Unit(benchmark::kMicrosecond);
+
+/// One online sample offered to a dictionary of `rows` points (T_NN 50, room for 500 more):
+/// the local GP at the sample, SoD's rule, and where the sample contradicts the points near
+/// it (a target shifted by five sigma_n, every second sample) their forgetting and its
+/// insertion.
+void BM_OnlineGpOffer(benchmark::State& state) {
+  const Data d = kartLikeData(static_cast<int>(state.range(0)));
+  const Data driven = kartLikeData(4000);
+  kart::OnlineGpSettings settings;
+  settings.enabled = true;
+  settings.max_points = static_cast<int>(state.range(0)) + 500;
+  kart::NearestNeighbourGp gp(d.x, d.y, typicalHyper(), 0.0, 50, kart::NeighbourSearch::kExhaustive,
+                              kart::onlineCapacity(d.x.rows(), settings));
+  kart::OnlineGp online(gp, settings);
+  long i = 0;
+  for (auto _ : state) {
+    const Eigen::Index k = i % driven.x.rows();
+    const Eigen::Matrix<double, 6, 1> x = driven.x.row(k).transpose();
+    benchmark::DoNotOptimize(online.offer(x.data(), driven.y(k) + (i % 2 == 0 ? 1.0 : 0.0)));
+    ++i;
+  }
+  state.counters["added"] = static_cast<double>(online.added());
+  state.counters["forgotten"] = static_cast<double>(online.forgotten());
+}
+BENCHMARK(BM_OnlineGpOffer)->ArgName("rows")->Arg(500)->Arg(1500)->Unit(benchmark::kMicrosecond);
 
 void BM_NominalModelJacobian(benchmark::State& state) {
   const kart::NominalModel model{kart::KartParams{}};

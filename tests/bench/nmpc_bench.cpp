@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <optional>
@@ -38,6 +39,7 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
   }
   if (adjust) adjust(config);
   kart::experiments::SolveTimeStatistics times, driving;
+  std::vector<kart::experiments::RaceLogRow> after_launch_log;
   for (auto _ : state) {
     const kart::experiments::RaceOutcome outcome =
         kart::experiments::runRace(track, kart::KartParams{}, config, 1, "");
@@ -48,6 +50,7 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
       if (row.source != kart::CommandSource::kLaunch) after_launch.push_back(row);
     }
     driving = kart::experiments::solveTimeStatistics(after_launch, config.nmpc.control_period_s);
+    after_launch_log = after_launch;
     state.counters["laps"] = static_cast<double>(outcome.lap_times_s.size());
     state.counters["rescues"] = outcome.rescues;
   }
@@ -62,6 +65,13 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
   state.counters["feedback_mean_ms"] = times.feedback_mean;
   state.counters["deadline_misses"] = times.deadline_misses;
   state.counters["mean_iterations"] = times.mean_iterations;
+  double learn_mean = 0.0, learn_max = 0.0;  // of the online learning (0 without it)
+  for (const kart::experiments::RaceLogRow& row : after_launch_log) {
+    learn_mean += row.learn_ms / static_cast<double>(after_launch_log.size());
+    learn_max = std::max(learn_max, row.learn_ms);
+  }
+  state.counters["learn_mean_ms"] = learn_mean;
+  state.counters["learn_max_ms"] = learn_max;
 }
 void BM_IpoptSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "ipopt"); }
 void BM_RtiSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti"); }
@@ -90,6 +100,25 @@ void BM_RtiGpPlainSolveTimesOverALap(benchmark::State& state) {
     config.gp.cautious.weight = 0.0;
   });
 }
+/// The LbNMPC learning while it drives (gp.online), on the default plant and on a plant whose
+/// tyres lose grip 10 s into the lap (the large mismatch's peaks).
+void BM_RtiGpAdaptiveSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
+    config.gp.online.enabled = true;
+  });
+}
+void BM_RtiGpAdaptiveSwitchSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
+    config.gp.online.enabled = true;
+    kart::sim::MismatchPhase worn;
+    worn.from_s = 10.0;
+    worn.mismatch.tyre_front_peak_scale = 0.85;
+    worn.mismatch.tyre_rear_peak_scale = 0.85;
+    config.sim.mismatch_schedule.push_back(worn);
+  });
+}
+BENCHMARK(BM_RtiGpAdaptiveSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiGpAdaptiveSwitchSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_IpoptGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);

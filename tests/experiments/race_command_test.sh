@@ -21,7 +21,7 @@ grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y,left_x,left_y,right_x,right_y" || fail "horizon header"
 grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
-head -1 "$work/r/log.csv" | grep -q ",feedback_ms$" || fail "log lacks feedback_ms"
+head -1 "$work/r/log.csv" | grep -q ",feedback_ms,learn_ms$" || fail "log lacks feedback_ms, learn_ms"
 
 # Ipopt on the same lap.
 expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver ipopt --laps 1 --out "$work/i"
@@ -37,6 +37,12 @@ for clean in '"rescues": 0' '"solver_failures": 0' '"backups": 0' '"max_track_vi
   grep -q "$clean" "$work/g/summary.json" || fail "GP race not clean ($clean): $(cat "$work/g/summary.json")"
 done
 
+# The LbNMPC learning while it drives: the summary counts what the dictionaries gained.
+"$kart" race --track "$root/tracks/indoor180.csv" --controller gp \
+  --gp "$root/models/gp/indoor180.json" --adapt --laps 1 --out "$work/a" >/dev/null
+grep -q '"points_added"' "$work/a/summary.json" || fail "no online figures: $(cat "$work/a/summary.json")"
+grep -q '"online": null' "$work/g/summary.json" || fail "a fixed GP reports online figures"
+
 # Bad input: exit 2, one line.
 expect 2 "controller.*nominal" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller physics --out "$work/x"
 expect 2 "solver" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver qp --out "$work/x"
@@ -50,5 +56,21 @@ printf 'ocp:\n  horizon: 3\n' >"$work/bad.yaml"
 expect 2 "bad.yaml:2.*ocp.horizon" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/bad.yaml" --out "$work/x"
 printf 'nmpc:\n  control_period_s: 0.0505\n' >"$work/period.yaml"
 expect 2 "period.yaml.*control_period_s" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/period.yaml" --out "$work/x"
+
+# A plant that changes mid-race: the sim log says when, the summary too; bad schedules exit 2.
+printf 'max_seconds_per_lap: 6\nsim:\n  mismatch_schedule:\n    - {from_s: 4.0, mismatch: {tyre_front_peak_scale: 0.85}}\n' >"$work/switch.yaml"
+"$kart" race --track "$root/tracks/indoor180.csv" --config "$work/switch.yaml" --laps 1 \
+  --out "$work/s" >/dev/null
+grep -q '"phase": 1' "$work/s/summary.json" || fail "no plant switch in the summary"
+awk -F, 'NR > 1 && $1 < 3.99 && $NF != 0 {bad = 1} NR > 1 && $1 > 4.01 && $NF != 1 {bad = 1}
+  END {exit bad}' "$work/s/sim_log.csv" || fail "the plant did not switch at 4 s"
+printf 'sim:\n  mismatch_schedule:\n    - {from_s: 10, ramp_s: 5}\n    - {from_s: 12}\n' >"$work/overlap.yaml"
+expect 2 "overlap.yaml.*mismatch_schedule\\[1\\].from_s.*overlaps" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/overlap.yaml" --out "$work/x"
+printf 'sim:\n  mismatch_schedule:\n    - {from_s: -1}\n' >"$work/negative.yaml"
+expect 2 "negative.yaml.*mismatch_schedule\\[0\\].from_s" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/negative.yaml" --out "$work/x"
+printf 'sim:\n  mismatch_schedule:\n    - {from_s: 5, grip: 0.8}\n' >"$work/unknown.yaml"
+expect 2 "unknown.yaml:3.*mismatch_schedule\\[0\\].grip.*unknown key" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/unknown.yaml" --out "$work/x"
+printf 'gp:\n  online: {enabled: true}\n  mode: sod\n' >"$work/online.yaml"
+expect 2 "online.yaml.*online.enabled.*nn" -- "$kart" race --track "$root/tracks/indoor180.csv" --controller gp --gp "$root/models/gp/indoor180.json" --config "$work/online.yaml" --out "$work/x"
 
 finish "kart race"

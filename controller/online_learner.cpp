@@ -1,0 +1,45 @@
+#include "controller/online_learner.h"
+
+#include <stdexcept>
+
+namespace kart {
+
+OnlineLearner::OnlineLearner(GpIntervalModels& models, const OnlineGpSettings& settings,
+                             const TargetSmoothing& smoothing)
+    : models_(models),
+      settings_((validateOnlineGpSettings(settings, "online GP settings"), settings)),
+      estimator_(smoothing, settings.lag_steps),
+      queue_(static_cast<std::size_t>(settings.queue_length)) {
+  if (!models.learning()) throw std::invalid_argument("online learner: the models do not learn");
+}
+
+double OnlineLearner::step(const Observation& o, const Command& in_force,
+                           std::chrono::steady_clock::time_point step_begin) {
+  const auto begin = std::chrono::steady_clock::now();
+  if (estimator_.push(o.time, o.vx, o.vy, o.yaw_rate, o.ay, in_force.acc, in_force.steer,
+                      in_force.tv)) {
+    const GpSample& sample = estimator_.sample();
+    if (sample.input(kInputVx) >= settings_.min_speed_m_per_s) {
+      if (waiting_ == queue_.size()) {  // the oldest goes
+        head_ = (head_ + 1) % queue_.size();
+        --waiting_;
+        ++dropped_;
+      }
+      queue_[(head_ + waiting_) % queue_.size()] = sample;
+      ++waiting_;
+    }
+  }
+  const auto budget = std::chrono::duration<double, std::milli>(settings_.max_step_ms);
+  while (waiting_ > 0) {
+    if (settings_.max_step_ms > 0.0 && std::chrono::steady_clock::now() - step_begin >= budget) {
+      break;
+    }
+    models_.learn(queue_[head_]);
+    head_ = (head_ + 1) % queue_.size();
+    --waiting_;
+    ++offered_;
+  }
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+}
+
+}  // namespace kart

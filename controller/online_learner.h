@@ -1,0 +1,45 @@
+#pragma once
+// The LbNMPC's learning in the loop: every control period's measurement, with the commands
+// in force, goes through the causal target pipeline (models/causal_targets.h), and each
+// sample it makes is offered to the GP interval models' dictionaries, once the period's
+// command is known (the next solve plans with it).
+
+#include <chrono>
+#include <vector>
+
+#include "controller/gp_interval_models.h"
+#include "controller/vehicle_interface.h"
+#include "models/causal_targets.h"
+#include "models/dataset.h"
+
+namespace kart {
+
+/// Online learning of one controller. Allocates nothing after construction. Not
+/// thread-safe.
+class OnlineLearner {
+ public:
+  /// Learns into `models` (which must learn(), and outlive this) with `settings` (those of
+  /// the models' GP settings) and the target pipeline `smoothing`.
+  OnlineLearner(GpIntervalModels& models, const OnlineGpSettings& settings,
+                const TargetSmoothing& smoothing = {});
+
+  /// One control period: `observation` and the commands `in_force` at it. Offers the samples
+  /// waiting while the step begun at `step_begin` has used less than settings.max_step_ms
+  /// (if set). Returns the seconds it took.
+  double step(const Observation& observation, const Command& in_force,
+              std::chrono::steady_clock::time_point step_begin);
+
+  long samplesOffered() const { return offered_; }
+  long samplesDropped() const { return dropped_; }  ///< the queue was full
+  const OnlineGpSettings& settings() const { return settings_; }
+
+ private:
+  GpIntervalModels& models_;
+  OnlineGpSettings settings_;
+  CausalTargetEstimator estimator_;
+  std::vector<GpSample> queue_;  ///< a ring of queue_length
+  std::size_t head_ = 0, waiting_ = 0;
+  long offered_ = 0, dropped_ = 0;
+};
+
+}  // namespace kart

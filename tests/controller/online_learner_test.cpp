@@ -1,0 +1,110 @@
+// Learning in the loop: the learner turns the observations of a drive on a plant that
+// differs from the model (more yaw acceleration) into samples of the GP interval models,
+// which then predict that plant; over a lap's worth of steps neither the learning nor the
+// nodes' neighbour updates allocate.
+
+#include "controller/online_learner.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "tests/test_util/allocation_counter.h"
+
+namespace kart {
+namespace {
+
+GpControllerSettings learningSettings() {
+  GpControllerSettings s;
+  s.online.enabled = true;
+  return s;
+}
+
+/// A drive at 8-10 m/s through alternating turns on a plant whose yaw acceleration is the
+/// shipped model's plus `extra`.
+struct Drive {
+  GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
+  NearestNeighbourGpModel base{model};  ///< what the model file says
+  double extra = 1.5;                   ///< [rad/s^2]
+  double vx = 9.0, vy = 0.0, r = 0.0;
+  AccelerationInput input;
+
+  Command command(int k) const { return {0.2, 0.1 * std::sin(0.5 * 0.05 * k), 0.0}; }
+  AccelerationOutput plant(const AccelerationInput& x) const {
+    return base.evaluate(x) + AccelerationOutput(0.0, extra);
+  }
+  /// The observation at step k, then the plant's motion to step k + 1 under command(k).
+  Observation step(int k) {
+    const double dt = 0.05;
+    const Command c = command(k);
+    input << vx, vy, r, c.acc, c.steer, c.tv;
+    const AccelerationOutput a = plant(input);
+    Observation o;
+    o.time = k * dt;
+    o.vx = vx, o.vy = vy, o.yaw_rate = r;
+    o.ay = a(0) + r * vx;  // the IMU: dvy/dt + r vx
+    vy += dt * a(0);
+    r += dt * a(1);
+    vx = 9.0 + std::sin(0.2 * k * dt);
+    return o;
+  }
+};
+
+TEST(OnlineLearner, TheModelsLearnThePlantTheyDrive) {
+  Drive drive;
+  GpIntervalModels models(drive.model, learningSettings(), 8);
+  OnlineLearner learner(models, learningSettings().online);
+  double first = 0.0, last = 0.0;
+  const int steps = 1200;
+  for (int k = 0; k < steps; ++k) {
+    const Observation o = drive.step(k);
+    const double error = models.predict(drive.input)(1) - drive.plant(drive.input)(1);
+    if (k < 4) first += error * error / 4.0;  // before the first sample (the lag)
+    if (k >= steps - 200) last += error * error / 200.0;
+    learner.step(o, drive.command(k - 1), std::chrono::steady_clock::now());
+  }
+  EXPECT_NEAR(std::sqrt(first), drive.extra, 1e-9);  // the model file's own error
+  EXPECT_LT(std::sqrt(last), 0.5);                   // learnt
+  EXPECT_GT(models.pointsAdded(), 50);
+  EXPECT_EQ(learner.samplesOffered(), steps - learningSettings().online.lag_steps);
+  EXPECT_EQ(learner.samplesDropped(), 0);
+}
+
+TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  Drive drive;
+  const int intervals = 8;
+  GpIntervalModels models(drive.model, learningSettings(), intervals);
+  OnlineLearner learner(models, learningSettings().online);
+  // The drive first (the plant's model file allocates as it is evaluated), then the loop.
+  std::vector<Observation> observations;
+  std::vector<AccelerationInput> inputs;
+  for (int k = 0; k < 600; ++k) {  // 30 s: a lap
+    observations.push_back(drive.step(k));
+    inputs.push_back(drive.input);
+  }
+  OcpTrajectory guess;
+  guess.x.assign(intervals + 1, StateVector::Zero());
+  guess.u.assign(intervals, InputVector::Zero());
+  const auto stepOnce = [&](int k) {
+    learner.step(observations[static_cast<std::size_t>(k)], drive.command(k - 1),
+                 std::chrono::steady_clock::now());
+    const AccelerationInput& input = inputs[static_cast<std::size_t>(k)];
+    for (int j = 0; j <= intervals; ++j) {  // the plan: the drive's state, a little on
+      for (int i = 0; i < 6; ++i) guess.x[j](kAccelerationInputStates[i]) = input(i);
+      guess.x[j](kYawRate) += 0.02 * j;
+    }
+    models.prepare(guess);
+    static_cast<void>(models.predict(input));
+  };
+  for (int k = 0; k < 10; ++k) stepOnce(k);
+  const long before = test::heapAllocations();
+  for (int k = 10; k < 600; ++k) stepOnce(k);
+  EXPECT_EQ(test::heapAllocations() - before, 0);
+  EXPECT_GT(models.pointsAdded(), 20);
+}
+
+}  // namespace
+}  // namespace kart
