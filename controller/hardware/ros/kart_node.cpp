@@ -70,6 +70,9 @@ struct NodeConfig {
     // let one rescue run 3 s through ROS, the kart off the track; a 30 ms cap made every
     // rescue after a paused estimate fail, the kart safe-stopped off the track.)
     control.ipopt.max_seconds = 0.1;
+    // Learning while driving (off unless control.gp.online.enabled) starts an update only
+    // while the step has used less than half the 50 ms period.
+    control.gp.online.max_step_ms = 25.0;
   }
 
   template <class Visitor>
@@ -161,6 +164,15 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
       recorder.offer(s.verdict, s.observation, in_force);
       in_force = s.sent;
     });
+  }
+  if (const GpIntervalModels* models = stack.intervalModels(); models && models->learning()) {
+    const OnlineLearner* learner = stack.controller().learner();
+    // (stdout, as the exit summary: ROS's log may be shut down by now)
+    std::printf("kart_node: learnt online: %ld points added, %ld forgotten; %ld samples "
+                "offered, %ld dropped (no time left in their periods)\n",
+                models->pointsAdded(), models->pointsForgotten(),
+                learner ? learner->samplesOffered() : 0L,
+                learner ? learner->samplesDropped() : 0L);
   }
   return loop.deadlineMisses();
 }
