@@ -168,8 +168,9 @@ NmpcStep NmpcController::step(const Observation& observation) {
   CommandSource source = CommandSource::kSolver;
   const auto largest_slack = [](const SolveResult& r) {
     double largest = 0.0;
-    for (const InputVector& u : r.solution.primal.u)
+    for (const InputVector& u : r.solution.primal.u) {
       largest = std::max(largest, std::abs(u(kSlack)));
+    }
     return largest;
   };
   if (!usable(ocp_, result)) {

@@ -6,10 +6,11 @@ namespace kart {
 
 OnlineLearner::OnlineLearner(GpIntervalModels& models, const OnlineGpSettings& settings,
                              const TargetSmoothing& smoothing)
-    : models_(models),
-      settings_((validateOnlineGpSettings(settings, "online GP settings"), settings)),
-      estimator_(smoothing, settings.lag_steps),
-      queue_(static_cast<std::size_t>(settings.queue_length)) {
+    : estimator_((validateOnlineGpSettings(settings, "online GP settings"), smoothing),
+                 settings.lag_steps),
+      models_(models),
+      queue_(static_cast<std::size_t>(settings.queue_length)),
+      settings_(settings) {
   if (!models.learning()) throw std::invalid_argument("online learner: the models do not learn");
 }
 

@@ -34,12 +34,12 @@ class OnlineLearner {
   const OnlineGpSettings& settings() const { return settings_; }
 
  private:
-  GpIntervalModels& models_;
-  OnlineGpSettings settings_;
   CausalTargetEstimator estimator_;
+  GpIntervalModels& models_;
   std::vector<GpSample> queue_;  ///< a ring of queue_length
   std::size_t head_ = 0, waiting_ = 0;
   long offered_ = 0, dropped_ = 0;
+  OnlineGpSettings settings_;
 };
 
 }  // namespace kart

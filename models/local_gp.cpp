@@ -208,9 +208,10 @@ double LocalGpWorkspace::variance(const double* x, double* gradient, double floo
   return variance;
 }
 
-NearestNeighbourGp::NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets,
-                                       SeArdHyperparameters hyper, double output_mean, int t_nn,
-                                       NeighbourSearch search, Eigen::Index capacity)
+NearestNeighbourGp::NearestNeighbourGp(const Eigen::MatrixXd& inputs,
+                                       const Eigen::VectorXd& targets, SeArdHyperparameters hyper,
+                                       double output_mean, int t_nn, NeighbourSearch search,
+                                       Eigen::Index capacity)
     : hyper_(std::move(hyper)), output_mean_(output_mean) {
   const Eigen::Index n = inputs.rows();
   if (n == 0 || n != targets.size()) {

@@ -78,9 +78,9 @@ class NearestNeighbourGp {
   /// data's rows reserves room for points insert()ed later (the search is then exhaustive:
   /// the k-d tree is built once); 0: the data's rows, fixed. Throws std::invalid_argument for
   /// empty or mismatched data, invalid hyperparameters, or kTree with room reserved.
-  NearestNeighbourGp(Eigen::MatrixXd inputs, Eigen::VectorXd targets, SeArdHyperparameters hyper,
-                     double output_mean, int t_nn, NeighbourSearch search = NeighbourSearch::kAuto,
-                     Eigen::Index capacity = 0);
+  NearestNeighbourGp(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
+                     SeArdHyperparameters hyper, double output_mean, int t_nn,
+                     NeighbourSearch search = NeighbourSearch::kAuto, Eigen::Index capacity = 0);
   ~NearestNeighbourGp();
   NearestNeighbourGp(const NearestNeighbourGp&) = delete;
   NearestNeighbourGp& operator=(const NearestNeighbourGp&) = delete;

@@ -33,7 +33,10 @@ OnlineGp::OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings)
 }
 
 void OnlineGp::add(const double* x, double y) {
-  if (gp_.size() == gp_.capacity()) forgetOldest();
+  // Full: the oldest of the sample's neighbours goes (the probe's rows are still valid: a
+  // forgetting that changed them left room), so that the dictionary's budget does not
+  // open holes far from where the kart drives.
+  if (gp_.size() == gp_.capacity()) forgetOldestOf(probe_.rows);
   gp_.insert(x, y);
   ++added_;
 }
@@ -43,9 +46,9 @@ void OnlineGp::forget(Eigen::Index row) {
   ++forgotten_;
 }
 
-void OnlineGp::forgetOldest() {
-  Eigen::Index oldest = 0;
-  for (Eigen::Index row = 1; row < gp_.size(); ++row) {
+void OnlineGp::forgetOldestOf(const std::vector<Eigen::Index>& rows) {
+  Eigen::Index oldest = rows.front();
+  for (const Eigen::Index row : rows) {
     if (gp_.stamp(row) < gp_.stamp(oldest)) oldest = row;
   }
   forget(oldest);

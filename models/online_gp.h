@@ -4,7 +4,7 @@
 // sample's T_NN nearest points (which bounds the variance given all points from above, and
 // is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
 // plant that changed) makes the dictionary forget those points; a full dictionary forgets
-// its oldest point. Each offer costs O(n + T_NN^3) for n points (no factor of the whole
+// the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of the whole
 // set is kept: docs/gp.md). The hyperparameters stay the offline training's.
 
 #include <algorithm>
@@ -20,19 +20,20 @@ namespace kart {
 struct OnlineGpSettings {
   bool enabled = false;
   /// Points per output at most (the dictionary's budget, its memory reserved up front); a
-  /// model file with more keeps them all and forgets its oldest for each point added.
+  /// full dictionary (or a model file with more) forgets the oldest of a new point's
+  /// neighbours for it.
   int max_points = 1000;
   /// A sample is kept where the local GP's posterior variance exceeds this many sigma_n^2
   /// (SoD's threshold).
   double sod_threshold = 1.0;
   /// A sample whose target is more than this many predictive stds from the local GP's mean
   /// contradicts the points near it.
-  double contradiction_sigmas = 2.0;
+  double contradiction_sigmas = 3.0;
   /// The points a contradicting sample makes the dictionary forget: within this scaled
   /// distance of it (in lengthscales), with targets more than contradiction_sigmas sqrt(2)
   /// sigma_n from its own.
-  double forget_radius = 1.5;
-  int max_forgotten = 16;  ///< points one sample makes it forget at most
+  double forget_radius = 0.5;
+  int max_forgotten = 8;  ///< points one sample makes it forget at most
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;
   double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
@@ -91,8 +92,8 @@ class OnlineGp {
  private:
   void add(const double* x, double y);
   void forget(Eigen::Index row);
-  /// Forgets the point that came first (the smallest stamp).
-  void forgetOldest();
+  /// Forgets the one of `rows` that came first (the smallest stamp).
+  void forgetOldestOf(const std::vector<Eigen::Index>& rows);
 
   NearestNeighbourGp& gp_;
   OnlineGpSettings settings_;

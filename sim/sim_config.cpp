@@ -160,8 +160,9 @@ MismatchConfig mismatchAt(const SimConfig& config, double t) {
   DoubleFields from, to;
   blended.visit(from);
   target.visit(to);
-  for (std::size_t i = 0; i < from.count; ++i)
+  for (std::size_t i = 0; i < from.count; ++i) {
     *from.fields[i] += w * (*to.fields[i] - *from.fields[i]);
+  }
   return blended;
 }
 

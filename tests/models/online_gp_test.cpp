@@ -2,12 +2,14 @@
 // holds; a workspace notices a point written into its set; SoD's rule keeps a sample where
 // the local GP is uncertain and drops one it already explains; a plant that changed makes the
 // dictionary forget what the new samples contradict, so that its mean follows the new plant;
-// a full dictionary forgets its oldest point; and offering samples allocates nothing.
+// a full dictionary forgets the oldest of a new point's neighbours; and offering samples
+// allocates nothing.
 
 #include "models/online_gp.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -144,18 +146,22 @@ TEST(OnlineGp, FollowsAPlantThatChangedByForgettingWhatItContradicts) {
   EXPECT_LT(worst, 0.1);  // within two sigma_n of the new plant (the old is 0.5 away)
 }
 
-TEST(OnlineGp, AFullDictionaryForgetsItsOldestPoint) {
-  const Eigen::MatrixXd x = randomInputs(50, 6) * 0.5;
+TEST(OnlineGp, AFullDictionaryForgetsTheOldestOfTheNewPointsNeighbours) {
+  // 50 points along x, in the order they came; a new one past the right end.
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(50, 2);
+  for (int i = 0; i < 50; ++i) x(i, 0) = -2.5 + 0.1 * i;
   OnlineGpSettings s = learning();
   s.max_points = 50;  // full from the start
   NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 10, NeighbourSearch::kExhaustive,
                         onlineCapacity(50, s));
   OnlineGp online(gp, s);
-  const Eigen::Vector2d far(1.9, -1.9);
+  const Eigen::Vector2d far(4.0, 0.0);
   ASSERT_EQ(online.offer(far.data(), plant(far)), OnlineUpdate::kAdded);
   EXPECT_EQ(gp.size(), 50);
-  // Row 0 (the first point) is gone: the last one moved into it; the new point is the last.
-  EXPECT_EQ(gp.input(0), x.row(49).transpose());
+  // Its neighbours were rows 40-49: row 40 is gone (the last row moved into it), row 0, the
+  // dictionary's oldest, stays; the new point is the last row.
+  EXPECT_EQ(gp.input(0), x.row(0).transpose());
+  EXPECT_EQ(gp.input(40), x.row(49).transpose());
   EXPECT_EQ(gp.input(49), far);
   EXPECT_EQ(online.forgotten(), 1);
 }
