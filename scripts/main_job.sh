@@ -150,28 +150,32 @@ done
 
 say "learning while driving: a plant that loses grip after lap 1, and another track"
 model=results/learn/grey_box_default/model.json
-switch=experiments/configs/plant_switch.yaml
-rm -rf results/adapt
-"$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --adapt --laps 6 \
-  --out results/adapt/switch_adaptive &
-"$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --laps 6 \
-  --out results/adapt/switch_fixed
-wait
-"$kart" race --track "$track" --config "$switch" --controller nominal --laps 6 \
-  --out results/adapt/switch_nominal &
-"$kart" race --track "$track" --config "$switch" --controller informed --laps 6 \
-  --out results/adapt/switch_informed
-wait
-"$kart" race --track tracks/technical.csv --controller gp --gp "$model" --adapt --laps 6 \
-  --out results/adapt/technical_adaptive &
-"$kart" race --track tracks/technical.csv --controller gp --gp "$model" --laps 6 \
-  --out results/adapt/technical_fixed
-wait
-"$kart" report --runs results/adapt/switch_adaptive results/adapt/switch_fixed \
-  results/adapt/switch_nominal results/adapt/switch_informed \
-  --labels "adaptive GP" "fixed GP" nominal informed --out results/adapt/report_switch
-"$kart" report --runs results/adapt/technical_adaptive results/adapt/technical_fixed \
-  --labels "adaptive GP" "fixed GP" --out results/adapt/report_technical
+if [ -f "$model" ]; then
+  switch=experiments/configs/plant_switch.yaml
+  rm -rf results/adapt
+  "$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --adapt --laps 6 \
+    --out results/adapt/switch_adaptive &
+  "$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --laps 6 \
+    --out results/adapt/switch_fixed
+  wait
+  "$kart" race --track "$track" --config "$switch" --controller nominal --laps 6 \
+    --out results/adapt/switch_nominal &
+  "$kart" race --track "$track" --config "$switch" --controller informed --laps 6 \
+    --out results/adapt/switch_informed
+  wait
+  "$kart" race --track tracks/technical.csv --controller gp --gp "$model" --adapt --laps 6 \
+    --out results/adapt/technical_adaptive &
+  "$kart" race --track tracks/technical.csv --controller gp --gp "$model" --laps 6 \
+    --out results/adapt/technical_fixed
+  wait
+  "$kart" report --runs results/adapt/switch_adaptive results/adapt/switch_fixed \
+    results/adapt/switch_nominal results/adapt/switch_informed \
+    --labels "adaptive GP" "fixed GP" nominal informed --out results/adapt/report_switch
+  "$kart" report --runs results/adapt/technical_adaptive results/adapt/technical_fixed \
+    --labels "adaptive GP" "fixed GP" --out results/adapt/report_technical
+else
+  echo "main job: no grey box from the learning step ($model); learning while driving skipped"
+fi
 
 t=$(($(date +%s) - begin))
 cat >results/README.md <<INDEX
