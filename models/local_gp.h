@@ -1,5 +1,5 @@
 #pragma once
-// The nearest-neighbour local GP (the paper's online reduction, docs/method.md): for a
+// The nearest-neighbour local GP (the paper's online reduction, docs/gp.md): for a
 // query, the T_NN points of the SoD set nearest in the lengthscale-weighted distance
 // sum_i ((a_i - b_i) / l_i)^2, and the GP conditioned on them alone. The factorised local GP
 // lives in a workspace that a caller keeps per query site (one per OCP node), so an
