@@ -23,6 +23,9 @@ bool CausalTargetEstimator::push(double t, double vx, double vy, double yaw_rate
       return false;
     }
   }
+  if (count_ > 0 && t == last_time_) return false;  // the same measurement again
+  if (count_ > 0 && t < last_time_) reset();        // the clock went back: a new stretch
+  last_time_ = t;
   vy_.push(t, vy, lateralRate(ay, yaw_rate, vx));
   yaw_rate_.push(t, yaw_rate);
   inputs_[count_ % inputs_.size()] = {vx, acc_cmd, steer, tv};

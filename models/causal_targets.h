@@ -26,10 +26,12 @@ class CausalTargetEstimator {
   /// Throws std::invalid_argument for lag < 0 or bad smoother settings.
   CausalTargetEstimator(const TargetSmoothing& smoothing, int lag);
 
-  /// One control period's measurement at time `t` [s] (increasing): vx, vy [m/s], yaw rate
-  /// [rad/s], the IMU's ay [m/s^2], and the commands in force (acc_cmd [m/s^2], steer [rad],
-  /// tv [m/s^2]). Returns whether the sample of `lag` periods before is ready in sample().
-  /// A measurement that is not finite starts a new stretch (the smoothers forget).
+  /// One control period's measurement at time `t` [s]: vx, vy [m/s], yaw rate [rad/s], the
+  /// IMU's ay [m/s^2], and the commands in force (acc_cmd [m/s^2], steer [rad], tv [m/s^2]).
+  /// Returns whether the sample of `lag` periods before is ready in sample(). A measurement
+  /// at the last one's time is ignored (a real kart's loop may see one twice); one that is
+  /// not finite, or earlier than the last, starts a new stretch (the smoothers forget).
+  /// Never throws.
   bool push(double t, double vx, double vy, double yaw_rate, double ay, double acc_cmd,
             double steer, double tv);
   /// The sample the last push() made ready.
@@ -45,6 +47,7 @@ class CausalTargetEstimator {
   FixedLagSmoother vy_, yaw_rate_;
   std::vector<Inputs> inputs_;  ///< a ring of the last lag + 1 periods' vx and commands
   std::size_t count_ = 0;
+  double last_time_ = 0.0;  ///< of the last measurement pushed
   GpSample sample_;
 };
 

@@ -127,6 +127,15 @@ TEST(CausalTargetEstimator, PairsEachSampleWithItsOwnCommandsAndTracksTheTargets
   // A measurement that is not finite starts a new stretch.
   EXPECT_FALSE(estimator.push(40.0, std::nan(""), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
   EXPECT_FALSE(estimator.push(40.05, 9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+  // The same measurement twice is ignored; a clock that goes back starts a new stretch.
+  for (int k = 1; k <= lag; ++k) {
+    EXPECT_EQ(estimator.push(40.05 + 0.05 * k, 9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0), k == lag);
+  }
+  const double last = 40.05 + 0.05 * lag;
+  EXPECT_FALSE(estimator.push(last, 9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+  EXPECT_DOUBLE_EQ(estimator.sample().time, 40.05);
+  EXPECT_FALSE(estimator.push(10.0, 9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+  EXPECT_FALSE(estimator.push(10.05, 9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0));
 }
 
 }  // namespace
