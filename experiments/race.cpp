@@ -30,6 +30,19 @@ double percentile(std::vector<double> values, double p) {
   return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
 }
 
+/// The latency `settings` charge a step that took `wall` from read to send [s].
+double chargedLatency(const LatencySettings& settings, std::chrono::steady_clock::duration wall) {
+  switch (settings.mode) {
+    case LatencyMode::kZero:
+      return 0.0;
+    case LatencyMode::kMeasured:
+      return settings.cpu_scale * std::chrono::duration<double>(wall).count();
+    case LatencyMode::kFixed:
+      return settings.seconds;
+  }
+  return 0.0;
+}
+
 /// The plant's own parameters now (its mismatch as the schedule has it).
 KartParams plantNow(const KartParams& params, const sim::SimConfig& sim, double t) {
   return sim::plantParams(params, sim::mismatchAt(sim, t));
@@ -80,6 +93,13 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
             {"max", times.max},
             {"warm_max", times.warm_max}}},
           {"feedback_ms", {{"mean", times.feedback_mean}, {"max", times.feedback_max}}},
+          {"latency", enumName(config.latency.mode)},
+          {"latency_ms",
+           {{"mean", times.latency_mean},
+            {"p50", times.latency_p50},
+            {"p99", times.latency_p99},
+            {"max", times.latency_max}}},
+          {"skipped_ticks", o.skipped_ticks},
           {"deadline_misses", times.deadline_misses},
           {"mean_iterations", times.mean_iterations},
           {"solver_failures", o.solver_failures},
@@ -109,7 +129,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
   writeFileAtomically(path, [&rows](std::ostream& out) {
     out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
            "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m,"
-           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms\n";
+           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms,latency_ms\n";
     out.precision(10);
     for (const RaceLogRow& r : rows) {
       const Observation& m = r.measured;
@@ -124,7 +144,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
       } else {
         out << ',';
       }
-      out << ',' << r.feedback_ms << ',' << r.learn_ms << '\n';
+      out << ',' << r.feedback_ms << ',' << r.learn_ms << ',' << r.latency_ms << '\n';
     }
   });
 }
@@ -134,9 +154,11 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
 SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
                                         double control_period_s) {
   SolveTimeStatistics out;
-  std::vector<double> ms;
+  std::vector<double> ms, latency;
   double iterations = 0.0;
   for (const RaceLogRow& row : log) {
+    latency.push_back(row.latency_ms);
+    out.latency_mean += row.latency_ms / static_cast<double>(log.size());
     if (row.solve_status.empty()) continue;
     ms.push_back(row.solve_ms);
     iterations += row.iterations;
@@ -144,6 +166,9 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
     out.feedback_max = std::max(out.feedback_max, row.feedback_ms);
     if (row.solve_ms > 1e3 * control_period_s) ++out.deadline_misses;
   }
+  out.latency_p50 = percentile(latency, 0.5);
+  out.latency_p99 = percentile(latency, 0.99);
+  out.latency_max = percentile(latency, 1.0);
   out.solves = static_cast<int>(ms.size());
   if (ms.empty()) return out;
   for (const double m : ms) out.mean += m / static_cast<double>(ms.size());
@@ -166,6 +191,8 @@ void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateRtiSolverSettings(config.rti, source + " (rti)");
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
+  requireNonNegative(config.latency.seconds, source, "latency.seconds");
+  requirePositive(config.latency.cpu_scale, source, "latency.cpu_scale");
   if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
   }
@@ -245,8 +272,9 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     int phase = 0;  ///< the plant's at the lap's end (or the run's)
   };
   std::vector<LapSums> lap_sums(1);
-  for (int k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
-    const double now = k * period;
+  // The tick's index: one period apart, more when a late command passed some.
+  for (long k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
+    const double now = static_cast<double>(k) * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
     // A latched safe stop ends the race once the kart stands still.
     if (lap->controller().safeStopLatched() && std::abs(vehicle.truth().vx) < 0.05) break;
@@ -265,13 +293,14 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         lap->controller().takeOver(in_force);
       }
     }
+    const auto read_at = std::chrono::steady_clock::now();
     const Observation observation = vehicle.read();
+    const sim::PlantState truth = vehicle.truth();  // at the tick, not when the command lands
     RaceLogRow row;
     LapSums& this_lap = lap_sums.back();
     if (have_prediction) {
-      const sim::PlantState& now_truth = vehicle.truth();
       row.one_step_error = prediction - Eigen::Vector2d(observation.vy, observation.yaw_rate);
-      row.one_step_error_truth = prediction - Eigen::Vector2d(now_truth.vy, now_truth.yaw_rate);
+      row.one_step_error_truth = prediction - Eigen::Vector2d(truth.vy, truth.yaw_rate);
       squared += row.one_step_error->cwiseAbs2();
       squared_truth += row.one_step_error_truth->cwiseAbs2();
       this_lap.squared += row.one_step_error->cwiseAbs2();
@@ -282,8 +311,20 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     NmpcStep step = lap->controller().step(observation);
     // A safe stop is never perturbed: it is what keeps a failing run from harm.
     if (hooks.perturb && step.source != CommandSource::kSafeStop) hooks.perturb(now, step.command);
+    row.latency_ms =
+        1e3 * chargedLatency(config.latency, std::chrono::steady_clock::now() - read_at);
+    if (row.latency_ms > 0.0) {
+      // The plant runs on under the last command until this one arrives; the next tick is
+      // the first period boundary at or after its arrival.
+      const double arrival = now + 1e-3 * row.latency_ms;
+      vehicle.waitUntil(arrival);
+      const long next = std::max(k + 1, static_cast<long>(std::ceil(arrival / period - 1e-9)));
+      row.skipped_ticks = static_cast<int>(next - k - 1);
+      outcome.skipped_ticks += row.skipped_ticks;
+    }
     vehicle.send(step.command);
-    have_prediction = step.predicted_velocity.has_value();
+    // The plan's prediction is one period ahead: no check across skipped ticks.
+    have_prediction = step.predicted_velocity.has_value() && row.skipped_ticks == 0;
     if (have_prediction) prediction = step.predicted_velocity->tail<2>();
     if ((step.source == CommandSource::kSolver || step.source == CommandSource::kBackup) &&
         step.plan != nullptr) {
@@ -315,7 +356,6 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     if (step.rescued) ++outcome.rescues;
 
     // Progress and laps from the true pose.
-    const sim::PlantState& truth = vehicle.truth();
     const Pose2 pose{truth.x, truth.y, truth.yaw};
     const bool new_lap = laps_counted.update(pose, now);
     if (new_lap) outcome.lap_times_s = laps_counted.lapTimes();
@@ -351,6 +391,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
                                               gp ? &*gp : nullptr);
       lap->controller().takeOver(step.command);
     }
+    k += row.skipped_ticks;
   }
   // The footprint between control steps: every row of the 100 Hz plant log.
   double hint = 0.0;
@@ -387,6 +428,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     }
     outcome.online = online;
   }
+  outcome.sim_log = vehicle.log();
   outcome.sim_status = std::string(sim::toString(vehicle.status()));
   outcome.safe_stop = lap->controller().safeStopLatched();
   outcome.solver_failures = earlier_failures + lap->controller().failures();
@@ -409,7 +451,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       file << "t,node,x,y,left_x,left_y,right_x,right_y\n";
       for (const std::string& line : horizon_rows) file << line << '\n';
     });
-    sim::writeSimLog((out / "sim_log.csv").string(), vehicle.log());
+    sim::writeSimLog((out / "sim_log.csv").string(), outcome.sim_log);
     // What it raced on and with, so that the run can be drawn and redone on its own.
     writeFileAtomically((out / "track.csv").string(),
                         [&](std::ostream& file) { writeTrack(file, track); });

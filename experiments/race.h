@@ -3,11 +3,13 @@
 // number of laps, with its logs and summary (docs/formats.md). `kart race` runs one; the
 // campaign of a later issue runs many.
 
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "controller/controller_stack.h"
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
@@ -17,10 +19,51 @@
 #include "models/kart_params.h"
 #include "sim/kart_plant.h"
 #include "sim/sim_config.h"
+#include "sim/sim_vehicle.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
 
 namespace kart::experiments {
+
+/// How the simulator charges the controller for its compute time.
+enum class LatencyMode : std::uint8_t {
+  kZero,      ///< physics stands still while the controller computes (deterministic)
+  kMeasured,  ///< the command reaches the plant the measured read-to-send wall time later
+  kFixed,     ///< it reaches the plant a fixed time later
+};
+
+}  // namespace kart::experiments
+
+namespace kart {
+template <>
+struct EnumNames<experiments::LatencyMode> {
+  static constexpr std::pair<experiments::LatencyMode, std::string_view> kValues[] = {
+      {experiments::LatencyMode::kZero, "zero"},
+      {experiments::LatencyMode::kMeasured, "measured"},
+      {experiments::LatencyMode::kFixed, "fixed"}};
+};
+}  // namespace kart
+
+namespace kart::experiments {
+
+/// The race's latency: when a command computed from the observation at tick t reaches the
+/// plant. The plant applies it from the first physics step at or after t + latency, the last
+/// command staying in force until then; a command that arrives after the next tick makes the
+/// ticks it passed skipped (the next one is the first period boundary at or after it).
+struct LatencySettings {
+  LatencyMode mode = LatencyMode::kZero;
+  double seconds = 0.0;    ///< kFixed: the latency [s]
+  double cpu_scale = 1.0;  ///< kMeasured: the wall time times this (a slower computer) [-]
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("mode", mode,
+      "zero (physics waits for the controller), measured (its wall time from read to send) or "
+      "fixed (seconds)");
+    v("seconds", seconds, "the fixed latency [s]");
+    v("cpu_scale", cpu_scale, "measured times multiplied by this (a slower computer) [-]");
+  }
+};
 
 /// Everything a race needs besides the track, the kart and the lap count: the controller's
 /// settings (ControllerSettings, whose keys sit at the top level of a race config) and the
@@ -33,6 +76,7 @@ struct RaceConfig : ControllerSettings {
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
   double max_seconds_per_lap = 120.0;  ///< a run ends after laps x this of sim time
+  LatencySettings latency;             ///< the controller's compute time charged to the plant
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -44,6 +88,7 @@ struct RaceConfig : ControllerSettings {
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");
     v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
+    v("latency", latency, "when a command reaches the plant after its measurement");
   }
 };
 
@@ -63,6 +108,10 @@ struct RaceLogRow {
   double solve_ms = 0.0;     ///< the whole control step's optimisation (models, solver) [ms]
   double feedback_ms = 0.0;  ///< of that, the part that needed the measurement [ms]
   double learn_ms = 0.0;     ///< of that, the online learning [ms]
+  /// From the measurement to the command reaching the plant, as LatencySettings charged it
+  /// (before the physics step's rounding up) [ms].
+  double latency_ms = 0.0;
+  int skipped_ticks = 0;  ///< control ticks passed while this step's command was on its way
   double max_slack_m = 0.0;
   double footprint_violation_m = 0.0;  ///< the footprint's distance past an edge, now
   /// The last step's one-period prediction minus this measurement (vy [m/s], yaw rate
@@ -127,6 +176,8 @@ struct RaceOutcome {
   std::vector<LapFigures> laps;
   std::optional<OnlineFigures> online;  ///< with gp.online.enabled
   std::vector<PlantSwitch> plant_switches;
+  int skipped_ticks = 0;                ///< control ticks passed by late commands (LatencySettings)
+  std::vector<sim::SimLogRow> sim_log;  ///< the plant's log (SimConfig::log_rate_hz)
 };
 
 /// Solve times of the control steps where the solver ran [ms].
@@ -139,6 +190,8 @@ struct SolveTimeStatistics {
   double feedback_mean = 0.0, feedback_max = 0.0;  ///< of the feedback phases
   int deadline_misses = 0;                         ///< solves longer than the control period
   double mean_iterations = 0.0;
+  /// The measurement-to-command latency the plant saw, over every control step [ms].
+  double latency_mean = 0.0, latency_p50 = 0.0, latency_p99 = 0.0, latency_max = 0.0;
 };
 
 /// The solve-time statistics of a race log, against a control period [s].

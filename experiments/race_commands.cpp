@@ -1,8 +1,11 @@
 // `kart race`: the NMPC racing laps in the simulator.
 
+#include <charconv>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "common/config.h"
 #include "common/input_error.h"
@@ -26,8 +29,22 @@ struct RaceOptions {
   std::string mismatch;
   int seed = -1;
   bool adapt = false;
+  std::string latency;     ///< zero, measured or seconds; empty: the config's
+  double cpu_scale = 0.0;  ///< 0: the config's
   bool allow_self_crossing = false;
 };
+
+/// `--latency SECONDS`: a finite number >= 0 of seconds, or an InputError.
+double latencySeconds(const std::string& word) {
+  double seconds = 0.0;
+  const auto [end, error] = std::from_chars(word.data(), word.data() + word.size(), seconds);
+  if (error != std::errc() || end != word.data() + word.size() || !std::isfinite(seconds) ||
+      seconds < 0.0) {
+    throw InputError("--latency", 0, "",
+                     "must be zero, measured or a number of seconds >= 0, not '" + word + "'");
+  }
+  return seconds;
+}
 
 void runRaceCommand(const RaceOptions& options) {
   TrackLoadOptions load_options;
@@ -44,6 +61,17 @@ void runRaceCommand(const RaceOptions& options) {
   if (!options.solver.empty()) config.solver = options.solver;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
   if (options.adapt) config.gp.online.enabled = true;
+  if (!options.latency.empty()) {
+    if (const std::optional<experiments::LatencyMode> mode =
+            parseEnum<experiments::LatencyMode>(options.latency);
+        mode && *mode != experiments::LatencyMode::kFixed) {
+      config.latency.mode = *mode;
+    } else {
+      config.latency.mode = experiments::LatencyMode::kFixed;
+      config.latency.seconds = latencySeconds(options.latency);
+    }
+  }
+  if (options.cpu_scale > 0.0) config.latency.cpu_scale = options.cpu_scale;
   if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
     throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
   }
@@ -57,9 +85,13 @@ void runRaceCommand(const RaceOptions& options) {
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
             << "; max track violation " << std::setprecision(3) << outcome.max_track_violation_m
             << " m; solver failures " << outcome.solver_failures << "; " << std::setprecision(1)
-            << outcome.wall_time_s << " s wall; one-step RMSE vy " << std::setprecision(4)
-            << outcome.one_step_rmse(0) << " m/s, yaw rate " << outcome.one_step_rmse(1)
-            << " rad/s";
+            << outcome.wall_time_s << " s wall;";
+  if (config.latency.mode != experiments::LatencyMode::kZero) {
+    std::cout << " latency " << enumName(config.latency.mode) << ", skipped ticks "
+              << outcome.skipped_ticks << ";";
+  }
+  std::cout << " one-step RMSE vy " << std::setprecision(4) << outcome.one_step_rmse(0)
+            << " m/s, yaw rate " << outcome.one_step_rmse(1) << " rad/s";
   if (outcome.online) {
     std::cout << "; online points added " << outcome.online->points_added << ", forgotten "
               << outcome.online->points_forgotten;
@@ -98,6 +130,15 @@ void registerRaceCommands(CLI::App& app) {
   command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
   command->add_flag("--adapt", options->adapt,
                     "the LbNMPC's GPs learn while it drives (gp.online.enabled)");
+  command->add_option("--latency", options->latency,
+                      "when a command reaches the plant: zero (physics waits for the "
+                      "controller; the default), measured (its wall time from read to send) or "
+                      "SECONDS after its measurement");
+  command
+      ->add_option("--cpu-scale", options->cpu_scale,
+                   "with --latency measured: the measured times multiplied by this (a slower "
+                   "computer)")
+      ->check(CLI::PositiveNumber);
   command->add_flag("--allow-self-crossing", options->allow_self_crossing,
                     "accept a track centre line that crosses itself");
   command->callback([options]() { runRaceCommand(*options); });

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end test of `kart race`: one lap of indoor180 with the nominal NMPC (the RTI, the
 # default, and Ipopt) writes its files, completes the lap and keeps the footprint on the
-# track; the LbNMPC races two laps on its own solves; bad input exits 2.
+# track; the LbNMPC races two laps on its own solves; the compute time charged to the
+# plant (--latency) is reported; bad input exits 2.
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
@@ -21,7 +22,23 @@ grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y,left_x,left_y,right_x,right_y" || fail "horizon header"
 grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
-head -1 "$work/r/log.csv" | grep -q ",feedback_ms,learn_ms$" || fail "log lacks feedback_ms, learn_ms"
+head -1 "$work/r/log.csv" | grep -q ",feedback_ms,learn_ms,latency_ms$" || fail "log lacks feedback_ms, learn_ms, latency_ms"
+grep -q '"latency": "zero"' "$summary" || fail "the default latency is not zero: $(cat "$summary")"
+
+# The controller's compute time charged to the plant: the summary says what the plant saw.
+expect 0 "latency measured, skipped ticks 0" -- "$kart" race --track "$root/tracks/indoor180.csv" \
+  --laps 1 --latency measured --out "$work/m"
+grep -q '"latency": "measured"' "$work/m/summary.json" || fail "not measured"
+/usr/bin/python3 - "$work/m/summary.json" <<'PY' || fail "measured latency figures: $(cat "$work/m/summary.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+l = s["latency_ms"]
+assert 0 < l["p50"] <= l["p99"] <= l["max"], l
+assert s["skipped_ticks"] == 0 and s["laps_completed"] == 1, s
+PY
+expect 0 "latency fixed, skipped ticks" -- "$kart" race --track "$root/tracks/indoor180.csv" \
+  --laps 1 --latency 0.01 --out "$work/f"
+grep -q '"p99": 10.0' "$work/f/summary.json" || fail "a fixed 10 ms latency: $(cat "$work/f/summary.json")"
 
 # Ipopt on the same lap.
 expect 0 "race: indoor180, nominal, ipopt, 1/1 laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --solver ipopt --laps 1 --out "$work/i"
@@ -51,6 +68,9 @@ expect 2 "solver.yaml.*solver.*rti or ipopt" -- "$kart" race --track "$root/trac
 printf 'rti:\n  iterations: 0\n' >"$work/rti.yaml"
 expect 2 "rti.yaml.*iterations" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/rti.yaml" --out "$work/x"
 expect 2 "laps" -- "$kart" race --track "$root/tracks/indoor180.csv" --laps 0 --out "$work/x"
+expect 2 "^kart: error: --latency: must be zero, measured or a number of seconds >= 0, not 'soon'$" -- "$kart" race --track "$root/tracks/indoor180.csv" --latency soon --out "$work/x"
+expect 2 "--latency.*not '-1'" -- "$kart" race --track "$root/tracks/indoor180.csv" --latency -1 --out "$work/x"
+expect 2 "cpu-scale" -- "$kart" race --track "$root/tracks/indoor180.csv" --latency measured --cpu-scale 0 --out "$work/x"
 expect 2 "cannot open" -- "$kart" race --track "$work/none.csv" --out "$work/x"
 printf 'ocp:\n  horizon: 3\n' >"$work/bad.yaml"
 expect 2 "bad.yaml:2.*ocp.horizon" -- "$kart" race --track "$root/tracks/indoor180.csv" --config "$work/bad.yaml" --out "$work/x"

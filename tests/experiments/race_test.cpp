@@ -1,4 +1,5 @@
-// The race runner's pieces that can be checked by hand: the footprint's track violation.
+// The race runner's pieces that can be checked by hand: the footprint's track violation, the
+// informed controller, the latency charged to the plant.
 
 #include "experiments/race.h"
 
@@ -64,6 +65,65 @@ TEST(InformedController, IsTheNominalOneWhenThePlantHasNoMismatch) {
   for (const RaceLogRow& r : told.log) fastest_told = std::max(fastest_told, r.measured.vx);
   for (const RaceLogRow& r : untold.log) fastest_untold = std::max(fastest_untold, r.measured.vx);
   EXPECT_LT(fastest_told, fastest_untold);  // it brakes earlier for the first corner
+}
+
+/// The command in force in the sim log at time t (its row at or after t).
+Command commandInForceAt(const std::vector<sim::SimLogRow>& log, double t) {
+  for (const sim::SimLogRow& row : log) {
+    if (row.truth.time >= t - 1e-9) return row.command;
+  }
+  return log.back().command;
+}
+
+TEST(Latency, AFixedLatencyDelaysEachCommandAndALongOneSkipsTicks) {
+  const Track track = loadTrack(std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv");
+  const KartParams params;
+  RaceConfig config;
+  config.max_seconds_per_lap = 3.0;
+  const RaceOutcome zero = runRace(track, params, config, 1, "");
+  config.latency.mode = LatencyMode::kFixed;
+  config.latency.seconds = 0.0;
+  EXPECT_EQ(drivenRows(runRace(track, params, config, 1, "")), drivenRows(zero));
+
+  // 20 ms: each command is in force from 20 ms after its tick, the one before until then
+  // (with none, from the tick on).
+  config.latency.seconds = 0.02;
+  const RaceOutcome late = runRace(track, params, config, 1, "");
+  ASSERT_GT(late.log.size(), 40u);
+  EXPECT_EQ(late.skipped_ticks, 0);
+  int checked = 0;
+  for (std::size_t i = 1; i + 1 < late.log.size(); ++i) {
+    const RaceLogRow& row = late.log[i];
+    EXPECT_NEAR(row.time, 0.05 * static_cast<double>(i), 1e-9);
+    EXPECT_DOUBLE_EQ(row.latency_ms, 20.0);
+    if (row.command.steer == late.log[i - 1].command.steer) continue;
+    // The sim log's row at a time holds the command of the physics steps up to it.
+    EXPECT_EQ(commandInForceAt(late.sim_log, row.time + 0.02).steer, late.log[i - 1].command.steer);
+    EXPECT_EQ(commandInForceAt(late.sim_log, row.time + 0.03).steer, row.command.steer);
+    ++checked;
+  }
+  EXPECT_GT(checked, 20);
+
+  // 120 ms, past two periods: a tick every third period, two skipped each.
+  config.latency.seconds = 0.12;
+  const RaceOutcome slow = runRace(track, params, config, 1, "");
+  ASSERT_GT(slow.log.size(), 10u);
+  for (std::size_t i = 1; i < slow.log.size(); ++i) {
+    EXPECT_NEAR(slow.log[i].time - slow.log[i - 1].time, 0.15, 1e-9);
+  }
+  EXPECT_EQ(slow.log.front().skipped_ticks, 2);
+  EXPECT_GE(slow.skipped_ticks, 2 * static_cast<int>(slow.log.size() - 1));
+}
+
+TEST(RaceConfig, RejectsANegativeLatencyAndANonPositiveCpuScale) {
+  RaceConfig config;
+  config.latency.seconds = -0.01;
+  test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
+                         {"race.yaml", 0, "latency.seconds", "must be a number >= 0"});
+  config.latency.seconds = 0.0;
+  config.latency.cpu_scale = 0.0;
+  test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
+                         {"race.yaml", 0, "latency.cpu_scale", "must be positive"});
 }
 
 TEST(RaceConfig, RejectsAControlPeriodOffThePhysicsSteps) {
