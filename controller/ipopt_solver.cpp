@@ -244,7 +244,8 @@ class OcpNlp final : public Ipopt::TNLP {
         for (int r = 0; r < kStateSize; ++r) {
           for (int c = 0; c <= r; ++c) values[k++] = h(r, c);
         }
-        for (int i = 0; i < kInputSize; ++i) values[k++] = regularisation_ + obj_factor * weights_(i);
+        for (int i = 0; i < kInputSize; ++i)
+          values[k++] = regularisation_ + obj_factor * weights_(i);
       }
       for (int i = 0; i < kStateSize; ++i) values[k++] = regularisation_;
       values[k - kStateSize + kTime] += obj_factor * w.terminal_time;

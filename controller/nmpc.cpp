@@ -20,6 +20,7 @@ void validateNmpcSettings(const NmpcSettings& s, const std::string& source) {
   requireNonNegative(s.launch_heading_gain, source, "launch_heading_gain");
   requirePositive(s.safe_stop_deceleration_mps2, source, "safe_stop_deceleration_mps2");
   requireNonNegative(s.unconverged_violation_max, source, "unconverged_violation_max");
+  requireNonNegative(s.prepared_distance_tolerance_m, source, "prepared_distance_tolerance_m");
 }
 
 std::string_view toString(CommandSource source) {
@@ -89,8 +90,12 @@ NmpcStep NmpcController::step(const Observation& observation) {
     last_command_ = out.command;
     if (finite) last_s_ = s;
     if (learner_ != nullptr && finite) {  // after the command: the next solve plans with it
-      out.learn_seconds = learner_->step(observation, in_force, step_begin);
-      out.solve_seconds += out.learn_seconds;
+      if (two_phase_) {
+        pending_sample_ = {observation, in_force};  // prepare() learns it
+      } else {
+        out.learn_seconds = learner_->step(observation, in_force, step_begin);
+        out.solve_seconds += out.learn_seconds;
+      }
     }
     return out;
   };
@@ -121,23 +126,36 @@ NmpcStep NmpcController::step(const Observation& observation) {
   x0 << std::max(observation.vx, ocp_.settings().bounds.vx_min), observation.vy,
       observation.yaw_rate, out.frenet.e_psi, out.frenet.e_y, last_command_.acc,
       last_command_.steer, last_command_.tv, 0.0;
-  std::optional<OcpSolution> warm;
-  if (previous_) {
-    warm = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+  // The prepared solve if the kart is where it was prepared for: the horizon then starts
+  // at the prepared arc length (within the tolerance of the measured one).
+  const bool use_prepared =
+      prepared_ && std::abs(s - prepared_s_) <= settings_.prepared_distance_tolerance_m;
+  const double solve_s = use_prepared ? prepared_s_ : s;
+  const double solve_s0 = use_prepared ? track.centreLine().wrap(prepared_s_) : out.frenet.s;
+  std::optional<OcpSolution> shifted;  // the warm start unless prepare() made it
+  if (use_prepared) {
+    ++prepared_steps_;
+  } else if (previous_) {
+    shifted = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
   } else if (launching) {
     // The warm-up's first solve iterates from the cold start as every step does from its
     // warm start: no tick pays for a converged cold solve.
-    warm.emplace();
-    warm->primal = ocp_.coldStart(x0);
+    shifted.emplace();
+    shifted->primal = ocp_.coldStart(x0);
   }
+  // The solver's preparation holds the prepared warm start's address: it is used in place.
+  const OcpSolution* warm = use_prepared ? &*prepared_ : (shifted ? &*shifted : nullptr);
   // Prepares `ocp` around the warm start (or a cold one) and solves it, adding the time and
   // iterations to the step's.
   auto solve = [&](Ocp& ocp, OcpSolver& solver) {
     const auto begin = std::chrono::steady_clock::now();
-    ocp.prepare(warm ? warm->primal : ocp.coldStart(x0));
+    const bool prepared = use_prepared && &ocp == &ocp_;  // prepare() did the OCP's part
+    if (!prepared) ocp.prepare(warm ? warm->primal : ocp.coldStart(x0));
     const double prepare_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    SolveResult result = solver.solve(ocp, out.frenet.s, x0, warm ? &*warm : nullptr);
+    SolveResult result = prepared && prepared_by_solver_
+                             ? solver.solvePrepared(ocp, solve_s0, x0, *warm)
+                             : solver.solve(ocp, solve_s0, x0, warm);
     out.iterations += result.iterations;
     out.solve_seconds += prepare_seconds + result.solve_seconds;
     out.feedback_seconds += result.feedback_seconds;
@@ -155,10 +173,13 @@ NmpcStep NmpcController::step(const Observation& observation) {
   };
   SolveResult result = solve(ocp_, solver_);
   out.solve_status = result.status;  // the primary's, also when the backup plans
+  // Its further iterations, if the solver left them for after the command (refinePrepared).
+  refine_s0_ = solve_s0;
+  refine_pending_ = use_prepared && prepared_by_solver_ && usable(ocp_, result);
   if (launching) {  // the warm-up: the next solve starts from this plan, the launch rule drives
     if (usable(ocp_, result)) {
       previous_ = std::move(result.solution);
-      previous_solve_s_ = s;
+      previous_solve_s_ = solve_s;
     } else {
       previous_.reset();  // start again from the cold start
     }
@@ -181,6 +202,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
     ++backups_;
     planner = backup_ocp_;
     source = CommandSource::kBackup;
+    refine_pending_ = false;
   } else if (backup_ocp_ != nullptr &&
              largest_slack(result) > ocp_.settings().bounds.track_margin_m) {
     // The plan leaves the track (its slack takes the kart past the edge): if the backup's
@@ -188,6 +210,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
     SolveResult backup = solve(*backup_ocp_, *backup_solver_);
     if (usable(*backup_ocp_, backup) && largest_slack(backup) < largest_slack(result)) {
       result = std::move(backup);
+      refine_pending_ = false;
       ++backups_;
       planner = backup_ocp_;
       source = CommandSource::kBackup;
@@ -198,15 +221,49 @@ NmpcStep NmpcController::step(const Observation& observation) {
   last_good_ = result.solution;
   last_good_time_ = observation.time;
   previous_ = result.solution;
-  previous_solve_s_ = s;
+  previous_solve_s_ = solve_s;
   for (const InputVector& u : last_good_->primal.u) {
     out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
   }
   out.plan = &last_good_->primal;
-  const StateVector predicted =
-      planner->predict(out.frenet.s, x0, plan, settings_.control_period_s);
+  const StateVector predicted = planner->predict(solve_s0, x0, plan, settings_.control_period_s);
   out.predicted_velocity = Eigen::Vector3d(predicted(kVx), predicted(kVy), predicted(kYawRate));
   return finish(planCommand(last_good_->primal, settings_.control_period_s), source);
+}
+
+NmpcPreparation NmpcController::prepare() {
+  two_phase_ = true;
+  NmpcPreparation out;
+  const auto begin = std::chrono::steady_clock::now();
+  const auto since_begin = [&begin]() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  };
+  // The last solve's further iterations, for a better warm start than its first QP's plan.
+  if (refine_pending_ && previous_) solver_.refinePrepared(ocp_, refine_s0_, *previous_);
+  refine_pending_ = false;
+  if (pending_sample_ && learner_ != nullptr) {
+    out.learn_seconds =
+        learner_->step(pending_sample_->observation, pending_sample_->in_force, begin);
+  }
+  pending_sample_.reset();
+  prepared_.reset();
+  prepared_by_solver_ = false;
+  if (safe_stop_ || !previous_ || !previous_solve_s_ || !last_s_) {
+    out.seconds = since_begin();
+    return out;
+  }
+  // Where the kart will be at the next tick: from where the last measurement put it, as far
+  // along as the plan goes in a control period.
+  const double ahead = *last_s_ - *previous_solve_s_ +
+                       ocp_.distanceAtTime(previous_->primal, settings_.control_period_s);
+  prepared_s_ = *previous_solve_s_ + ahead;
+  prepared_ = shiftedSolution(ocp_, *previous_, ahead);
+  ocp_.prepare(prepared_->primal);
+  prepared_by_solver_ =
+      solver_.prepareSolve(ocp_, ocp_.track().centreLine().wrap(prepared_s_), *prepared_);
+  out.prepared = true;
+  out.seconds = since_begin();
+  return out;
 }
 
 }  // namespace kart

@@ -37,6 +37,9 @@ struct NmpcSettings {
   /// A solve stopped at its iteration cap is still used if its point violates no constraint
   /// by more than this (as RTI uses every iterate): only its optimality is unproven.
   double unconverged_violation_max = 1e-4;
+  /// A solve prepared for an arc length (prepare()) is used only if the measurement is
+  /// within this of it; otherwise the step prepares again from the measurement [m].
+  double prepared_distance_tolerance_m = 0.25;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -53,6 +56,8 @@ struct NmpcSettings {
       "solve the OCP during the launch too (not applied), each tick warm-started");
     v("unconverged_violation_max", unconverged_violation_max,
       "an iteration-capped solve this feasible is still used");
+    v("prepared_distance_tolerance_m", prepared_distance_tolerance_m,
+      "a prepared solve is used if the measurement is this close to its arc length [m]");
   }
 };
 
@@ -93,6 +98,13 @@ struct NmpcStep {
   std::optional<Eigen::Vector3d> predicted_velocity;
 };
 
+/// What one preparation phase (NmpcController::prepare) did.
+struct NmpcPreparation {
+  double seconds = 0.0;        ///< its wall time, the learning included [s]
+  double learn_seconds = 0.0;  ///< of that, the online learning [s]
+  bool prepared = false;       ///< a solve was prepared for the next step
+};
+
 /// The NMPC controller of one run. Not thread-safe.
 class NmpcController {
  public:
@@ -101,8 +113,20 @@ class NmpcController {
   NmpcController(const NmpcSettings& settings, Ocp& ocp, OcpSolver& solver,
                  const KartParams& params);
 
-  /// The command for the observation `observation` (made at its time stamp).
+  /// The command for the observation `observation` (made at its time stamp). After a
+  /// prepare() whose arc length the observation is near, only the solver's feedback phase
+  /// runs; otherwise the whole step.
   NmpcStep step(const Observation& observation);
+  /// The preparation phase, run after step()'s command is sent and before the next
+  /// observation: the solver's further iterations of the step's problem (the RTI's SQP
+  /// iterations after its first QP), the online learning of the step's sample (once
+  /// prepare() is in use, step() leaves it here), the plan shifted by the distance it
+  /// travels in one control period, the OCP prepared around it (the GPs' neighbour sets)
+  /// and the solver's preparation (the RTI's linearisation). Nothing is prepared without a
+  /// plan to start from, or after a safe stop.
+  NmpcPreparation prepare();
+  /// Steps whose solve the last prepare() had prepared.
+  long preparedSteps() const { return prepared_steps_; }
 
   /// Takes over a kart already moving under `in_force` (the commands are OCP states).
   void takeOver(const Command& in_force) { last_command_ = in_force; }
@@ -151,6 +175,23 @@ class NmpcController {
   std::optional<double> previous_solve_s_;  ///< s0 of the solution warm starts come from
   /// The solution warm starts come from (also a launch warm-up's).
   std::optional<OcpSolution> previous_;
+  /// The warm start prepare() made and the solver prepared, for the unwrapped arc length
+  /// prepared_s_ (the solver's preparation is valid only while this is unchanged).
+  std::optional<OcpSolution> prepared_;
+  double prepared_s_ = 0.0;
+  bool prepared_by_solver_ = false;  ///< the solver has a preparation phase and it ran
+  long prepared_steps_ = 0;
+  /// The last step solved a prepared problem whose further iterations the solver left for
+  /// prepare() (OcpSolver::refinePrepared), at this s0.
+  bool refine_pending_ = false;
+  double refine_s0_ = 0.0;
+  /// Whether prepare() is being called: the learning then moves there, out of the step.
+  bool two_phase_ = false;
+  struct Sample {
+    Observation observation;
+    Command in_force;
+  };
+  std::optional<Sample> pending_sample_;  ///< for prepare() to learn
   Ocp* backup_ocp_ = nullptr;
   OcpSolver* backup_solver_ = nullptr;
   OnlineLearner* learner_ = nullptr;

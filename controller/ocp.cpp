@@ -319,4 +319,17 @@ StateVector Ocp::stateAtTime(const OcpTrajectory& trajectory, double t) const {
   return x.back();
 }
 
+double Ocp::distanceAtTime(const OcpTrajectory& trajectory, double t) const {
+  const std::vector<StateVector>& x = trajectory.x;
+  for (std::size_t j = 0; j + 1 < x.size(); ++j) {
+    if (t <= x[j + 1](kTime)) {
+      const double span = x[j + 1](kTime) - x[j](kTime);
+      const double w = span > 0.0 ? std::clamp((t - x[j](kTime)) / span, 0.0, 1.0) : 1.0;
+      const auto node = static_cast<int>(j);
+      return (1.0 - w) * nodeOffset(node) + w * nodeOffset(node + 1);
+    }
+  }
+  return nodeOffset(static_cast<int>(x.size()) - 1);
+}
+
 }  // namespace kart

@@ -292,6 +292,9 @@ class Ocp {
   /// The state of a trajectory at time t [s] along it (linear between nodes, the last node
   /// past the end).
   StateVector stateAtTime(const OcpTrajectory& trajectory, double t) const;
+  /// The arc length along the horizon [m] a trajectory reaches at time t [s] (linear
+  /// between nodes, the horizon's length past the end).
+  double distanceAtTime(const OcpTrajectory& trajectory, double t) const;
 
  private:
   /// The dynamics interval j is shot with: its own model, or dynamics().model().

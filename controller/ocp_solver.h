@@ -69,6 +69,31 @@ class OcpSolver {
   virtual void reserve(const Ocp& ocp) { static_cast<void>(ocp); }
   /// "ipopt", "rti", ...
   virtual std::string name() const = 0;
+
+  /// The preparation phase of a two-phase solver (before the measurement): prepares the
+  /// solve of `ocp` (itself prepared around warm_start.primal) for a horizon from `s0` from
+  /// `warm_start`, which must outlive the solvePrepared() that follows. Returns whether it
+  /// did; a one-phase solver (the default) does nothing and returns false.
+  virtual bool prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) {
+    static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(warm_start);
+    return false;
+  }
+  /// The feedback phase: the solve prepareSolve() prepared, from the measured `x0`, as
+  /// solve(ocp, s0, x0, &warm_start) with the same arguments would give it, its
+  /// solve_seconds the feedback phase's alone (the preparation is its caller's to count).
+  /// A one-phase solver solves it whole.
+  virtual SolveResult solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                                    const OcpSolution& warm_start) {
+    return solve(ocp, s0, x0, &warm_start);
+  }
+  /// After the command of solvePrepared()'s plan is out: the solver's further iterations on
+  /// the same problem (same ocp and s0), into `solution` (the next warm start) if they
+  /// improved on it. Returns whether they did; a solver whose feedback is the whole solve
+  /// (the default) has none.
+  virtual bool refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
+    static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(solution);
+    return false;
+  }
 };
 
 /// A solution moved on by `distance` [m] (primal and duals), for the next warm start.

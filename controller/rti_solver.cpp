@@ -124,6 +124,16 @@ struct RtiOcpSolver::Impl {
   double point_cost = std::numeric_limits<double>::quiet_NaN();
   double merit_penalty = 1.0;
   SolveResult result;
+  /// The warm start prepareSolve() linearised around (null: none, or prepared since).
+  const OcpSolution* prepared_for = nullptr;
+  /// Whether refinePrepared() may go on from the last solvePrepared(), and from which x0.
+  bool refinable = false;
+  StateVector refine_x0 = StateVector::Zero();
+  /// SQP iterations a warm solve of `ocp` takes at most.
+  int warmCap() const;
+  /// Further SQP iterations after the first QP, up to `cap` QPs in all (their QP
+  /// iterations added to `qp_iterations`); returns the QPs solved in all.
+  int iterateFurther(const StateVector& x0, bool warm, int cap, int& qp_iterations);
 };
 
 bool RtiOcpSolver::Impl::shootWithSensitivities(const OcpTrajectory& z) {
@@ -320,6 +330,8 @@ bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess
     throw std::invalid_argument("RTI: the guess does not have the OCP's node count");
   }
   Impl& m = *impl_;
+  m.prepared_for = nullptr;
+  m.refinable = false;
   m.size(n);
   m.ocp = &ocp;
   m.s0 = s0;
@@ -363,31 +375,67 @@ void RtiOcpSolver::Impl::solveQp(const StateVector& x0) {
 SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
                                 const OcpSolution* warm_start) {
   const Clock::time_point begin = Clock::now();
-  Impl& m = *impl_;
   const bool warm = warm_start != nullptr;
   OcpTrajectory cold;
   if (!warm) cold = ocp.coldStart(x0);
-  const OcpTrajectory& guess = warm ? warm_start->primal : cold;
-  if (!prepare(ocp, s0, guess)) {
+  if (!prepare(ocp, s0, warm ? warm_start->primal : cold)) {
     SolveResult failed;
     failed.status = SolveStatus::kFailed;
     failed.solve_seconds = secondsSince(begin);
     return failed;
   }
-  m.merit_penalty = 1.0;
-  const Clock::time_point measured = Clock::now();  // from here on all needs x0
-  m.solveQp(x0);
-  int iterations = 1, qp_iterations = m.result.qp_iterations;
-  const int warm_cap = ocp.intervalModels() != nullptr ? m.settings.interval_model_iterations
-                                                       : m.settings.iterations;
-  const int cap = warm ? warm_cap : m.settings.cold_iterations;
-  const double defect_tolerance = ocp.intervalModels() != nullptr
+  return iterate(ocp, s0, x0, warm_start, begin, 0);
+}
+
+bool RtiOcpSolver::prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) {
+  if (!prepare(ocp, s0, warm_start.primal)) return false;
+  impl_->prepared_for = &warm_start;
+  return true;
+}
+
+SolveResult RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                                        const OcpSolution& warm_start) {
+  Impl& m = *impl_;
+  m.refinable = false;
+  if (m.prepared_for != &warm_start || m.ocp != &ocp || m.s0 != s0) {
+    return solve(ocp, s0, x0, &warm_start);
+  }
+  m.prepared_for = nullptr;
+  // The feedback is the first QP alone; the further iterations wait for refinePrepared().
+  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), 1);
+  m.refinable = !out.rescued && out.status == SolveStatus::kSolved;
+  m.refine_x0 = x0;
+  return out;
+}
+
+bool RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
+  Impl& m = *impl_;
+  if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return false;
+  m.refinable = false;
+  int qp_iterations = 0;
+  const int iterations = m.iterateFurther(m.refine_x0, true, m.warmCap(), qp_iterations);
+  if (iterations == 1 || m.result.status != SolveStatus::kSolved) return false;
+  solution.primal = m.result.solution.primal;  // same sizes: no allocation
+  solution.has_duals = false;
+  return true;
+}
+
+int RtiOcpSolver::Impl::warmCap() const {
+  return ocp->intervalModels() != nullptr ? settings.interval_model_iterations
+                                          : settings.iterations;
+}
+
+int RtiOcpSolver::Impl::iterateFurther(const StateVector& x0, bool warm, int cap,
+                                       int& qp_iterations) {
+  Impl& m = *this;
+  const double defect_tolerance = ocp->intervalModels() != nullptr
                                       ? m.settings.interval_model_defect_tolerance
                                       : m.settings.defect_tolerance;
   // Further SQP iterations, each a merit line search along the QP's step. A warm start's
   // node 0 is the last plan's: x0 is embedded first. (A full first step, as before, let
   // the LbNMPC reach an iterate whose tail had turned across the track, s_dot -> 0, and a
   // sensitivity of 1e11 made the next QP fail: one Ipopt rescue in three laps, measured.)
+  int iterations = 1;
   bool first = true;
   while (iterations < cap && m.result.status == SolveStatus::kSolved &&
          m.stepNorm() > m.settings.step_tolerance) {
@@ -405,6 +453,20 @@ SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0
     ++iterations;
     qp_iterations += m.result.qp_iterations;
   }
+  return iterations;
+}
+
+SolveResult RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateVector& x0,
+                                  const OcpSolution* warm_start,
+                                  std::chrono::steady_clock::time_point begin, int cap) {
+  Impl& m = *impl_;
+  const bool warm = warm_start != nullptr;
+  m.merit_penalty = 1.0;
+  const Clock::time_point measured = Clock::now();  // from here on all needs x0
+  m.solveQp(x0);
+  int qp_iterations = m.result.qp_iterations;
+  if (cap == 0) cap = warm ? m.warmCap() : m.settings.cold_iterations;
+  const int iterations = m.iterateFurther(x0, warm, cap, qp_iterations);
   // A QP stopped at its iteration cap is feasible to sqrt(qp_tolerance) (else it says
   // infeasible): an interior point whose optimality is unproven, for the caller to judge
   // (the NMPC uses it if feasible), not a failure to rescue.

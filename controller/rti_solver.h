@@ -15,6 +15,7 @@
 // point), the QP's solution is the plan. Optional further SQP iterations take an l1-merit
 // line search. prepare() and feedback() allocate nothing once sized.
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -104,6 +105,15 @@ class RtiOcpSolver final : public OcpSolver {
   SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override;
   std::string name() const override { return "rti"; }
+  /// The linearisation around warm_start (prepare()), before the measurement.
+  bool prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) override;
+  /// The feedback of the solve prepareSolve() prepared: its first QP (a whole solve() if
+  /// it prepared another problem or failed). The further SQP iterations wait for
+  /// refinePrepared().
+  SolveResult solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                            const OcpSolution& warm_start) override;
+  /// The further SQP iterations (up to the warm cap) of the last solvePrepared().
+  bool refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) override;
   /// Sizes the workspace and the QP for `ocp`'s interval count (solve() would, the first
   /// time: 1.3-1.5 ms of that solve, measured).
   void reserve(const Ocp& ocp) override;
@@ -121,6 +131,11 @@ class RtiOcpSolver final : public OcpSolver {
   const RtiSolverSettings& settings() const;
 
  private:
+  /// The feedback and the further iterations, `cap` QPs in all (0: the settings' cap), of
+  /// a prepared solve begun at `begin`.
+  SolveResult iterate(const Ocp& ocp, double s0, const StateVector& x0,
+                      const OcpSolution* warm_start, std::chrono::steady_clock::time_point begin,
+                      int cap);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -129,7 +129,7 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
   writeFileAtomically(path, [&rows](std::ostream& out) {
     out << "t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi,progress_m,acc_cmd,beta_cmd,tv_cmd,"
            "source,solve_status,iterations,solve_ms,max_slack_m,footprint_violation_m,"
-           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms,latency_ms\n";
+           "one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms,latency_ms,prepare_ms\n";
     out.precision(10);
     for (const RaceLogRow& r : rows) {
       const Observation& m = r.measured;
@@ -144,7 +144,8 @@ void writeRaceLog(const std::string& path, const std::vector<RaceLogRow>& rows) 
       } else {
         out << ',';
       }
-      out << ',' << r.feedback_ms << ',' << r.learn_ms << ',' << r.latency_ms << '\n';
+      out << ',' << r.feedback_ms << ',' << r.learn_ms << ',' << r.latency_ms << ',' << r.prepare_ms
+          << '\n';
     }
   });
 }
@@ -313,19 +314,10 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     if (hooks.perturb && step.source != CommandSource::kSafeStop) hooks.perturb(now, step.command);
     row.latency_ms =
         1e3 * chargedLatency(config.latency, std::chrono::steady_clock::now() - read_at);
-    if (row.latency_ms > 0.0) {
-      // The plant runs on under the last command until this one arrives; the next tick is
-      // the first period boundary at or after its arrival.
-      const double arrival = now + 1e-3 * row.latency_ms;
-      vehicle.waitUntil(arrival);
-      const long next = std::max(k + 1, static_cast<long>(std::ceil(arrival / period - 1e-9)));
-      row.skipped_ticks = static_cast<int>(next - k - 1);
-      outcome.skipped_ticks += row.skipped_ticks;
-    }
+    // The plant runs on under the last command until this one arrives.
+    const double arrival = now + 1e-3 * row.latency_ms;
+    if (row.latency_ms > 0.0) vehicle.waitUntil(arrival);
     vehicle.send(step.command);
-    // The plan's prediction is one period ahead: no check across skipped ticks.
-    have_prediction = step.predicted_velocity.has_value() && row.skipped_ticks == 0;
-    if (have_prediction) prediction = step.predicted_velocity->tail<2>();
     if ((step.source == CommandSource::kSolver || step.source == CommandSource::kBackup) &&
         step.plan != nullptr) {
       for (int j = 0; j <= lap->ocp().intervals(); ++j) {
@@ -351,6 +343,21 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         ++outcome.coverage_nodes;
       }
     }
+    // The next solve's preparation, after the command is out (and after the coverage, which
+    // reads this plan's node models).
+    const NmpcPreparation preparation = lap->controller().prepare();
+    const double prepare_seconds = preparation.seconds;
+    // The next tick: the first period boundary at or after the command's arrival and, with
+    // measured latency, the preparation's end.
+    const double busy_until =
+        arrival + (config.latency.mode == LatencyMode::kMeasured ? config.latency.cpu_scale : 0.0) *
+                      prepare_seconds;
+    const long next = std::max(k + 1, static_cast<long>(std::ceil(busy_until / period - 1e-9)));
+    row.skipped_ticks = static_cast<int>(next - k - 1);
+    outcome.skipped_ticks += row.skipped_ticks;
+    // The plan's prediction is one period ahead: no check across skipped ticks.
+    have_prediction = step.predicted_velocity.has_value() && row.skipped_ticks == 0;
+    if (have_prediction) prediction = step.predicted_velocity->tail<2>();
     if (step.source == CommandSource::kFallback) ++outcome.fallbacks;
     if (step.source == CommandSource::kBackup) ++outcome.backups;
     if (step.rescued) ++outcome.rescues;
@@ -368,9 +375,10 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.source = step.source;
     if (step.solve_status) row.solve_status = std::string(toString(*step.solve_status));
     row.iterations = step.iterations;
-    row.solve_ms = 1e3 * step.solve_seconds;
+    row.solve_ms = 1e3 * (step.solve_seconds + prepare_seconds);
+    row.prepare_ms = 1e3 * prepare_seconds;
     row.feedback_ms = 1e3 * step.feedback_seconds;
-    row.learn_ms = 1e3 * step.learn_seconds;
+    row.learn_ms = 1e3 * (step.learn_seconds + preparation.learn_seconds);
     row.max_slack_m = step.max_slack;
     row.footprint_violation_m =
         footprintViolation(track, plantNow(params, config.sim, now), pose, laps_counted.s());

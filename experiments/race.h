@@ -105,9 +105,13 @@ struct RaceLogRow {
   CommandSource source = CommandSource::kLaunch;
   std::string solve_status;  ///< "" when the solver did not run
   int iterations = 0;
-  double solve_ms = 0.0;     ///< the whole control step's optimisation (models, solver) [ms]
-  double feedback_ms = 0.0;  ///< of that, the part that needed the measurement [ms]
-  double learn_ms = 0.0;     ///< of that, the online learning [ms]
+  /// The whole control step's optimisation (models, solver), its preparation of the next
+  /// step's solve included [ms].
+  double solve_ms = 0.0;
+  double feedback_ms = 0.0;  ///< of that, the solver's part that needed the measurement [ms]
+  /// Of that, the preparation after the command was sent (NmpcController::prepare) [ms].
+  double prepare_ms = 0.0;
+  double learn_ms = 0.0;  ///< of that, the online learning [ms]
   /// From the measurement to the command reaching the plant, as LatencySettings charged it
   /// (before the physics step's rounding up) [ms].
   double latency_ms = 0.0;

@@ -1,5 +1,6 @@
 // The NMPC loop: launch rule, fresh plans, and what happens when the solver fails (the
-// last plan, moved on) or keeps failing (a latched safe stop), or a measurement is NaN.
+// last plan, moved on) or keeps failing (a latched safe stop), or a measurement is NaN; the
+// two phases (prepare() after a command, the feedback at the measurement).
 
 #include "controller/nmpc.h"
 
@@ -10,6 +11,7 @@
 #include <limits>
 
 #include "controller/ipopt_solver.h"
+#include "controller/rti_solver.h"
 #include "models/nominal_model.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/tracks/track_fixtures.h"
@@ -238,6 +240,64 @@ TEST(NmpcController, NonFiniteMeasurementNeverReachesTheSolverOrTheCommand) {
   EXPECT_EQ(solver.calls, calls);
   EXPECT_TRUE(isFinite(step.command));
   EXPECT_EQ(nmpc.consecutiveFailures(), 1);
+}
+
+TEST(NmpcController, APreparedStepRunsOneQpAndPlansAsTheWholeStepDoes) {
+  Fixture f;
+  RtiOcpSolver one_phase_solver, two_phase_solver;
+  NmpcSettings settings;
+  settings.launch_warm_up = false;
+  NmpcController one_phase(settings, f.ocp, one_phase_solver, f.params);
+  Fixture g;  // its own OCP: prepare() changes the OCP's state for the next solve
+  NmpcController two_phase(settings, g.ocp, two_phase_solver, g.params);
+  // Down the bottom straight at 8 m/s, each measurement where the last plan said.
+  Observation o = onStraight(5.0, 8.0, 0.0);
+  double largest_difference = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const NmpcStep whole = one_phase.step(o);
+    const NmpcStep fed = two_phase.step(o);
+    ASSERT_EQ(fed.source, CommandSource::kSolver) << k;
+    ASSERT_EQ(whole.source, CommandSource::kSolver) << k;
+    if (k > 0) {
+      EXPECT_EQ(fed.iterations, 1) << k;  // the feedback is the first QP alone
+      EXPECT_LT(fed.feedback_seconds, fed.solve_seconds + 1e-12);
+      largest_difference =
+          std::max(largest_difference, std::abs(fed.command.acc - whole.command.acc));
+    }
+    EXPECT_EQ(two_phase.preparedSteps(), k);
+    const NmpcPreparation preparation = two_phase.prepare();
+    EXPECT_TRUE(preparation.prepared);
+    EXPECT_GT(preparation.seconds, 0.0);
+    const double ahead = g.ocp.distanceAtTime(*fed.plan, settings.control_period_s);
+    EXPECT_GT(ahead, 0.3);  // about 8 m/s for 0.05 s
+    o = onStraight(o.x + ahead, fed.plan->x[0](kVx), o.time + settings.control_period_s);
+  }
+  // The same problem, solved in two phases: the commands agree (1 % of the acceleration's
+  // range).
+  EXPECT_LT(largest_difference,
+            0.01 * (f.ocp.settings().bounds.acc_max - f.ocp.settings().bounds.acc_min));
+
+  // A measurement far from where the step was prepared for: the whole step runs.
+  const long prepared = two_phase.preparedSteps();
+  const NmpcStep far = two_phase.step(onStraight(o.x + 2.0, o.vx, o.time));
+  EXPECT_EQ(far.source, CommandSource::kSolver);
+  EXPECT_EQ(two_phase.preparedSteps(), prepared);
+}
+
+TEST(NmpcController, AOnePhaseSolverIsSolvedWholeAfterAPreparation) {
+  Fixture f;
+  FailingSolver solver;
+  NmpcSettings settings;
+  settings.launch_warm_up = false;
+  NmpcController nmpc(settings, f.ocp, solver, f.params);
+  ASSERT_EQ(nmpc.step(onStraight(5.0, 8.0, 0.0)).source, CommandSource::kSolver);
+  const NmpcPreparation preparation = nmpc.prepare();
+  EXPECT_TRUE(preparation.prepared);  // the OCP's part: the solver has no phase of its own
+  const NmpcStep next = nmpc.step(onStraight(5.4, 8.0, 0.05));
+  EXPECT_EQ(next.source, CommandSource::kSolver);
+  EXPECT_EQ(solver.calls, 2);
+  EXPECT_TRUE(solver.warm_started);  // from the prepared warm start
+  EXPECT_EQ(nmpc.preparedSteps(), 1);
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ for run in (gp, nominal):
 assert gp["lap_times_s"][0] < 1.03 * nominal["lap_times_s"][0], (gp["lap_times_s"], nominal["lap_times_s"])
 PY
 header=$(head -1 "$work/gp_race/log.csv")
-echo "$header" | grep -q ",one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms$" || fail "log header: $header"
+echo "$header" | grep -q ",one_step_error_vy,one_step_error_yaw_rate,feedback_ms,learn_ms,latency_ms,prepare_ms$" || fail "log header: $header"
 errors=$(awk -F, 'NR > 1 && $23 != "" { n++ } END { print n + 0 }' "$work/gp_race/log.csv")
 [ "$errors" -gt 500 ] || fail "only $errors one-step errors in the log"
 

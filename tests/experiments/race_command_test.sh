@@ -22,7 +22,7 @@ grep -q '"max_track_violation_m": 0.0' "$summary" || fail "left the track: $(cat
 head -1 "$work/r/log.csv" | grep -q "^t,x,y,yaw,vx,vy,yaw_rate,ax,ay,s,e_y,e_psi," || fail "log header"
 head -1 "$work/r/horizon.csv" | grep -qx "t,node,x,y,left_x,left_y,right_x,right_y" || fail "horizon header"
 grep -q '"solver": "rti"' "$summary" || fail "not the RTI: $(cat "$summary")"
-head -1 "$work/r/log.csv" | grep -q ",feedback_ms,learn_ms,latency_ms$" || fail "log lacks feedback_ms, learn_ms, latency_ms"
+head -1 "$work/r/log.csv" | grep -q ",feedback_ms,learn_ms,latency_ms,prepare_ms$" || fail "log lacks feedback_ms, learn_ms, latency_ms"
 grep -q '"latency": "zero"' "$summary" || fail "the default latency is not zero: $(cat "$summary")"
 
 # The controller's compute time charged to the plant: the summary says what the plant saw.
