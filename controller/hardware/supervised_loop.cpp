@@ -35,6 +35,8 @@ LoopStep SupervisedLoop::step() {
   // The controller's next initial state holds the commands really in force.
   controller_.takeOver(out.sent);
   vehicle_.send(out.sent);
+  out.latency_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  controller_.prepare();  // the next step's preparation, with the command out
   out.compute_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   out.deadline_missed = out.compute_s > period_s_;
   if (out.deadline_missed) ++deadline_misses_;

@@ -1,9 +1,9 @@
 #pragma once
 // The deployed control loop: once per control period, read the vehicle, let the safety
-// supervisor check the observation, step the NMPC on a fresh one, and send what the
-// supervisor allows; with the wall time of each step held against the period (deadline
-// misses counted). The vehicle is anything behind the vehicle interface: the ROS adapter on
-// the kart, the simulator in tests.
+// supervisor check the observation, step the NMPC on a fresh one (its feedback phase), send
+// what the supervisor allows, then let the NMPC prepare the next step; with the wall time
+// of each step held against the period (deadline misses counted). The vehicle is anything behind
+// the vehicle interface: the ROS adapter on the kart, the simulator in tests.
 
 #include <functional>
 #include <optional>
@@ -23,8 +23,11 @@ struct LoopStep {
   bool solver_failed = false;  ///< the solve failed (no fresh plan), or the controller stopped
   Command sent;                ///< what went to the vehicle
   SafeReason reason = SafeReason::kNone;  ///< why that was the safe command, if it was
-  double compute_s = 0.0;                 ///< wall time of the step [s]
-  bool deadline_missed = false;           ///< compute_s longer than the period
+  /// Wall time of the step [s]: from the read to the send (latency_s), then the controller's
+  /// preparation of the next step (NmpcController::prepare).
+  double compute_s = 0.0;
+  double latency_s = 0.0;        ///< from the read to the send [s]
+  bool deadline_missed = false;  ///< compute_s longer than the period
 };
 
 /// Calls `step` at every tick (multiple of `period_s` on the vehicle clock) after

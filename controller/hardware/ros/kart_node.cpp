@@ -111,14 +111,14 @@ std::string row(const LoopStep& s) {
   out << s.sent.acc << ',' << s.sent.steer << ',' << s.sent.tv << ','
       << (s.nmpc ? std::string(toString(s.nmpc->source)) : std::string("none")) << ','
       << toString(s.reason) << ',' << (s.solver_failed ? 1 : 0) << ',' << s.compute_s * 1e3 << ','
-      << (s.deadline_missed ? 1 : 0);
+      << (s.deadline_missed ? 1 : 0) << ',' << s.latency_s * 1e3;
   return out.str();
 }
 
 /// The log's header, for row().
 constexpr const char* kLogHeader =
     "t,verdict,observation_t,x,y,yaw,vx,vy,yaw_rate,ax,ay,acc,steer,tv,source,safe_reason,"
-    "solver_failed,compute_ms,deadline_missed";
+    "solver_failed,compute_ms,deadline_missed,latency_ms";
 
 /// Whether the node goes on: ROS is up and the configured duration since `begin` [s] is not
 /// over.
@@ -168,11 +168,11 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
   if (const GpIntervalModels* models = stack.intervalModels(); models && models->learning()) {
     const OnlineLearner* learner = stack.controller().learner();
     // (stdout, as the exit summary: ROS's log may be shut down by now)
-    std::printf("kart_node: learnt online: %ld points added, %ld forgotten; %ld samples "
-                "offered, %ld dropped (no time left in their periods)\n",
-                models->pointsAdded(), models->pointsForgotten(),
-                learner ? learner->samplesOffered() : 0L,
-                learner ? learner->samplesDropped() : 0L);
+    std::printf(
+        "kart_node: learnt online: %ld points added, %ld forgotten; %ld samples "
+        "offered, %ld dropped (no time left in their periods)\n",
+        models->pointsAdded(), models->pointsForgotten(), learner ? learner->samplesOffered() : 0L,
+        learner ? learner->samplesDropped() : 0L);
   }
   return loop.deadlineMisses();
 }
