@@ -239,7 +239,9 @@ NmpcPreparation NmpcController::prepare() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   };
   // The last solve's further iterations, for a better warm start than its first QP's plan.
-  if (refine_pending_ && previous_) solver_.refinePrepared(ocp_, refine_s0_, *previous_);
+  if (refine_pending_ && previous_) {
+    out.iterations = solver_.refinePrepared(ocp_, refine_s0_, *previous_);
+  }
   refine_pending_ = false;
   if (pending_sample_ && learner_ != nullptr) {
     out.learn_seconds =

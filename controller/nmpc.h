@@ -102,6 +102,7 @@ struct NmpcStep {
 struct NmpcPreparation {
   double seconds = 0.0;        ///< its wall time, the learning included [s]
   double learn_seconds = 0.0;  ///< of that, the online learning [s]
+  int iterations = 0;          ///< the last step's further SQP iterations it ran
   bool prepared = false;       ///< a solve was prepared for the next step
 };
 

@@ -87,12 +87,12 @@ class OcpSolver {
     return solve(ocp, s0, x0, &warm_start);
   }
   /// After the command of solvePrepared()'s plan is out: the solver's further iterations on
-  /// the same problem (same ocp and s0), into `solution` (the next warm start) if they
-  /// improved on it. Returns whether they did; a solver whose feedback is the whole solve
+  /// the same problem (same ocp and s0), their plan into `solution` (the next warm start)
+  /// if they ended solved. Returns how many ran; a solver whose feedback is the whole solve
   /// (the default) has none.
-  virtual bool refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
+  virtual int refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
     static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(solution);
-    return false;
+    return 0;
   }
 };
 

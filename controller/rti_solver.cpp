@@ -408,16 +408,17 @@ SolveResult RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVe
   return out;
 }
 
-bool RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
+int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
   Impl& m = *impl_;
-  if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return false;
+  if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return 0;
   m.refinable = false;
   int qp_iterations = 0;
-  const int iterations = m.iterateFurther(m.refine_x0, true, m.warmCap(), qp_iterations);
-  if (iterations == 1 || m.result.status != SolveStatus::kSolved) return false;
-  solution.primal = m.result.solution.primal;  // same sizes: no allocation
-  solution.has_duals = false;
-  return true;
+  const int further = m.iterateFurther(m.refine_x0, true, m.warmCap(), qp_iterations) - 1;
+  if (further > 0 && m.result.status == SolveStatus::kSolved) {
+    solution.primal = m.result.solution.primal;  // same sizes: no allocation
+    solution.has_duals = false;
+  }
+  return further;
 }
 
 int RtiOcpSolver::Impl::warmCap() const {

@@ -113,7 +113,7 @@ class RtiOcpSolver final : public OcpSolver {
   SolveResult solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
                             const OcpSolution& warm_start) override;
   /// The further SQP iterations (up to the warm cap) of the last solvePrepared().
-  bool refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) override;
+  int refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) override;
   /// Sizes the workspace and the QP for `ocp`'s interval count (solve() would, the first
   /// time: 1.3-1.5 ms of that solve, measured).
   void reserve(const Ocp& ocp) override;

@@ -374,7 +374,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     row.command = step.command;
     row.source = step.source;
     if (step.solve_status) row.solve_status = std::string(toString(*step.solve_status));
-    row.iterations = step.iterations;
+    row.iterations = step.iterations + preparation.iterations;
     row.solve_ms = 1e3 * (step.solve_seconds + prepare_seconds);
     row.prepare_ms = 1e3 * prepare_seconds;
     row.feedback_ms = 1e3 * step.feedback_seconds;

@@ -24,6 +24,8 @@
 #     plant that loses grip after the first (experiments/configs/plant_switch.yaml), adaptive
 #     (gp.online) beside fixed, nominal and informed, and adaptive against fixed on another
 #     track (tracks/technical.csv), with the lap-by-lap figure.
+# Every race runs in real time (--latency measured: the plant is charged the controller's
+# compute time); learning and campaigns race with zero latency (deterministic).
 # About 20-25 minutes after the build on a 2-core machine (the build: about 6-8 from scratch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,6 +33,9 @@ bash scripts/setup.sh
 bash scripts/build.sh release
 kart=build/release/experiments/kart
 track=tracks/indoor180.csv
+# Races run in real time: the plant is charged the controller's measured compute time
+# (docs/formats.md, "The controller's compute time").
+realtime=(--latency measured)
 mkdir -p results
 begin=$(date +%s)
 step=0
@@ -51,8 +56,8 @@ for manoeuvre in straight_acceleration step_steer ramp_steer; do
 done
 
 say "three laps with the nominal NMPC, and with the informed NMPC (the plant's parameters)"
-"$kart" race --track "$track" --controller nominal --laps 3 --out results/race_nominal_indoor180
-"$kart" race --track "$track" --controller informed --laps 3 --out results/race_informed_indoor180
+"$kart" race "${realtime[@]}" --track "$track" --controller nominal --laps 3 --out results/race_nominal_indoor180
+"$kart" race "${realtime[@]}" --track "$track" --controller informed --laps 3 --out results/race_informed_indoor180
 
 say "GP data: ten randomised laps (seed 1), three for validation (seed 2)"
 "$kart" collect --track "$track" --laps 10 --seed 1 --out results/data_train
@@ -71,13 +76,13 @@ printf 'prior: nominal\n' >results/train_grey_box.yaml
 say "three laps with the LbNMPC: the paper's, ours, the grey box, the shipped GP model"
 printf 'gp: {speed_within_data: false, nominal_backup: false, cautious: {weight: 0}}\n' \
   >results/race_paper.yaml
-"$kart" race --track "$track" --controller gp --gp results/gp_paper/model.json --laps 3 \
+"$kart" race "${realtime[@]}" --track "$track" --controller gp --gp results/gp_paper/model.json --laps 3 \
   --config results/race_paper.yaml --out results/race_gp_paper_indoor180
-"$kart" race --track "$track" --controller gp --gp results/gp/model.json --laps 3 \
+"$kart" race "${realtime[@]}" --track "$track" --controller gp --gp results/gp/model.json --laps 3 \
   --out results/race_gp_indoor180
-"$kart" race --track "$track" --controller gp --gp results/gp_grey_box/model.json --laps 3 \
+"$kart" race "${realtime[@]}" --track "$track" --controller gp --gp results/gp_grey_box/model.json --laps 3 \
   --out results/race_gp_grey_box_indoor180
-"$kart" race --track "$track" --controller gp --gp models/gp/indoor180.json --laps 3 \
+"$kart" race "${realtime[@]}" --track "$track" --controller gp --gp models/gp/indoor180.json --laps 3 \
   --out results/race_gp_shipped_indoor180
 
 say "the races beside the paper's (Sec. sim, Tab. RMSE_simulation)"
@@ -129,10 +134,10 @@ say "the solvers: the nominal and the shipped GP controller again with Ipopt on 
 # (The shipped model: a GP that races makes a comparison of solvers, one that crashes not.)
 # The two races at once, one per core (each is single-threaded; their solve times are then
 # taken side by side, not alone: tests/bench/nmpc_bench is the reference for speed).
-"$kart" race --track "$track" --controller nominal --solver ipopt --laps 3 \
+"$kart" race "${realtime[@]}" --track "$track" --controller nominal --solver ipopt --laps 3 \
   --out results/race_nominal_ipopt_indoor180 &
 nominal_ipopt=$!
-"$kart" race --track "$track" --controller gp --gp models/gp/indoor180.json --solver ipopt \
+"$kart" race "${realtime[@]}" --track "$track" --controller gp --gp models/gp/indoor180.json --solver ipopt \
   --laps 3 --out results/race_gp_shipped_ipopt_indoor180
 wait "$nominal_ipopt"
 "$kart" compare --runs results/race_nominal_indoor180 results/race_nominal_ipopt_indoor180 \
@@ -153,19 +158,19 @@ model=results/learn/grey_box_default/model.json
 if [ -f "$model" ]; then
   switch=experiments/configs/plant_switch.yaml
   rm -rf results/adapt
-  "$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --adapt --laps 6 \
+  "$kart" race "${realtime[@]}" --track "$track" --config "$switch" --controller gp --gp "$model" --adapt --laps 6 \
     --out results/adapt/switch_adaptive &
-  "$kart" race --track "$track" --config "$switch" --controller gp --gp "$model" --laps 6 \
+  "$kart" race "${realtime[@]}" --track "$track" --config "$switch" --controller gp --gp "$model" --laps 6 \
     --out results/adapt/switch_fixed
   wait
-  "$kart" race --track "$track" --config "$switch" --controller nominal --laps 6 \
+  "$kart" race "${realtime[@]}" --track "$track" --config "$switch" --controller nominal --laps 6 \
     --out results/adapt/switch_nominal &
-  "$kart" race --track "$track" --config "$switch" --controller informed --laps 6 \
+  "$kart" race "${realtime[@]}" --track "$track" --config "$switch" --controller informed --laps 6 \
     --out results/adapt/switch_informed
   wait
-  "$kart" race --track tracks/technical.csv --controller gp --gp "$model" --adapt --laps 6 \
+  "$kart" race "${realtime[@]}" --track tracks/technical.csv --controller gp --gp "$model" --adapt --laps 6 \
     --out results/adapt/technical_adaptive &
-  "$kart" race --track tracks/technical.csv --controller gp --gp "$model" --laps 6 \
+  "$kart" race "${realtime[@]}" --track tracks/technical.csv --controller gp --gp "$model" --laps 6 \
     --out results/adapt/technical_fixed
   wait
   "$kart" report --runs results/adapt/switch_adaptive results/adapt/switch_fixed \

@@ -27,12 +27,15 @@ const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv
 
 /// Solve-time statistics of the NMPC over one closed-loop lap with `solver`: the nominal
 /// model, or with `gp` the LbNMPC on the shipped GP model (the defaults: the cautious
-/// LbNMPC), with `adjust` applied to the race config.
+/// LbNMPC), with `adjust` applied to the race config. The plant is charged the measured
+/// read-to-send time (the feedback phase: latency_*), and the full step (solve_ms: both
+/// phases) is beside it.
 void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false,
                         const std::function<void(kart::experiments::RaceConfig&)>& adjust = {}) {
   const kart::Track track = kart::loadTrack(kTrack);
   kart::experiments::RaceConfig config;
   config.solver = solver;
+  config.latency.mode = kart::experiments::LatencyMode::kMeasured;
   if (gp) {
     config.controller = kart::ControllerKind::kGp;
     config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
@@ -63,6 +66,9 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
   state.counters["max_ms"] = times.max;
   state.counters["warm_max_ms"] = times.warm_max;
   state.counters["feedback_mean_ms"] = times.feedback_mean;
+  state.counters["latency_mean_ms"] = driving.latency_mean;
+  state.counters["latency_p99_ms"] = driving.latency_p99;
+  state.counters["latency_max_ms"] = driving.latency_max;
   state.counters["deadline_misses"] = times.deadline_misses;
   state.counters["mean_iterations"] = times.mean_iterations;
   double learn_mean = 0.0, learn_max = 0.0;  // of the online learning (0 without it)
