@@ -1,4 +1,4 @@
-# A large mismatch (issue 6's study): the default's inertia, stiffness and E, with 15 %
+# A large mismatch (the mismatch study of docs/gp.md): the default's inertia, stiffness and E, with 15 %
 # less grip on both axles than the nominal model believes in and the centre of mass 5 cm
 # further back (l_f 0.78 m, l_r 0.41 m instead of 0.73 / 0.46), as with a heavier driver:
 # the kart understeers more than the model says. (10 cm forward, tried first, spins the

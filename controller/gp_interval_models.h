@@ -1,5 +1,5 @@
 #pragma once
-// The LbNMPC's prediction model (MISSION.md steps 4 and 5): the GP model file inside the
+// The LbNMPC's prediction model (docs/method.md, steps 4 and 5): the GP model file inside the
 // OCP. In "nn" mode every shooting node j has its own local GPs: before each solve, node
 // j's x_gp is taken from the initial guess (the previous plan shifted, or the cold start),
 // its T_NN nearest SoD points are selected per output and the local GPs on them are

@@ -1,5 +1,5 @@
 #pragma once
-// The optimal control problem of the paper (MISSION.md step 6), in space: multiple shooting
+// The optimal control problem of the paper (docs/method.md, step 6), in space: multiple shooting
 // over a horizon of N = 80 base steps of 0.3 m reduced to the 33 intervals of the
 // non-uniform grid G, RK4 shooting, least-squares cost on the command rates and the slack
 // plus a terminal cost on time and on the reference line, bounds on states and inputs, and
@@ -240,7 +240,7 @@ class Ocp {
   /// The model's prediction of the state `t` seconds after x0 at s0 under the plan's inputs:
   /// the shooting intervals integrated one RK4 step at a time from x0 (not from the plan's
   /// nodes), the step that passes t shortened to end on it. The last state if the horizon
-  /// ends sooner. The one-step-ahead prediction of MISSION.md's RMSE_simulation.
+  /// ends sooner. The one-step-ahead prediction of the paper's RMSE_simulation (docs/method.md).
   StateVector predict(double s0, const StateVector& x0, const OcpTrajectory& plan, double t) const;
 
   /// The states the time of an interval depends on, in the order of timeCurvature()'s rows.

@@ -1,6 +1,6 @@
 #pragma once
 // The solver interface of the NMPC: solve(problem, x0, warm start) -> result. Ipopt (the
-// reference) and the RTI SQP of a later issue implement it; the NMPC loop knows only this.
+// reference) and the RTI SQP implement it; the NMPC loop knows only this.
 
 #include <cstdint>
 #include <string>

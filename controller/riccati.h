@@ -1,6 +1,6 @@
 #pragma once
 // The Riccati recursion for linear-quadratic OCPs: the kernel of the structured QP solver
-// (issue 7). Every Newton step of an interior-point method on an OCP-structured QP is an
+// Every Newton step of an interior-point method on an OCP-structured QP is an
 // equality-constrained LQ problem (the barrier adds diagonal terms to Q and R), and the
 // recursion solves it in O(N (nx + nu)^3) with fixed-size matrices and memory sized once:
 //

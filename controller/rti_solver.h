@@ -1,5 +1,5 @@
 #pragma once
-// The Real-Time Iteration SQP back-end of the OCP solver interface (issue 7; Diehl et al.,
+// The Real-Time Iteration SQP back-end of the OCP solver interface (Diehl et al.,
 // "Real-time optimization and nonlinear model predictive control of processes governed by
 // differential-algebraic equations", J. Process Control 2002): one QP per control step.
 //

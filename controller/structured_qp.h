@@ -1,5 +1,5 @@
 #pragma once
-// An interior-point solver for OCP-structured QPs (issue 7):
+// An interior-point solver for OCP-structured QPs:
 //
 //   min  sum_k 1/2 [x_k; u_k]' [Q_k S_k'; S_k R_k] [x_k; u_k] + q_k' x_k + r_k' u_k
 //        + 1/2 x_N' Q_N x_N + q_N' x_N

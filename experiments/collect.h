@@ -1,5 +1,5 @@
 #pragma once
-// Data collection for the GP (MISSION.md steps 1-2): the nominal NMPC drives laps close to
+// Data collection for the GP (docs/method.md, steps 1-2): the nominal NMPC drives laps close to
 // the limit with per-lap randomised settings and bounded random perturbations of its
 // commands, like a human driver; the sensor streams, sampled on the 20 Hz control grid, go
 // through the RTS smoother, which estimates the accelerations the GP learns.
@@ -71,9 +71,9 @@ struct CollectConfig {
 /// What a collection gives.
 struct CollectOutcome {
   std::vector<DataSample> samples;
-  RaceOutcome race;  ///< the first run's (the whole collection without a crash)
-  int laps_completed = 0;             ///< over every run
-  int restarts = 0;                   ///< runs started again after one ended early
+  RaceOutcome race;                    ///< the first run's (the whole collection without a crash)
+  int laps_completed = 0;              ///< over every run
+  int restarts = 0;                    ///< runs started again after one ended early
   double max_track_violation_m = 0.0;  ///< over every run
   double rmse_dvy = 0.0, rmse_dyaw_rate = 0.0;  ///< smoothed targets vs truth, sensors as set
   double rmse_dvy_noise_free = 0.0, rmse_dyaw_rate_noise_free = 0.0;  ///< same pipeline on truth

@@ -10,8 +10,8 @@
 namespace kart::experiments {
 namespace {
 
-/// The paper's simulation study (MISSION.md, Sec. sim and Tab. RMSE_simulation); its solve
-/// times are the real kart's computer (Xeon D-1540, 2 GHz).
+/// The paper's simulation study (docs/method.md: the paper's Sec. sim and Tab. RMSE_simulation);
+/// its solve times are the real kart's computer (Xeon D-1540, 2 GHz).
 struct PaperRow {
   const char* controller;
   double lap_s, rmse_vy, rmse_yaw_rate, solve_ms_mean;

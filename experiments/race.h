@@ -1,7 +1,7 @@
 #pragma once
 // A race: the NMPC at 20 Hz against the simulated kart through the vehicle interface, for a
 // number of laps, with its logs and summary (docs/formats.md). `kart race` runs one; the
-// campaign of a later issue runs many.
+// campaign (experiments/campaign.h) runs many.
 
 #include <cstdint>
 #include <functional>
@@ -168,7 +168,7 @@ struct RaceOutcome {
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
   /// RMSE of the one-step prediction against the next measurement: vy [m/s], yaw rate
-  /// [rad/s] (MISSION.md's RMSE_simulation), and against the plant's truth.
+  /// [rad/s] (the paper's RMSE_simulation, docs/method.md), and against the plant's truth.
   Eigen::Vector2d one_step_rmse = Eigen::Vector2d::Zero();
   Eigen::Vector2d one_step_rmse_truth = Eigen::Vector2d::Zero();
   int one_step_predictions = 0;

@@ -201,7 +201,7 @@ nlohmann::json trainReportJson(const TrainReport& r) {
 }
 
 std::string trainReportMarkdown(const TrainReport& r) {
-  // The paper's simulation study, Tab. sim_comp_err (MISSION.md): nominal, SoD, NN.
+  // The paper's simulation study, Tab. sim_comp_err (docs/method.md): nominal, SoD, NN.
   constexpr double kPaperDvy[] = {0.62, 0.44, 0.61};
   constexpr double kPaperDyawRate[] = {1.10, 0.73, 0.74};
   std::ostringstream md;

@@ -1,5 +1,5 @@
 #pragma once
-// Training the GP model (MISSION.md step 3): both outputs' hyperparameters by marginal
+// Training the GP model (docs/method.md, step 3): both outputs' hyperparameters by marginal
 // likelihood, the Subset of Data, the model file, and the paper's comparison table
 // (Tab. sim_comp_err) on validation data: nominal model vs SoD GP vs NN local GP.
 

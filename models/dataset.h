@@ -1,5 +1,5 @@
 #pragma once
-// The GP's data set (ARCHITECTURE.md, `kart collect` and `kart train`): one sample per
+// The GP's data set (docs/formats.md, `kart collect` and `kart train`): one sample per
 // control period with the kart's pose, its estimated velocities, the commands in force and
 // the accelerations the GP learns. The targets come from the sensor pipeline: vy smoothed
 // with the IMU's ay - r vx as its rate, the yaw rate smoothed alone (RTS smoother), as on

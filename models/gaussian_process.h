@@ -1,5 +1,5 @@
 #pragma once
-// Gaussian-process regression with the squared-exponential ARD kernel (MISSION.md step 3):
+// Gaussian-process regression with the squared-exponential ARD kernel (docs/method.md, step 3):
 //   k(a, b) = s^2 exp(-1/2 sum_i ((a_i - b_i) / l_i)^2),
 //   mean(x) = m + k(x, X) alpha,  alpha = (K + n^2 I)^-1 (y - m),
 //   var(x)  = s^2 - k(x, X) (K + n^2 I)^-1 k(X, x),

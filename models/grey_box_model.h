@@ -3,7 +3,7 @@
 // residual (a GP trained on what the prior gets wrong). Where the residual has no data its
 // GP reverts to zero, so the model reverts to the physics instead of to no acceleration at
 // all, which is where a black-box GP lets an optimiser find accelerations the kart does
-// not have (MISSION.md, past the paper).
+// not have (past the paper, docs/gp.md).
 
 #include <string>
 

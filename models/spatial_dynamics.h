@@ -1,5 +1,5 @@
 #pragma once
-// The kart in space (MISSION.md step 5): state and input of the OCP and their derivative
+// The kart in space (docs/method.md, step 5): state and input of the OCP and their derivative
 // with respect to arc length s along the track's centre line, wrapping any acceleration
 // model.
 //

@@ -1,6 +1,6 @@
 // Rendering speed: frames per second of a race run at 1280x720 (chase camera, 4x MSAA,
 // the HUD), and the wall time of a whole 30 s lap at 30 fps, rendered alone and rendered
-// and encoded to H.264 by ffmpeg. Goal (issue 8): faster than real time, i.e. > 30 fps.
+// and encoded to H.264 by ffmpeg. Goal: faster than real time, i.e. > 30 fps.
 
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# End-to-end test of the LbNMPC (issue 6): one lap of indoor180 with the shipped GP
+# End-to-end test of the LbNMPC: one lap of indoor180 with the shipped GP
 # (models/gp/indoor180.json: the main job's ten laps of data) inside the NMPC, and `kart
 # compare` against a nominal lap. The GP lap is completed on the track, the summary and
 # the log carry the one-step prediction error, and a model file that does not fit is
@@ -26,7 +26,7 @@ for run in (gp, nominal):
     assert r["predictions"] > 500, r
     # A 50 ms prediction of a kart at up to 14 m/s: centimetres per second, not more.
     assert 0.0 < r["vy"] < 0.1 and 0.0 < r["yaw_rate"] < 0.3, r
-# The issue's bound: within 3 % of the nominal lap.
+# The bound: within 3 % of the nominal lap.
 assert gp["lap_times_s"][0] < 1.03 * nominal["lap_times_s"][0], (gp["lap_times_s"], nominal["lap_times_s"])
 PY
 header=$(head -1 "$work/gp_race/log.csv")
