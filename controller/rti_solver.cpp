@@ -47,6 +47,7 @@ void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& so
     throw InputError(source, 0, "interval_model_iterations", "must be at least 1");
   }
   if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
+  if (s.feedback_qps < 1) throw InputError(source, 0, "feedback_qps", "must be at least 1");
   requireNonNegative(s.step_tolerance, source, "step_tolerance");
   requireNonNegative(s.defect_tolerance, source, "defect_tolerance");
   requireNonNegative(s.interval_model_defect_tolerance, source, "interval_model_defect_tolerance");
@@ -402,7 +403,7 @@ SolveResult RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVe
   }
   m.prepared_for = nullptr;
   // The feedback is the first QP alone; the further iterations wait for refinePrepared().
-  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), 1);
+  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.settings.feedback_qps);
   m.refinable = !out.rescued && out.status == SolveStatus::kSolved;
   m.refine_x0 = x0;
   return out;
@@ -413,7 +414,9 @@ int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solutio
   if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return 0;
   m.refinable = false;
   int qp_iterations = 0;
-  const int further = m.iterateFurther(m.refine_x0, true, m.warmCap(), qp_iterations) - 1;
+  const int further = m.iterateFurther(m.refine_x0, true, m.warmCap() - m.settings.feedback_qps + 1,
+                                       qp_iterations) -
+                      1;
   if (further > 0 && m.result.status == SolveStatus::kSolved) {
     solution.primal = m.result.solution.primal;  // same sizes: no allocation
     solution.has_duals = false;

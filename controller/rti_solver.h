@@ -41,6 +41,10 @@ struct RtiSolverSettings {
   int interval_model_iterations = 3;
   /// SQP iterations per solve without a warm start (the first of a run), with line search.
   int cold_iterations = 30;
+  /// Of a prepared solve's iterations (OcpSolver::solvePrepared), the QPs solved after the
+  /// measurement; the rest, up to the warm cap, run after the command is sent
+  /// (refinePrepared) and improve the next step's warm start.
+  int feedback_qps = 1;
   /// Extra iterations stop when the step's largest component is below this.
   double step_tolerance = 1e-6;
   /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting
@@ -74,6 +78,8 @@ struct RtiSolverSettings {
     v("interval_model_iterations", interval_model_iterations,
       "the same with per-interval models (the local GPs)");
     v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
+    v("feedback_qps", feedback_qps,
+      "QPs of a prepared solve after the measurement (the rest after the command)");
     v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
     v("defect_tolerance", defect_tolerance,
       "> 0: skip a warm solve's second QP if its first leaves no defect above this");

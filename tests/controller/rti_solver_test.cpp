@@ -159,6 +159,60 @@ TEST(RtiOcpSolver, ASecondQpIsSkippedOnlyWhenTheFirstLeavesNoDefect) {
   EXPECT_THROW(validateRtiSolverSettings(bad, "rti"), InputError);
 }
 
+TEST(RtiOcpSolver, InTwoPhasesItSolvesWhatOnePhaseSolves) {
+  const test::OcpFixture f;
+  const StateVector x0 = stateAt(9.0);
+  RtiOcpSolver start;
+  const SolveResult first = start.solve(f.ocp, 110.0, x0, nullptr);
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
+  StateVector x = x0;
+  x(kEy) += 0.05;  // a measurement off the plan
+  RtiSolverSettings every;
+  every.defect_tolerance = 0.0;  // both QPs, whatever the defect
+  RtiOcpSolver one_phase(every);
+  const SolveResult whole = one_phase.solve(f.ocp, 110.45, x, &warm);
+  ASSERT_EQ(whole.iterations, 2);
+
+  // Feedback: the first QP alone, the plan of a one-QP solve; after the command the second,
+  // and the plan is the whole solve's, to the bit.
+  RtiOcpSolver two_phase(every);
+  ASSERT_TRUE(two_phase.prepareSolve(f.ocp, 110.45, warm));
+  const SolveResult fed = two_phase.solvePrepared(f.ocp, 110.45, x, warm);
+  EXPECT_EQ(fed.iterations, 1);
+  RtiSolverSettings one_qp = every;
+  one_qp.iterations = 1;
+  RtiOcpSolver single(one_qp);
+  const SolveResult first_qp = single.solve(f.ocp, 110.45, x, &warm);
+  for (int j = 0; j < f.ocp.intervals(); ++j) {
+    EXPECT_EQ(fed.solution.primal.u[j], first_qp.solution.primal.u[j]) << j;
+  }
+  OcpSolution refined = fed.solution;
+  EXPECT_EQ(two_phase.refinePrepared(f.ocp, 110.45, refined), 1);
+  for (int j = 0; j < f.ocp.intervals(); ++j) {
+    EXPECT_EQ(refined.primal.u[j], whole.solution.primal.u[j]) << j;
+    EXPECT_EQ(refined.primal.x[j + 1], whole.solution.primal.x[j + 1]) << j;
+  }
+  EXPECT_EQ(two_phase.refinePrepared(f.ocp, 110.45, refined), 0);  // once only
+
+  // With both QPs in the feedback it is the whole solve; a preparation for another warm
+  // start (or none) makes solvePrepared() solve whole.
+  RtiSolverSettings late = every;
+  late.feedback_qps = 2;
+  RtiOcpSolver both(late);
+  ASSERT_TRUE(both.prepareSolve(f.ocp, 110.45, warm));
+  const SolveResult all = both.solvePrepared(f.ocp, 110.45, x, warm);
+  EXPECT_EQ(all.iterations, 2);
+  EXPECT_EQ(all.solution.primal.u[0], whole.solution.primal.u[0]);
+  const OcpSolution other = warm;
+  const SolveResult unprepared = both.solvePrepared(f.ocp, 110.45, x, other);
+  EXPECT_EQ(unprepared.iterations, 2);
+  EXPECT_EQ(unprepared.solution.primal.u[0], whole.solution.primal.u[0]);
+  RtiSolverSettings bad;
+  bad.feedback_qps = 0;
+  EXPECT_THROW(validateRtiSolverSettings(bad, "rti"), InputError);
+}
+
 TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   const test::OcpFixture f;
@@ -183,8 +237,8 @@ struct GpOcpFixture {
   SodGpModel sod{model};
   SpatialDynamics dynamics{sod, f.track};
   GpIntervalModels nodes{model, GpControllerSettings{}, f.ocp.intervals()};
-  Ocp ocp{OcpSettings{}, dynamics, f.reference, f.params, &nodes,
-          gpUncertaintyPenalty(model, GpControllerSettings{})};
+  Ocp ocp{OcpSettings{}, dynamics, f.reference,
+          f.params,      &nodes,   gpUncertaintyPenalty(model, GpControllerSettings{})};
 };
 
 TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
