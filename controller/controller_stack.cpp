@@ -21,7 +21,7 @@ ReferenceLine shiftedLine(const Track& track, const ReferenceLine& line, double 
 }  // namespace
 
 std::unique_ptr<OcpSolver> makeOcpSolver(const ControllerSettings& settings) {
-  if (settings.solver == "rti") {
+  if (settings.solver == OcpSolverKind::kRti) {
     return std::make_unique<RtiOcpSolver>(settings.rti,
                                           std::make_unique<IpoptOcpSolver>(settings.ipopt));
   }

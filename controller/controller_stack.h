@@ -41,12 +41,23 @@ struct EnumNames<ControllerKind> {
       {ControllerKind::kInformed, "informed"}};
 };
 
+/// The OCP solver of an NMPC.
+enum class OcpSolverKind {
+  /// The real-time iteration on the structured QP solver (two QPs a step for the nominal
+  /// model, three for the GP; 40-100 times faster than Ipopt and as reliable on the studies).
+  kRti,
+  kIpopt,  ///< the full NLP solved every step (docs/controller.md)
+};
+
+template <>
+struct EnumNames<OcpSolverKind> {
+  static constexpr std::pair<OcpSolverKind, std::string_view> kValues[] = {
+      {OcpSolverKind::kRti, "rti"}, {OcpSolverKind::kIpopt, "ipopt"}};
+};
+
 /// The settings of one NMPC (a race config's and the kart node's `control` keys).
 struct ControllerSettings {
-  /// The OCP solver: "rti" (the real-time iteration: two QPs a step for the nominal model,
-  /// three for the GP; 40-100 times faster than Ipopt and as reliable on the studies) or
-  /// "ipopt" (the full NLP solved every step; docs/controller.md).
-  std::string solver = "rti";
+  OcpSolverKind solver = OcpSolverKind::kRti;
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
   NmpcSettings nmpc;

@@ -8,9 +8,6 @@
 namespace kart {
 
 void validateGpControllerSettings(const GpControllerSettings& s, const std::string& source) {
-  if (s.mode != "nn" && s.mode != "sod") {
-    throw InputError(source, 0, "mode", "must be nn or sod, not '" + s.mode + "'");
-  }
   requireNonNegative(s.cautious.weight, source, "cautious.weight");
   requireNonNegative(s.speed_margin_m_per_s, source, "speed_margin_m_per_s");
   requireNonNegative(s.cautious.noise_multiple, source, "cautious.noise_multiple");
@@ -19,7 +16,7 @@ void validateGpControllerSettings(const GpControllerSettings& s, const std::stri
     throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
   }
   validateOnlineGpSettings(s.online, source + " (online)");
-  if (s.online.enabled && s.mode != "nn") {
+  if (s.online.enabled && s.mode != GpMode::kNearestNeighbour) {
     throw InputError(source, 0, "online.enabled", "online learning needs mode nn");
   }
 }
@@ -161,7 +158,7 @@ GpIntervalModels::~GpIntervalModels() = default;
 
 const AccelerationModel& GpIntervalModels::intervalModel(int j) const {
   const std::size_t node = static_cast<std::size_t>(j);
-  if (settings_.mode == "sod") {
+  if (settings_.mode == GpMode::kSubsetOfData) {
     return grey_.empty() ? static_cast<const AccelerationModel&>(sod_) : *grey_.front();
   }
   if (!grey_.empty()) return *grey_.at(1 + node);
@@ -175,7 +172,7 @@ void GpIntervalModels::prepare(const OcpTrajectory& guess) {
   }
   sites_.resize(n);
   for (std::size_t j = 0; j < n; ++j) sites_[j] = accelerationInputOf(guess.x[j]);
-  if (settings_.mode == "sod") return;
+  if (settings_.mode == GpMode::kSubsetOfData) return;
   for (std::size_t j = 0; j < n; ++j) {
     dvy_.select(sites_[j], nodes_[j]->dvy);
     dyaw_rate_.select(sites_[j], nodes_[j]->dyaw_rate);

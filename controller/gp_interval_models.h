@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "controller/ocp.h"
 #include "models/causal_targets.h"
 #include "models/gp_model_file.h"
@@ -42,11 +43,23 @@ struct CautiousSettings {
   }
 };
 
+/// Where the LbNMPC's GPs take their points.
+enum class GpMode {
+  kNearestNeighbour,  ///< local GPs per shooting node on their T_NN nearest points (the paper's)
+  kSubsetOfData,      ///< the GP on the whole SoD set at every node
+};
+
+template <>
+struct EnumNames<GpMode> {
+  static constexpr std::pair<GpMode, std::string_view> kValues[] = {
+      {GpMode::kNearestNeighbour, "nn"}, {GpMode::kSubsetOfData, "sod"}};
+};
+
 /// How the LbNMPC uses the GP model file.
 struct GpControllerSettings {
-  std::string mode = "nn";  ///< "nn": local GPs per node; "sod": the SoD GP everywhere
-  int t_nn_dvy = 0;         ///< neighbours of the dvy GP; 0: the model file's (30 by default)
-  int t_nn_dyaw_rate = 0;   ///< same for d yaw_rate/dt; 0: the file's (50 by default)
+  GpMode mode = GpMode::kNearestNeighbour;
+  int t_nn_dvy = 0;        ///< neighbours of the dvy GP; 0: the model file's (30 by default)
+  int t_nn_dyaw_rate = 0;  ///< same for d yaw_rate/dt; 0: the file's (50 by default)
   /// Plans no faster than the fastest vx in the model's data (its SoD inputs): beyond it a
   /// GP only extrapolates, and a faster plan is one the kart cannot drive (docs/gp.md).
   bool speed_within_data = true;

@@ -450,9 +450,9 @@ TableRow tableRow(const Campaign& campaign, const std::string& out_dir, const Ca
                                                                    : "pending";
   row.emplace_back("status", status);
   const std::vector<std::string> metrics = {
-      "laps_completed",       "crashed",         "lap_times_s",  "flying_lap_mean_s",
-      "best_lap_s",           "max_violation_m", "rmse_vy",      "rmse_yaw_rate",
-      "solve_ms_mean",        "solve_ms_p99",    "solve_ms_max", "gp_nn_rmse_dvy",
+      "laps_completed",       "crashed",         "lap_times_s",       "flying_lap_mean_s",
+      "best_lap_s",           "max_violation_m", "rmse_vy",           "rmse_yaw_rate",
+      "solve_ms_mean",        "solve_ms_p99",    "solve_ms_max",      "gp_nn_rmse_dvy",
       "gp_nn_rmse_dyaw_rate", "coverage",        "lap_ratio_nominal", "lap_ratio_informed",
       "wall_time_s",          "reason"};
   std::map<std::string, std::string> m;
@@ -477,8 +477,8 @@ TableRow tableRow(const Campaign& campaign, const std::string& out_dir, const Ca
     if (s.controller == "gp") m["coverage"] = number(s.coverage, 3);
     // A learning run's references: the nominal and the informed NMPC on the same plant.
     const fs::path references = fs::path(runDirectory(out_dir, run)) / "learning" / "references";
-    for (const auto& [kind, key] : {std::pair{"nominal", "lap_ratio_nominal"},
-                                    std::pair{"informed", "lap_ratio_informed"}}) {
+    for (const auto& [kind, key] :
+         {std::pair{"nominal", "lap_ratio_nominal"}, std::pair{"informed", "lap_ratio_informed"}}) {
       if (!fs::exists(references / kind / "summary.json") || s.lap_times_s.empty()) continue;
       const double reference = loadRunSummary((references / kind).string()).flyingLapMean();
       if (reference > 0.0) m[key] = number(s.flyingLapMean() / reference, 3);

@@ -55,7 +55,7 @@ CollectOutcome collectData(const Track& track, const KartParams& params,
   for (int run = 0; laps_left > 0; ++run) {
     RaceConfig race = config.race;
     race.sim.sensors.seed = seed + 7919 * run;  // each run its own noise
-    Command perturbation;  // from standstill: none yet
+    Command perturbation;                       // from standstill: none yet
     std::vector<DataSample> samples;
     SampledSignals measured, true_signals;
     Command in_force;  // the command sent at the previous step: the actuators' target now
@@ -107,10 +107,8 @@ CollectOutcome collectData(const Track& track, const KartParams& params,
     // off): each run is a stretch of its own.
     if (samples.size() >= 2) {
       std::vector<DataSample> truth = samples;
-      applyTargets(smoothTargets(measured, period, config.targets), samples.data(),
-                   samples.size());
-      applyTargets(smoothTargets(true_signals, period, config.targets), truth.data(),
-                   truth.size());
+      applyTargets(smoothTargets(measured, period, config.targets), samples.data(), samples.size());
+      applyTargets(smoothTargets(true_signals, period, config.targets), truth.data(), truth.size());
       outcome.samples.insert(outcome.samples.end(), samples.begin(), samples.end());
       noise_free.insert(noise_free.end(), truth.begin(), truth.end());
     }

@@ -33,11 +33,10 @@ void runCollect(const CollectOptions& options) {
   std::filesystem::create_directories(options.out);
   const experiments::CollectOutcome outcome =
       experiments::collectData(track, params, config, options.laps, options.seed, options.out);
-  std::cout << std::setprecision(3) << "collect: " << track.name() << ", "
-            << outcome.laps_completed << "/" << options.laps << " laps"
+  std::cout << std::setprecision(3) << "collect: " << track.name() << ", " << outcome.laps_completed
+            << "/" << options.laps << " laps"
             << (outcome.restarts > 0 ? " (" + std::to_string(outcome.restarts) + " restarts)" : "")
-            << ", "
-            << outcome.samples.size() << " samples; target RMSE dvy " << outcome.rmse_dvy
+            << ", " << outcome.samples.size() << " samples; target RMSE dvy " << outcome.rmse_dvy
             << " m/s^2, dyaw_rate " << outcome.rmse_dyaw_rate << " rad/s^2 (noise-free pipeline "
             << outcome.rmse_dvy_noise_free << ", " << outcome.rmse_dyaw_rate_noise_free
             << "); max track violation " << outcome.max_track_violation_m << " m\n";

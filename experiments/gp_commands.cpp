@@ -8,6 +8,7 @@
 #include "common/config.h"
 #include "common/csv.h"
 #include "common/input_error.h"
+#include "controller/gp_interval_models.h"
 #include "experiments/commands.h"
 #include "experiments/train.h"
 #include "models/nominal_model.h"
@@ -34,7 +35,8 @@ void runTrain(const TrainOptions& options) {
 }
 
 struct PredictOptions {
-  std::string model, inputs, out, kart, mode = "sod";
+  std::string model, inputs, out, kart;
+  GpMode mode = GpMode::kSubsetOfData;
 };
 
 void runPredict(const PredictOptions& options) {
@@ -47,7 +49,7 @@ void runPredict(const PredictOptions& options) {
   std::unique_ptr<AccelerationModel> model;
   const SodGpModel* sod = nullptr;
   const NearestNeighbourGpModel* nn = nullptr;
-  if (options.mode == "sod") {
+  if (options.mode == GpMode::kSubsetOfData) {
     model = std::make_unique<SodGpModel>(file);
     sod = static_cast<const SodGpModel*>(model.get());
   } else {
@@ -66,7 +68,7 @@ void runPredict(const PredictOptions& options) {
       out << mean(0) << ',' << std(0) << ',' << mean(1) << ',' << std(1) << '\n';
     }
   });
-  std::cout << "gp predict: " << table.rows.size() << " rows (" << options.mode << ") -> "
+  std::cout << "gp predict: " << table.rows.size() << " rows (" << enumName(options.mode) << ") -> "
             << options.out << "\n";
 }
 
@@ -95,8 +97,7 @@ void registerGpCommands(CLI::App& app) {
   predict_command->add_option("--out", predict->out, "output CSV")->required();
   predict_command->add_option("--kart", predict->kart,
                               "kart parameters of a grey-box model's nominal prior");
-  predict_command->add_option("--mode", predict->mode, "sod (whole SoD set) or nn (local GPs)")
-      ->check(CLI::IsMember({"sod", "nn"}));
+  addEnumOption(*predict_command, "--mode", predict->mode, "sod (whole SoD set) or nn (local GPs)");
   predict_command->callback([predict]() { runPredict(*predict); });
 }
 

@@ -50,10 +50,10 @@ void runLearn(const LearnOptions& options) {
             << "; the final model " << outcome.final_model << "\n";
   if (!options.figure) return;
   const std::string out = (std::filesystem::path(options.out) / "rounds").string();
-  experiments::ChildProcess script({figurePython(), learningScript(), "--table", out + ".csv",
-                                    "--out", out + ".png", "--title",
-                                    config.track + ", seed " + std::to_string(config.collect_seed)},
-                                   "");
+  experiments::ChildProcess script(
+      {figurePython(), learningScript(), "--table", out + ".csv", "--out", out + ".png", "--title",
+       config.track + ", seed " + std::to_string(config.collect_seed)},
+      "");
   if (!script.wait().success()) {
     std::cerr << "kart: learn: the figure failed (the table is written)\n";
     throw ExitCode{1};

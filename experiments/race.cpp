@@ -76,9 +76,9 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
   const bool crashed = o.sim_status != "running" || o.safe_stop;
   return {{"track", track.name()},
           {"controller", enumName(config.controller)},
-          {"gp_mode", config.controller == ControllerKind::kGp ? config.gp.mode : ""},
+          {"gp_mode", config.controller == ControllerKind::kGp ? enumName(config.gp.mode) : ""},
           {"gp_prior", o.gp_prior},
-          {"solver", config.solver},
+          {"solver", enumName(config.solver)},
           {"laps_requested", o.laps_requested},
           {"laps_completed", o.lap_times_s.size()},
           {"lap_times_s", o.lap_times_s},
@@ -185,9 +185,6 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
 void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   validateNmpcSettings(config.nmpc, source + " (nmpc)");
   validateOcpSettings(config.ocp, source + " (ocp)");
-  if (config.solver != "ipopt" && config.solver != "rti") {
-    throw InputError(source, 0, "solver", "must be rti or ipopt, not '" + config.solver + "'");
-  }
   validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
   validateRtiSolverSettings(config.rti, source + " (rti)");
   sim::validateSimConfig(config.sim, source + " (sim)");

@@ -19,9 +19,11 @@ struct RaceOptions {
   std::string track;
   ControllerKind controller = ControllerKind::kNominal;  ///< if given: overrides the config's
   CLI::Option* controller_option = nullptr;
-  std::string solver;  ///< empty: the config's
+  OcpSolverKind solver = OcpSolverKind::kRti;  ///< if given: overrides the config's
+  CLI::Option* solver_option = nullptr;
   std::string gp;
-  std::string gp_mode;
+  GpMode gp_mode = GpMode::kNearestNeighbour;  ///< if given: overrides the config's
+  CLI::Option* gp_mode_option = nullptr;
   int laps = 3;
   std::string out;
   std::string config;
@@ -57,8 +59,8 @@ void runRaceCommand(const RaceOptions& options) {
   // The command line overrides the config file.
   if (options.controller_option->count() > 0) config.controller = options.controller;
   if (!options.gp.empty()) config.gp_model = options.gp;
-  if (!options.gp_mode.empty()) config.gp.mode = options.gp_mode;
-  if (!options.solver.empty()) config.solver = options.solver;
+  if (options.gp_mode_option->count() > 0) config.gp.mode = options.gp_mode;
+  if (options.solver_option->count() > 0) config.solver = options.solver;
   if (options.seed >= 0) config.sim.sensors.seed = options.seed;
   if (options.adapt) config.gp.online.enabled = true;
   if (!options.latency.empty()) {
@@ -79,7 +81,7 @@ void runRaceCommand(const RaceOptions& options) {
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
-            << enumName(config.controller) << ", " << config.solver << ", "
+            << enumName(config.controller) << ", " << enumName(config.solver) << ", "
             << outcome.lap_times_s.size() << "/" << options.laps << " laps";
   for (const double lap : outcome.lap_times_s) std::cout << " " << lap << " s";
   std::cout << "; sim " << outcome.sim_status << (outcome.safe_stop ? ", safe stop" : "")
@@ -111,14 +113,12 @@ void registerRaceCommands(CLI::App& app) {
       "prediction model: nominal (physics), gp (the LbNMPC; needs --gp) or informed (physics "
       "given the plant's parameters: --mismatch applied to the model too)");
   command->add_option("--gp", options->gp, "GP model file (kart train --out) of --controller gp");
-  command
-      ->add_option("--gp-mode", options->gp_mode,
-                   "nn: local GPs per shooting node (the paper's); sod: the SoD GP everywhere")
-      ->check(CLI::IsMember({"nn", "sod"}));
-  command
-      ->add_option("--solver", options->solver,
-                   "rti (real-time iteration on the structured QP solver; the default) or ipopt")
-      ->check(CLI::IsMember({"rti", "ipopt"}));
+  options->gp_mode_option =
+      addEnumOption(*command, "--gp-mode", options->gp_mode,
+                    "nn: local GPs per shooting node (the paper's); sod: the SoD GP everywhere");
+  options->solver_option =
+      addEnumOption(*command, "--solver", options->solver,
+                    "rti (real-time iteration on the structured QP solver; the default) or ipopt");
   command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
   command->add_option("--out", options->out, "output directory")->required();
   command->add_option("--config", options->config,

@@ -30,7 +30,7 @@ const std::string kTrack = std::string(KART_SOURCE_DIR) + "/tracks/indoor180.csv
 /// LbNMPC), with `adjust` applied to the race config. The plant is charged the measured
 /// read-to-send time (the feedback phase: latency_*), and the full step (solve_ms: both
 /// phases) is beside it.
-void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool gp = false,
+void solveTimesOverALap(benchmark::State& state, kart::OcpSolverKind solver, bool gp = false,
                         const std::function<void(kart::experiments::RaceConfig&)>& adjust = {}) {
   const kart::Track track = kart::loadTrack(kTrack);
   kart::experiments::RaceConfig config;
@@ -79,12 +79,18 @@ void solveTimesOverALap(benchmark::State& state, const std::string& solver, bool
   state.counters["learn_mean_ms"] = learn_mean;
   state.counters["learn_max_ms"] = learn_max;
 }
-void BM_IpoptSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "ipopt"); }
-void BM_RtiSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti"); }
-void BM_IpoptGpSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "ipopt", true);
+void BM_IpoptSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, kart::OcpSolverKind::kIpopt);
 }
-void BM_RtiGpSolveTimesOverALap(benchmark::State& state) { solveTimesOverALap(state, "rti", true); }
+void BM_RtiSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, kart::OcpSolverKind::kRti);
+}
+void BM_IpoptGpSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, kart::OcpSolverKind::kIpopt, true);
+}
+void BM_RtiGpSolveTimesOverALap(benchmark::State& state) {
+  solveTimesOverALap(state, kart::OcpSolverKind::kRti, true);
+}
 /// The defect tolerance `tolerance` for both models (0: every second QP solved; the
 /// defaults skip some for the nominal model only).
 std::function<void(kart::experiments::RaceConfig&)> defectTolerance(double tolerance) {
@@ -94,34 +100,35 @@ std::function<void(kart::experiments::RaceConfig&)> defectTolerance(double toler
   };
 }
 void BM_RtiEveryQpSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", false, defectTolerance(0.0));
+  solveTimesOverALap(state, kart::OcpSolverKind::kRti, false, defectTolerance(0.0));
 }
 void BM_RtiGpSkippingSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", true,
+  solveTimesOverALap(state, kart::OcpSolverKind::kRti, true,
                      defectTolerance(kart::RtiSolverSettings{}.defect_tolerance));
 }
 /// The paper's plain LbNMPC formulation: no uncertainty penalty.
 void BM_RtiGpPlainSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
-    config.gp.cautious.weight = 0.0;
-  });
+  solveTimesOverALap(
+      state, kart::OcpSolverKind::kRti, true,
+      [](kart::experiments::RaceConfig& config) { config.gp.cautious.weight = 0.0; });
 }
 /// The LbNMPC learning while it drives (gp.online), on the default plant and on a plant whose
 /// tyres lose grip 10 s into the lap (the large mismatch's peaks).
 void BM_RtiGpAdaptiveSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
-    config.gp.online.enabled = true;
-  });
+  solveTimesOverALap(
+      state, kart::OcpSolverKind::kRti, true,
+      [](kart::experiments::RaceConfig& config) { config.gp.online.enabled = true; });
 }
 void BM_RtiGpAdaptiveSwitchSolveTimesOverALap(benchmark::State& state) {
-  solveTimesOverALap(state, "rti", true, [](kart::experiments::RaceConfig& config) {
-    config.gp.online.enabled = true;
-    kart::sim::MismatchPhase worn;
-    worn.from_s = 10.0;
-    worn.mismatch.tyre_front_peak_scale = 0.85;
-    worn.mismatch.tyre_rear_peak_scale = 0.85;
-    config.sim.mismatch_schedule.push_back(worn);
-  });
+  solveTimesOverALap(state, kart::OcpSolverKind::kRti, true,
+                     [](kart::experiments::RaceConfig& config) {
+                       config.gp.online.enabled = true;
+                       kart::sim::MismatchPhase worn;
+                       worn.from_s = 10.0;
+                       worn.mismatch.tyre_front_peak_scale = 0.85;
+                       worn.mismatch.tyre_rear_peak_scale = 0.85;
+                       config.sim.mismatch_schedule.push_back(worn);
+                     });
 }
 BENCHMARK(BM_RtiGpAdaptiveSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiGpAdaptiveSwitchSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);

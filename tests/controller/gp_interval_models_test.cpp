@@ -117,8 +117,8 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
   const GpModelFile model =
       modelTrainedOnNominal(w.nominal, {nominal.solution.primal, w.ocp.coldStart(x0)}, 20);
 
-  for (const std::string mode : {"nn", "sod"}) {
-    SCOPED_TRACE(mode);
+  for (const GpMode mode : {GpMode::kNearestNeighbour, GpMode::kSubsetOfData}) {
+    SCOPED_TRACE(std::string(enumName(mode)));
     GpControllerSettings settings;
     settings.mode = mode;
     GpIntervalModels models(model, settings, w.ocp.intervals());
@@ -130,7 +130,8 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
     // a local GP is only valid near its node's site, so a cold start's first iterates far
     // from it would find optima in the local GPs' extrapolation: the NMPC never does that.)
     models.prepare(nominal.solution.primal);
-    const SolveResult gp = solver.solve(gp_ocp, s0, x0, mode == "nn" ? &nominal.solution : nullptr);
+    const SolveResult gp = solver.solve(
+        gp_ocp, s0, x0, mode == GpMode::kNearestNeighbour ? &nominal.solution : nullptr);
     ASSERT_EQ(gp.status, SolveStatus::kSolved);
 
     // The tolerance follows from the model error. Along the plan the GP is within
@@ -249,8 +250,8 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
     if (j < n) leaving.u[j](kDSteer) = 0.01 * j;
   }
   for (const std::string prior : {"zero", "nominal"}) {
-    for (const std::string mode : {"nn", "sod"}) {
-      SCOPED_TRACE(prior + ", " + mode);
+    for (const GpMode mode : {GpMode::kNearestNeighbour, GpMode::kSubsetOfData}) {
+      SCOPED_TRACE(prior + ", " + std::string(enumName(mode)));
       model.prior = prior;
       GpControllerSettings settings;
       settings.mode = mode;
@@ -361,10 +362,6 @@ TEST(GpIntervalModels, RefusesBadSettingsAndShortGuesses) {
   const OcpTrajectory cold = w.ocp.coldStart(StateVector::Zero());
   const GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
   GpControllerSettings settings;
-  settings.mode = "full";
-  test::expectInputError([&] { GpIntervalModels(model, settings, 33); },
-                         {"GP controller settings", 0, "mode", "nn or sod"});
-  settings = {};
   settings.t_nn_dyaw_rate = -1;
   test::expectInputError([&] { GpIntervalModels(model, settings, 33); },
                          {"GP controller settings", 0, "t_nn_dyaw_rate", ">= 0"});
@@ -398,7 +395,7 @@ TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
   EXPECT_TRUE(test::compareMatrices(y_grey, y_black + y_nominal, 1e-12));
   EXPECT_TRUE(test::compareMatrices(j_grey, j_black + j_nominal, 1e-12));
   GpControllerSettings sod;
-  sod.mode = "sod";
+  sod.mode = GpMode::kSubsetOfData;
   model.prior = "nominal";
   GpIntervalModels grey_sod(model, sod, 33, &w.nominal);
   EXPECT_EQ(grey_sod.intervalModel(0).name(), "nominal+gp-sod");

@@ -43,11 +43,26 @@ struct NodeFaults {
   }
 };
 
+/// What the node does.
+enum class NodeMode {
+  kDrive,   ///< the NMPC drives
+  kRecord,  ///< it only records: the commands heard on the command topic (a driver's) are the data
+            ///< set's
+};
+
+}  // namespace
+
+template <>
+struct EnumNames<NodeMode> {
+  static constexpr std::pair<NodeMode, std::string_view> kValues[] = {
+      {NodeMode::kDrive, "drive"}, {NodeMode::kRecord, "record"}};
+};
+
+namespace {
+
 /// Everything the node needs.
 struct NodeConfig {
-  /// "drive": the NMPC drives. "record": only records (the commands heard on the command
-  /// topic, e.g. a driver's, are the data set's).
-  std::string mode = "drive";
+  NodeMode mode = NodeMode::kDrive;
   std::string track = "tracks/indoor180.csv";  ///< the track driven
   std::string kart;                            ///< kart parameter YAML; "": the built-in parameters
   ControllerKind controller = ControllerKind::kNominal;  ///< nominal or gp
@@ -201,9 +216,6 @@ void record(const NodeConfig& config, RosVehicle& vehicle, SafetySupervisor& sup
 }
 
 int runNode(const NodeConfig& config, const std::string& source) {
-  if (config.mode != "drive" && config.mode != "record") {
-    throw InputError(source, 0, "mode", "must be drive or record, not '" + config.mode + "'");
-  }
   if (config.controller == ControllerKind::kInformed) {
     throw InputError(source, 0, "controller",
                      "must be nominal or gp: the real kart's parameters are not known");
@@ -225,7 +237,7 @@ int runNode(const NodeConfig& config, const std::string& source) {
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
 
   ros::NodeHandle node;
-  const bool driving = config.mode == "drive";
+  const bool driving = config.mode == NodeMode::kDrive;
   RosVehicle vehicle(node, config.topics,
                      driving ? RosVehicle::Role::kDrive : RosVehicle::Role::kListen);
   SafetySupervisor supervisor(config.supervisor, commandLimitsOf(params));
