@@ -48,6 +48,9 @@ void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& so
   }
   if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
   if (s.feedback_qps < 1) throw InputError(source, 0, "feedback_qps", "must be at least 1");
+  if (s.interval_model_feedback_qps < 1) {
+    throw InputError(source, 0, "interval_model_feedback_qps", "must be at least 1");
+  }
   requireNonNegative(s.step_tolerance, source, "step_tolerance");
   requireNonNegative(s.defect_tolerance, source, "defect_tolerance");
   requireNonNegative(s.interval_model_defect_tolerance, source, "interval_model_defect_tolerance");
@@ -130,8 +133,10 @@ struct RtiOcpSolver::Impl {
   /// Whether refinePrepared() may go on from the last solvePrepared(), and from which x0.
   bool refinable = false;
   StateVector refine_x0 = StateVector::Zero();
-  /// SQP iterations a warm solve of `ocp` takes at most.
+  /// SQP iterations a warm solve of `ocp` takes at most, and of them a prepared solve's
+  /// after the measurement.
   int warmCap() const;
+  int feedbackQps() const;
   /// Further SQP iterations after the first QP, up to `cap` QPs in all (their QP
   /// iterations added to `qp_iterations`); returns the QPs solved in all.
   int iterateFurther(const StateVector& x0, bool warm, int cap, int& qp_iterations);
@@ -403,7 +408,7 @@ SolveResult RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVe
   }
   m.prepared_for = nullptr;
   // The feedback is the first QP alone; the further iterations wait for refinePrepared().
-  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.settings.feedback_qps);
+  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.feedbackQps());
   m.refinable = !out.rescued && out.status == SolveStatus::kSolved;
   m.refine_x0 = x0;
   return out;
@@ -414,9 +419,8 @@ int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solutio
   if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return 0;
   m.refinable = false;
   int qp_iterations = 0;
-  const int further = m.iterateFurther(m.refine_x0, true, m.warmCap() - m.settings.feedback_qps + 1,
-                                       qp_iterations) -
-                      1;
+  const int further =
+      m.iterateFurther(m.refine_x0, true, m.warmCap() - m.feedbackQps() + 1, qp_iterations) - 1;
   if (further > 0 && m.result.status == SolveStatus::kSolved) {
     solution.primal = m.result.solution.primal;  // same sizes: no allocation
     solution.has_duals = false;
@@ -427,6 +431,11 @@ int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solutio
 int RtiOcpSolver::Impl::warmCap() const {
   return ocp->intervalModels() != nullptr ? settings.interval_model_iterations
                                           : settings.iterations;
+}
+
+int RtiOcpSolver::Impl::feedbackQps() const {
+  return ocp->intervalModels() != nullptr ? settings.interval_model_feedback_qps
+                                          : settings.feedback_qps;
 }
 
 int RtiOcpSolver::Impl::iterateFurther(const StateVector& x0, bool warm, int cap,

@@ -43,8 +43,14 @@ struct RtiSolverSettings {
   int cold_iterations = 30;
   /// Of a prepared solve's iterations (OcpSolver::solvePrepared), the QPs solved after the
   /// measurement; the rest, up to the warm cap, run after the command is sent
-  /// (refinePrepared) and improve the next step's warm start.
-  int feedback_qps = 1;
+  /// (refinePrepared) and improve the next step's warm start. Two for the nominal model: with
+  /// one, its command the first QP's, the nominal NMPC safe-stops in the first lap under
+  /// the large mismatch, where two (the second skipped where the first leaves no defect)
+  /// race as the one-phase solve does (docs/controller.md, "Two phases").
+  int feedback_qps = 2;
+  /// The same with per-interval models (the local GPs): one, the real-time iteration's
+  /// feedback, races the learned models as the whole solve does.
+  int interval_model_feedback_qps = 1;
   /// Extra iterations stop when the step's largest component is below this.
   double step_tolerance = 1e-6;
   /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting
@@ -80,6 +86,8 @@ struct RtiSolverSettings {
     v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
     v("feedback_qps", feedback_qps,
       "QPs of a prepared solve after the measurement (the rest after the command)");
+    v("interval_model_feedback_qps", interval_model_feedback_qps,
+      "the same with per-interval models (the local GPs)");
     v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
     v("defect_tolerance", defect_tolerance,
       "> 0: skip a warm solve's second QP if its first leaves no defect above this");

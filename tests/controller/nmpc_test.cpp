@@ -244,7 +244,9 @@ TEST(NmpcController, NonFiniteMeasurementNeverReachesTheSolverOrTheCommand) {
 
 TEST(NmpcController, APreparedStepRunsOneQpAndPlansAsTheWholeStepDoes) {
   Fixture f;
-  RtiOcpSolver one_phase_solver, two_phase_solver;
+  RtiSolverSettings one_qp;
+  one_qp.feedback_qps = 1;  // the real-time iteration's feedback: the first QP alone
+  RtiOcpSolver one_phase_solver(one_qp), two_phase_solver(one_qp);
   NmpcSettings settings;
   settings.launch_warm_up = false;
   NmpcController one_phase(settings, f.ocp, one_phase_solver, f.params);

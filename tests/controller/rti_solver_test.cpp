@@ -170,6 +170,7 @@ TEST(RtiOcpSolver, InTwoPhasesItSolvesWhatOnePhaseSolves) {
   x(kEy) += 0.05;  // a measurement off the plan
   RtiSolverSettings every;
   every.defect_tolerance = 0.0;  // both QPs, whatever the defect
+  every.feedback_qps = 1;        // the real-time iteration's feedback
   RtiOcpSolver one_phase(every);
   const SolveResult whole = one_phase.solve(f.ocp, 110.45, x, &warm);
   ASSERT_EQ(whole.iterations, 2);
