@@ -127,7 +127,7 @@ TEST_F(CampaignTest, BadConfigsNameTheFileLineAndKey) {
                          {path, 3, "race.sim.mismatch", "under `mismatch:`"});
   path = write("base:\n  track: " + kTrack + "\n  race: {solver: qp}\n");
   test::expectInputError([&] { loadCampaign(path); },
-                         {path + " (race)", 0, "solver", "rti or ipopt"});
+                         {path, 3, "race.solver", "must be rti or ipopt, not 'qp'"});
   path = write("base:\n  track: /nonexistent/track.csv\n");
   test::expectInputError([&] { loadCampaign(path); },
                          {"/nonexistent/track.csv", 0, "", "cannot open"});
