@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "common/input_error.h"
 #include "controller/rk4.h"
@@ -307,29 +308,35 @@ OcpTrajectory Ocp::shifted(const OcpTrajectory& previous, double distance) const
   return out;
 }
 
-StateVector Ocp::stateAtTime(const OcpTrajectory& trajectory, double t) const {
+namespace {
+
+/// Where time t falls along a trajectory: the node j before it and the weight w in [0, 1]
+/// of node j + 1 (the last node, weight 0, past the end).
+std::pair<int, double> nodeAtTime(const OcpTrajectory& trajectory, double t) {
   const std::vector<StateVector>& x = trajectory.x;
   for (std::size_t j = 0; j + 1 < x.size(); ++j) {
     if (t <= x[j + 1](kTime)) {
       const double span = x[j + 1](kTime) - x[j](kTime);
-      const double w = span > 0.0 ? std::clamp((t - x[j](kTime)) / span, 0.0, 1.0) : 1.0;
-      return (1.0 - w) * x[j] + w * x[j + 1];
+      return {static_cast<int>(j),
+              span > 0.0 ? std::clamp((t - x[j](kTime)) / span, 0.0, 1.0) : 1.0};
     }
   }
-  return x.back();
+  return {static_cast<int>(x.size()) - 1, 0.0};
+}
+
+}  // namespace
+
+StateVector Ocp::stateAtTime(const OcpTrajectory& trajectory, double t) const {
+  const auto [j, w] = nodeAtTime(trajectory, t);
+  const auto node = static_cast<std::size_t>(j);
+  if (w == 0.0) return trajectory.x[node];
+  return (1.0 - w) * trajectory.x[node] + w * trajectory.x[node + 1];
 }
 
 double Ocp::distanceAtTime(const OcpTrajectory& trajectory, double t) const {
-  const std::vector<StateVector>& x = trajectory.x;
-  for (std::size_t j = 0; j + 1 < x.size(); ++j) {
-    if (t <= x[j + 1](kTime)) {
-      const double span = x[j + 1](kTime) - x[j](kTime);
-      const double w = span > 0.0 ? std::clamp((t - x[j](kTime)) / span, 0.0, 1.0) : 1.0;
-      const auto node = static_cast<int>(j);
-      return (1.0 - w) * nodeOffset(node) + w * nodeOffset(node + 1);
-    }
-  }
-  return nodeOffset(static_cast<int>(x.size()) - 1);
+  const auto [j, w] = nodeAtTime(trajectory, t);
+  if (w == 0.0) return nodeOffset(j);
+  return (1.0 - w) * nodeOffset(j) + w * nodeOffset(j + 1);
 }
 
 }  // namespace kart

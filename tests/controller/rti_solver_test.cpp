@@ -127,17 +127,28 @@ TEST(RtiOcpSolver, ClosedLoopQpsMatchIpoptWithTheSameActiveSet) {
   EXPECT_GT(active_total, 10) << "the sampled QPs should have active constraints";
 }
 
+/// A warm step at s = 110.45 m: the plan solved at 110 m from 9 m/s, shifted on by 0.45 m,
+/// and a measurement 5 cm off it.
+struct StepOffThePlan {
+  explicit StepOffThePlan(const test::OcpFixture& f) {
+    RtiOcpSolver start;
+    const SolveResult first = start.solve(f.ocp, 110.0, stateAt(9.0), nullptr);
+    EXPECT_EQ(first.status, SolveStatus::kSolved);
+    warm = shiftedSolution(f.ocp, first.solution, 0.45);
+    x = stateAt(9.0);
+    x(kEy) += 0.05;
+  }
+  OcpSolution warm;
+  StateVector x;
+};
+
 // A warm solve's second QP is skipped when the first QP's solution has no shooting defect
 // above defect_tolerance: then the solve is the one-QP RTI's, to the bit.
 TEST(RtiOcpSolver, ASecondQpIsSkippedOnlyWhenTheFirstLeavesNoDefect) {
   const test::OcpFixture f;
-  const StateVector x0 = stateAt(9.0);
-  RtiOcpSolver start;
-  const SolveResult first = start.solve(f.ocp, 110.0, x0, nullptr);
-  ASSERT_EQ(first.status, SolveStatus::kSolved);
-  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
-  StateVector x = x0;
-  x(kEy) += 0.05;  // a measurement off the plan
+  const StepOffThePlan step(f);
+  const OcpSolution& warm = step.warm;
+  const StateVector& x = step.x;
   const auto solveWith = [&](double defect_tolerance, int iterations) {
     RtiSolverSettings settings;
     settings.defect_tolerance = defect_tolerance;
@@ -161,13 +172,9 @@ TEST(RtiOcpSolver, ASecondQpIsSkippedOnlyWhenTheFirstLeavesNoDefect) {
 
 TEST(RtiOcpSolver, InTwoPhasesItSolvesWhatOnePhaseSolves) {
   const test::OcpFixture f;
-  const StateVector x0 = stateAt(9.0);
-  RtiOcpSolver start;
-  const SolveResult first = start.solve(f.ocp, 110.0, x0, nullptr);
-  ASSERT_EQ(first.status, SolveStatus::kSolved);
-  const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
-  StateVector x = x0;
-  x(kEy) += 0.05;  // a measurement off the plan
+  const StepOffThePlan step(f);
+  const OcpSolution& warm = step.warm;
+  const StateVector& x = step.x;
   RtiSolverSettings every;
   every.defect_tolerance = 0.0;  // both QPs, whatever the defect
   every.feedback_qps = 1;        // the real-time iteration's feedback
