@@ -129,38 +129,45 @@ NmpcStep NmpcController::step(const Observation& observation) {
   // The prepared solve if the kart is where it was prepared for: the horizon then starts
   // at the prepared arc length (within the tolerance of the measured one).
   const bool use_prepared =
-      prepared_ && std::abs(s - prepared_s_) <= settings_.prepared_distance_tolerance_m;
+      have_prepared_ && std::abs(s - prepared_s_) <= settings_.prepared_distance_tolerance_m;
   const double solve_s = use_prepared ? prepared_s_ : s;
   const double solve_s0 = use_prepared ? track.centreLine().wrap(prepared_s_) : out.frenet.s;
-  std::optional<OcpSolution> shifted;  // the warm start unless prepare() made it
+  // The warm start: prepare()'s (the solver's preparation holds its address), else the last
+  // plan moved on, else none.
+  const OcpSolution* warm = nullptr;
   if (use_prepared) {
     ++prepared_steps_;
+    warm = &prepared_;
   } else if (previous_) {
-    shifted = shiftedSolution(ocp_, *previous_, s - *previous_solve_s_);
+    shiftSolution(ocp_, *previous_, s - *previous_solve_s_, shifted_);
+    warm = &shifted_;
   } else if (launching) {
     // The warm-up's first solve iterates from the cold start as every step does from its
     // warm start: no tick pays for a converged cold solve.
-    shifted.emplace();
-    shifted->primal = ocp_.coldStart(x0);
+    shifted_.primal = ocp_.coldStart(x0);
+    shifted_.has_duals = false;
+    warm = &shifted_;
   }
-  // The solver's preparation holds the prepared warm start's address: it is used in place.
-  const OcpSolution* warm = use_prepared ? &*prepared_ : (shifted ? &*shifted : nullptr);
   // Prepares `ocp` around the warm start (or a cold one) and solves it, adding the time and
-  // iterations to the step's.
-  auto solve = [&](Ocp& ocp, OcpSolver& solver) {
+  // iterations to the step's. The result is the solver's own (a prepared solve's, valid
+  // until the solver's next call) or `storage`.
+  auto solve = [&](Ocp& ocp, OcpSolver& solver, SolveResult& storage) -> const SolveResult& {
     const auto begin = std::chrono::steady_clock::now();
     const bool prepared = use_prepared && &ocp == &ocp_;  // prepare() did the OCP's part
     if (!prepared) ocp.prepare(warm ? warm->primal : ocp.coldStart(x0));
     const double prepare_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-    SolveResult result = prepared && prepared_by_solver_
-                             ? solver.solvePrepared(ocp, solve_s0, x0, *warm)
-                             : solver.solve(ocp, solve_s0, x0, warm);
-    out.iterations += result.iterations;
-    out.solve_seconds += prepare_seconds + result.solve_seconds;
-    out.feedback_seconds += result.feedback_seconds;
-    out.rescued = out.rescued || result.rescued;
-    return result;
+    const SolveResult* result = &storage;
+    if (prepared && prepared_by_solver_) {
+      result = &solver.solvePrepared(ocp, solve_s0, x0, *warm);
+    } else {
+      storage = solver.solve(ocp, solve_s0, x0, warm);
+    }
+    out.iterations += result->iterations;
+    out.solve_seconds += prepare_seconds + result->solve_seconds;
+    out.feedback_seconds += result->feedback_seconds;
+    out.rescued = out.rescued || result->rescued;
+    return *result;
   };
   const auto usable = [&](const Ocp& ocp, const SolveResult& result) {
     const bool converged_enough =
@@ -171,14 +178,14 @@ NmpcStep NmpcController::step(const Observation& observation) {
     return converged_enough && static_cast<int>(plan.x.size()) == ocp.intervals() + 1 &&
            static_cast<int>(plan.u.size()) == ocp.intervals();
   };
-  SolveResult result = solve(ocp_, solver_);
-  out.solve_status = result.status;  // the primary's, also when the backup plans
+  const SolveResult* result = &solve(ocp_, solver_, primary_result_);
+  out.solve_status = result->status;  // the primary's, also when the backup plans
   // Its further iterations, if the solver left them for after the command (refinePrepared).
   refine_s0_ = solve_s0;
-  refine_pending_ = use_prepared && prepared_by_solver_ && usable(ocp_, result);
+  refine_pending_ = use_prepared && prepared_by_solver_ && usable(ocp_, *result);
   if (launching) {  // the warm-up: the next solve starts from this plan, the launch rule drives
-    if (usable(ocp_, result)) {
-      previous_ = std::move(result.solution);
+    if (usable(ocp_, *result)) {
+      previous_ = result->solution;
       previous_solve_s_ = solve_s;
     } else {
       previous_.reset();  // start again from the cold start
@@ -194,33 +201,33 @@ NmpcStep NmpcController::step(const Observation& observation) {
     }
     return largest;
   };
-  if (!usable(ocp_, result)) {
+  if (!usable(ocp_, *result)) {
     if (backup_ocp_ == nullptr) return fail();
-    result = solve(*backup_ocp_, *backup_solver_);
-    if (!usable(*backup_ocp_, result)) return fail();
+    result = &solve(*backup_ocp_, *backup_solver_, backup_result_);
+    if (!usable(*backup_ocp_, *result)) return fail();
     ++failures_;  // the primary's
     ++backups_;
     planner = backup_ocp_;
     source = CommandSource::kBackup;
     refine_pending_ = false;
   } else if (backup_ocp_ != nullptr &&
-             largest_slack(result) > ocp_.settings().bounds.track_margin_m) {
+             largest_slack(*result) > ocp_.settings().bounds.track_margin_m) {
     // The plan leaves the track (its slack takes the kart past the edge): if the backup's
     // model finds one that leaves it less, that one is driven.
-    SolveResult backup = solve(*backup_ocp_, *backup_solver_);
-    if (usable(*backup_ocp_, backup) && largest_slack(backup) < largest_slack(result)) {
-      result = std::move(backup);
+    const SolveResult& backup = solve(*backup_ocp_, *backup_solver_, backup_result_);
+    if (usable(*backup_ocp_, backup) && largest_slack(backup) < largest_slack(*result)) {
+      result = &backup;
       refine_pending_ = false;
       ++backups_;
       planner = backup_ocp_;
       source = CommandSource::kBackup;
     }
   }
-  const OcpTrajectory& plan = result.solution.primal;
+  const OcpTrajectory& plan = result->solution.primal;
   consecutive_failures_ = 0;
-  last_good_ = result.solution;
+  last_good_ = result->solution;
   last_good_time_ = observation.time;
-  previous_ = result.solution;
+  previous_ = result->solution;
   previous_solve_s_ = solve_s;
   for (const InputVector& u : last_good_->primal.u) {
     out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
@@ -248,7 +255,7 @@ NmpcPreparation NmpcController::prepare() {
         learner_->step(pending_sample_->observation, pending_sample_->in_force, begin);
   }
   pending_sample_.reset();
-  prepared_.reset();
+  have_prepared_ = false;
   prepared_by_solver_ = false;
   if (safe_stop_ || !previous_ || !previous_solve_s_ || !last_s_) {
     out.seconds = since_begin();
@@ -259,10 +266,11 @@ NmpcPreparation NmpcController::prepare() {
   const double ahead = *last_s_ - *previous_solve_s_ +
                        ocp_.distanceAtTime(previous_->primal, settings_.control_period_s);
   prepared_s_ = *previous_solve_s_ + ahead;
-  prepared_ = shiftedSolution(ocp_, *previous_, ahead);
-  ocp_.prepare(prepared_->primal);
+  shiftSolution(ocp_, *previous_, ahead, prepared_);
+  have_prepared_ = true;
+  ocp_.prepare(prepared_.primal);
   prepared_by_solver_ =
-      solver_.prepareSolve(ocp_, ocp_.track().centreLine().wrap(prepared_s_), *prepared_);
+      solver_.prepareSolve(ocp_, ocp_.track().centreLine().wrap(prepared_s_), prepared_);
   out.prepared = true;
   out.seconds = since_begin();
   return out;

@@ -178,8 +178,12 @@ class NmpcController {
   std::optional<OcpSolution> previous_;
   /// The warm start prepare() made and the solver prepared, for the unwrapped arc length
   /// prepared_s_ (the solver's preparation is valid only while this is unchanged).
-  std::optional<OcpSolution> prepared_;
+  OcpSolution prepared_;
+  bool have_prepared_ = false;  ///< prepared_ holds the next step's warm start
   double prepared_s_ = 0.0;
+  OcpSolution shifted_;  ///< the warm start of a step prepare() did not prepare
+  /// The results of the solves of a step that the solver does not hold itself.
+  SolveResult primary_result_, backup_result_;
   bool prepared_by_solver_ = false;  ///< the solver has a preparation phase and it ran
   long prepared_steps_ = 0;
   /// The last step solved a prepared problem whose further iterations the solver left for

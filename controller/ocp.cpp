@@ -294,7 +294,14 @@ OcpTrajectory Ocp::coldStart(const StateVector& x0) const {
 }
 
 OcpTrajectory Ocp::shifted(const OcpTrajectory& previous, double distance) const {
-  OcpTrajectory out{shiftedPerNode(previous.x, distance), shiftedPerNode(previous.u, distance)};
+  OcpTrajectory out;
+  shift(previous, distance, out);
+  return out;
+}
+
+void Ocp::shift(const OcpTrajectory& previous, double distance, OcpTrajectory& out) const {
+  shiftPerNode(previous.x, distance, out.x);
+  shiftPerNode(previous.u, distance, out.u);
   // Past the old horizon the held state still travels: extend its time at its speed.
   const double end = horizon();
   for (int j = 0; j <= intervals(); ++j) {
@@ -305,7 +312,6 @@ OcpTrajectory Ocp::shifted(const OcpTrajectory& previous, double distance) const
   }
   const double t0 = out.x[0](kTime);
   for (StateVector& x : out.x) x(kTime) -= t0;
-  return out;
 }
 
 namespace {

@@ -285,9 +285,14 @@ class Ocp {
   /// The previous trajectory moved on by `distance` [m]: every node interpolated (linearly
   /// in s) at its new place, held past the old horizon's end, the time re-based to 0.
   OcpTrajectory shifted(const OcpTrajectory& previous, double distance) const;
+  /// The same into `out` (not `previous`), which allocates nothing once it has the sizes.
+  void shift(const OcpTrajectory& previous, double distance, OcpTrajectory& out) const;
   /// A per-node vector (e.g. duals) shifted the same way; `values` has one entry per node.
   template <class T>
   std::vector<T> shiftedPerNode(const std::vector<T>& values, double distance) const;
+  /// The same into `out` (not `values`).
+  template <class T>
+  void shiftPerNode(const std::vector<T>& values, double distance, std::vector<T>& out) const;
 
   /// The state of a trajectory at time t [s] along it (linear between nodes, the last node
   /// past the end).
@@ -315,7 +320,14 @@ class Ocp {
 
 template <class T>
 std::vector<T> Ocp::shiftedPerNode(const std::vector<T>& values, double distance) const {
-  std::vector<T> out(values.size());
+  std::vector<T> out;
+  shiftPerNode(values, distance, out);
+  return out;
+}
+
+template <class T>
+void Ocp::shiftPerNode(const std::vector<T>& values, double distance, std::vector<T>& out) const {
+  out.resize(values.size());
   const int last = static_cast<int>(values.size()) - 1;
   int k = 0;
   for (int j = 0; j <= last; ++j) {
@@ -328,7 +340,6 @@ std::vector<T> Ocp::shiftedPerNode(const std::vector<T>& values, double distance
     const double w = std::clamp((target - offsets_[k]) / (offsets_[k + 1] - offsets_[k]), 0.0, 1.0);
     out[j] = (1.0 - w) * values[k] + w * values[k + 1];
   }
-  return out;
 }
 
 }  // namespace kart

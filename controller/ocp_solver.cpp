@@ -20,18 +20,22 @@ std::string_view toString(SolveStatus status) {
 
 OcpSolution shiftedSolution(const Ocp& ocp, const OcpSolution& previous, double distance) {
   OcpSolution out;
-  out.primal = ocp.shifted(previous.primal, distance);
+  shiftSolution(ocp, previous, distance, out);
+  return out;
+}
+
+void shiftSolution(const Ocp& ocp, const OcpSolution& previous, double distance, OcpSolution& out) {
+  ocp.shift(previous.primal, distance, out.primal);
   out.has_duals = previous.has_duals;
   if (previous.has_duals) {
     const OcpDuals& d = previous.duals;
-    out.duals.continuity = ocp.shiftedPerNode(d.continuity, distance);
-    out.duals.track = ocp.shiftedPerNode(d.track, distance);
-    out.duals.state_lower = ocp.shiftedPerNode(d.state_lower, distance);
-    out.duals.state_upper = ocp.shiftedPerNode(d.state_upper, distance);
-    out.duals.input_lower = ocp.shiftedPerNode(d.input_lower, distance);
-    out.duals.input_upper = ocp.shiftedPerNode(d.input_upper, distance);
+    ocp.shiftPerNode(d.continuity, distance, out.duals.continuity);
+    ocp.shiftPerNode(d.track, distance, out.duals.track);
+    ocp.shiftPerNode(d.state_lower, distance, out.duals.state_lower);
+    ocp.shiftPerNode(d.state_upper, distance, out.duals.state_upper);
+    ocp.shiftPerNode(d.input_lower, distance, out.duals.input_lower);
+    ocp.shiftPerNode(d.input_upper, distance, out.duals.input_upper);
   }
-  return out;
 }
 
 }  // namespace kart

@@ -82,9 +82,11 @@ class OcpSolver {
   /// solve(ocp, s0, x0, &warm_start) with the same arguments would give it, its
   /// solve_seconds the feedback phase's alone (the preparation is its caller's to count).
   /// A one-phase solver solves it whole.
-  virtual SolveResult solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
-                                    const OcpSolution& warm_start) {
-    return solve(ocp, s0, x0, &warm_start);
+  /// The result is the solver's, valid until its next call.
+  virtual const SolveResult& solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                                           const OcpSolution& warm_start) {
+    whole_ = solve(ocp, s0, x0, &warm_start);
+    return whole_;
   }
   /// After the command of solvePrepared()'s plan is out: the solver's further iterations on
   /// the same problem (same ocp and s0), their plan into `solution` (the next warm start)
@@ -94,9 +96,14 @@ class OcpSolver {
     static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(solution);
     return 0;
   }
+
+ private:
+  SolveResult whole_;  ///< the default solvePrepared()'s result
 };
 
 /// A solution moved on by `distance` [m] (primal and duals), for the next warm start.
 OcpSolution shiftedSolution(const Ocp& ocp, const OcpSolution& previous, double distance);
+/// The same into `out` (not `previous`), which allocates nothing once it has the sizes.
+void shiftSolution(const Ocp& ocp, const OcpSolution& previous, double distance, OcpSolution& out);
 
 }  // namespace kart

@@ -128,6 +128,7 @@ struct RtiOcpSolver::Impl {
   double point_cost = std::numeric_limits<double>::quiet_NaN();
   double merit_penalty = 1.0;
   SolveResult result;
+  SolveResult rescued;  ///< a rescue's result, or a whole solve's that solvePrepared() made
   /// The warm start prepareSolve() linearised around (null: none, or prepared since).
   const OcpSolution* prepared_for = nullptr;
   /// Whether refinePrepared() may go on from the last solvePrepared(), and from which x0.
@@ -399,16 +400,17 @@ bool RtiOcpSolver::prepareSolve(const Ocp& ocp, double s0, const OcpSolution& wa
   return true;
 }
 
-SolveResult RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
-                                        const OcpSolution& warm_start) {
+const SolveResult& RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                                               const OcpSolution& warm_start) {
   Impl& m = *impl_;
   m.refinable = false;
   if (m.prepared_for != &warm_start || m.ocp != &ocp || m.s0 != s0) {
-    return solve(ocp, s0, x0, &warm_start);
+    m.rescued = solve(ocp, s0, x0, &warm_start);
+    return m.rescued;
   }
   m.prepared_for = nullptr;
-  // The feedback is the first QP alone; the further iterations wait for refinePrepared().
-  SolveResult out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.feedbackQps());
+  // The feedback is its first QPs; the further iterations wait for refinePrepared().
+  const SolveResult& out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.feedbackQps());
   m.refinable = !out.rescued && out.status == SolveStatus::kSolved;
   m.refine_x0 = x0;
   return out;
@@ -469,9 +471,9 @@ int RtiOcpSolver::Impl::iterateFurther(const StateVector& x0, bool warm, int cap
   return iterations;
 }
 
-SolveResult RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateVector& x0,
-                                  const OcpSolution* warm_start,
-                                  std::chrono::steady_clock::time_point begin, int cap) {
+const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateVector& x0,
+                                         const OcpSolution* warm_start,
+                                         std::chrono::steady_clock::time_point begin, int cap) {
   Impl& m = *impl_;
   const bool warm = warm_start != nullptr;
   m.merit_penalty = 1.0;
@@ -486,14 +488,14 @@ SolveResult RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateVector& 
   const bool failed =
       m.result.status != SolveStatus::kSolved && m.result.status != SolveStatus::kIterationLimit;
   if (failed && m.settings.rescue && m.rescue) {
-    SolveResult rescued = m.rescue->solve(ocp, s0, x0, warm_start);
-    rescued.iterations += iterations;
-    rescued.rescued = true;
-    rescued.solve_seconds = secondsSince(begin);
-    rescued.feedback_seconds = secondsSince(measured);
-    return rescued;
+    m.rescued = m.rescue->solve(ocp, s0, x0, warm_start);
+    m.rescued.iterations += iterations;
+    m.rescued.rescued = true;
+    m.rescued.solve_seconds = secondsSince(begin);
+    m.rescued.feedback_seconds = secondsSince(measured);
+    return m.rescued;
   }
-  SolveResult out = m.result;
+  SolveResult& out = m.result;  // in place: the next QP overwrites it
   out.cost = ocp.cost(s0, out.solution.primal);
   out.iterations = iterations;
   out.qp_iterations = qp_iterations;

@@ -124,8 +124,8 @@ class RtiOcpSolver final : public OcpSolver {
   /// The feedback of the solve prepareSolve() prepared: its first QP (a whole solve() if
   /// it prepared another problem or failed). The further SQP iterations wait for
   /// refinePrepared().
-  SolveResult solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
-                            const OcpSolution& warm_start) override;
+  const SolveResult& solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+                                   const OcpSolution& warm_start) override;
   /// The further SQP iterations (up to the warm cap) of the last solvePrepared().
   int refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) override;
   /// Sizes the workspace and the QP for `ocp`'s interval count (solve() would, the first
@@ -147,9 +147,9 @@ class RtiOcpSolver final : public OcpSolver {
  private:
   /// The feedback and the further iterations, `cap` QPs in all (0: the settings' cap), of
   /// a prepared solve begun at `begin`.
-  SolveResult iterate(const Ocp& ocp, double s0, const StateVector& x0,
-                      const OcpSolution* warm_start, std::chrono::steady_clock::time_point begin,
-                      int cap);
+  const SolveResult& iterate(const Ocp& ocp, double s0, const StateVector& x0,
+                             const OcpSolution* warm_start,
+                             std::chrono::steady_clock::time_point begin, int cap);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

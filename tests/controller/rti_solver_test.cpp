@@ -12,6 +12,7 @@
 
 #include "common/input_error.h"
 #include "controller/gp_interval_models.h"
+#include "controller/nmpc.h"
 #include "models/gp_model_file.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/controller/ipopt_qp_reference.h"
@@ -290,6 +291,43 @@ TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
   EXPECT_EQ(g.nodes.factorisations(), 2 * ocp.intervals());  // every set new
+}
+
+/// Allocations of the NMPC's two phases (NmpcController::step, then prepare) over a run
+/// down the fixture's bottom straight at 8 m/s, each measurement where the last plan said,
+/// after `warm_up` steps that size everything.
+long twoPhaseLoopAllocations(Ocp& ocp, const KartParams& params, int steps, int warm_up) {
+  RtiOcpSolver rti;
+  rti.reserve(ocp);
+  NmpcSettings settings;
+  settings.launch_warm_up = false;
+  NmpcController nmpc(settings, ocp, rti, params);
+  Observation o;
+  o.x = 5.0;
+  o.y = -12.0;
+  o.vx = 8.0;
+  long allocations = 0;
+  for (int k = 0; k < warm_up + steps; ++k) {
+    const long before = test::heapAllocations();
+    const NmpcStep step = nmpc.step(o);
+    const NmpcPreparation preparation = nmpc.prepare();
+    if (k >= warm_up) allocations += test::heapAllocations() - before;
+    EXPECT_EQ(step.source, CommandSource::kSolver) << k;
+    EXPECT_TRUE(preparation.prepared) << k;
+    o.x += ocp.distanceAtTime(*step.plan, settings.control_period_s);
+    o.vx = step.plan->x[0](kVx);
+    o.time += settings.control_period_s;
+  }
+  EXPECT_EQ(nmpc.preparedSteps(), warm_up + steps - 1);
+  return allocations;
+}
+
+TEST(RtiOcpSolver, TheNmpcsTwoPhasesAllocateNothingNominalOrGp) {
+  if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
+  test::OcpFixture f;
+  EXPECT_EQ(twoPhaseLoopAllocations(f.ocp, f.params, 40, 3), 0);
+  GpOcpFixture g;
+  EXPECT_EQ(twoPhaseLoopAllocations(g.ocp, g.f.params, 40, 3), 0);
 }
 
 TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
