@@ -31,16 +31,16 @@ namespace kart::experiments {
 /// One round's figures (a row of the rounds table).
 struct RoundResult {
   int round = 0;
-  std::string driver;       ///< who collected: "nominal" (round 0) or "gp"
-  int data_laps = 0;        ///< laps this round collected
-  int collected_laps = 0;   ///< of those, completed (a collection can end early)
-  double collect_violation_m = 0.0;  ///< the collection's largest track violation
-  int samples = 0;          ///< training samples, all rounds so far
+  std::string driver;                  ///< who collected: "nominal" (round 0) or "gp"
+  int data_laps = 0;                   ///< laps this round collected
+  int collected_laps = 0;              ///< of those, completed (a collection can end early)
+  double collect_violation_m = 0.0;    ///< the collection's largest track violation
+  int samples = 0;                     ///< training samples, all rounds so far
   int sod_dvy = 0, sod_dyaw_rate = 0;  ///< the model's SoD sizes
   double nn_rmse_dvy = 0.0, nn_rmse_dyaw_rate = 0.0;  ///< validation RMSE of the local GPs
-  int laps_completed = 0, laps_requested = 0;  ///< of its race
+  int laps_completed = 0, laps_requested = 0;         ///< of its race
   std::vector<double> lap_times_s;
-  double flying_lap_s = 0.0;         ///< mean of the race's laps but the first (0: none)
+  double flying_lap_s = 0.0;  ///< mean of the race's laps but the first (0: none)
   double max_violation_m = 0.0;
   bool safe_stop = false;
   int solver_failures = 0;
