@@ -34,8 +34,9 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
     : line_(shiftedLine(track, optimal, settings.line_offset_m)),
       nominal_(believedParams(params, settings.model_grip_scale)),
       sod_(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
-      grey_sod_(gp && gp->prior == "nominal" ? std::make_unique<GreyBoxModel>(nominal_, *sod_)
-                                             : nullptr),
+      grey_sod_(gp && gp->prior == GpPrior::kNominal
+                    ? std::make_unique<GreyBoxModel>(nominal_, *sod_)
+                    : nullptr),
       interval_models_(gp ? std::make_unique<GpIntervalModels>(
                                 *gp, settings.gp, Ocp::intervalCount(settings.ocp), &nominal_)
                           : nullptr),

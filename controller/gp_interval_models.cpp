@@ -126,12 +126,12 @@ NearestNeighbourGp localGpOf(const GpOutputModel& output, int t_nn_setting,
 GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
                                    int intervals, const AccelerationModel* prior)
     : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
-      prior_(model.prior == "nominal" ? prior : nullptr),
+      prior_(model.prior == GpPrior::kNominal ? prior : nullptr),
       sod_(model),
       dvy_(localGpOf(model.dvy, settings.t_nn_dvy, settings.online)),
       dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)) {
   if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
-  if (model.prior == "nominal" && prior == nullptr) {
+  if (model.prior == GpPrior::kNominal && prior == nullptr) {
     throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
   }
   nodes_.reserve(static_cast<std::size_t>(intervals));

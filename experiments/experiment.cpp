@@ -55,9 +55,6 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
       throw InputError(source, 0, "race.gp_model",
                        "must be empty when collect_laps > 0: the race uses the model trained here");
     }
-    if (config.train.prior != "zero" && config.train.prior != "nominal") {
-      throw InputError(source, 0, "train.prior", "must be zero or nominal");
-    }
     const LearningSettings& l = config.learning;
     requireNonNegative(l.rounds, source, "learning.rounds");
     if (l.round_laps < 1) throw InputError(source, 0, "learning.round_laps", "must be at least 1");

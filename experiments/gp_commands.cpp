@@ -63,7 +63,7 @@ void runPredict(const PredictOptions& options) {
       AccelerationInput x;
       for (int i = 0; i < 6; ++i) x(i) = columns[i][r];
       AccelerationOutput mean = model->evaluate(x);
-      if (file.prior == "nominal") mean += nominal.evaluate(x);
+      if (file.prior == GpPrior::kNominal) mean += nominal.evaluate(x);
       const AccelerationOutput std = sod ? sod->standardDeviation(x) : nn->standardDeviation(x);
       out << mean(0) << ',' << std(0) << ',' << mean(1) << ',' << std(1) << '\n';
     }

@@ -247,7 +247,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   sim::SimVehicle vehicle(params, config.sim, {{start.x, start.y, start.heading}, 0.0}, &track);
 
   RaceOutcome outcome;
-  if (gp) outcome.gp_prior = gp->prior;
+  if (gp) outcome.gp_prior = std::string(enumName(gp->prior));
   outcome.laps_requested = laps;
   std::vector<std::string> horizon_rows;
   const double period = config.nmpc.control_period_s;

@@ -119,14 +119,10 @@ TrainReport trainGpModel(const GpData& given, const GpData& validation, const Ka
     throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
   }
   requireNonNegative(config.sod_threshold, "train config", "sod_threshold");
-  if (config.prior != kGpPriors[0] && config.prior != kGpPriors[1]) {
-    throw InputError("train config", 0, "prior",
-                     "must be zero or nominal, not '" + config.prior + "'");
-  }
   const auto begin = std::chrono::steady_clock::now();
   const GpData train = config.mirror ? mirroredGpData(given) : given;
   const NominalModel nominal(params);
-  const bool grey = config.prior == "nominal";
+  const bool grey = config.prior == GpPrior::kNominal;
   // The targets: the accelerations, or what the nominal model gets wrong of them.
   Eigen::VectorXd dvy = train.dvy, dyaw_rate = train.dyaw_rate;
   if (grey) {
@@ -188,7 +184,7 @@ nlohmann::json trainReportJson(const TrainReport& r) {
       {"t_nn", {{"dvy", r.model.dvy.t_nn}, {"dyaw_rate", r.model.dyaw_rate.t_nn}}},
       {"hyperparameters",
        {{"dvy", trainingJson(r.dvy_training)}, {"dyaw_rate", trainingJson(r.dyaw_rate_training)}}},
-      {"prior", r.model.prior},
+      {"prior", enumName(r.model.prior)},
       {"train_samples", r.train_samples},
       {"validation_samples", r.validation_samples},
       {"train_seconds", r.train_seconds}};
@@ -215,7 +211,7 @@ std::string trainReportMarkdown(const TrainReport& r) {
   };
   md << "| nominal | " << r.nominal.dvy << " | " << r.nominal.dyaw_rate << " | " << paper(0)
      << " |\n";
-  const std::string gp = r.model.prior == "nominal" ? "nominal + GP" : "GP";
+  const std::string gp = r.model.prior == GpPrior::kNominal ? "nominal + GP" : "GP";
   md << "| " << gp << ", SoD (" << r.model.dvy.sod_inputs.rows() << " / "
      << r.model.dyaw_rate.sod_inputs.rows() << " points) | " << r.sod.dvy << " | "
      << r.sod.dyaw_rate << " | " << paper(1) << " |\n";

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "common/atomic_file.h"
@@ -173,11 +174,10 @@ GpModelFile loadGpModel(const std::string& path) {
   model.dyaw_rate = readOutput(r, r.member(outputs, "dyaw_rate", "outputs"), "outputs.dyaw_rate");
   if (document.contains("prior")) {
     const nlohmann::json& prior = document.at("prior");
-    if (!prior.is_string() ||
-        (prior.get<std::string>() != kGpPriors[0] && prior.get<std::string>() != kGpPriors[1])) {
-      r.fail("prior", "must be \"zero\" or \"nominal\"");
-    }
-    model.prior = prior.get<std::string>();
+    const std::optional<GpPrior> parsed =
+        prior.is_string() ? parseEnum<GpPrior>(prior.get<std::string>()) : std::nullopt;
+    if (!parsed) r.fail("prior", "must be \"zero\" or \"nominal\"");
+    model.prior = *parsed;
   }
   for (const auto& [key, value] : document.items()) {
     if (key != "format" && key != "inputs" && key != "outputs" && key != "prior") {
@@ -190,7 +190,7 @@ GpModelFile loadGpModel(const std::string& path) {
 nlohmann::json gpModelJson(const GpModelFile& model) {
   nlohmann::json document = model.extra.is_object() ? model.extra : nlohmann::json::object();
   document["format"] = "kart-gp/1";
-  document["prior"] = model.prior;
+  document["prior"] = std::string(enumName(model.prior));
   document["inputs"] = std::vector<std::string>(std::begin(kGpInputNames), std::end(kGpInputNames));
   document["outputs"] = {{"dvy", outputJson(model.dvy)},
                          {"dyaw_rate", outputJson(model.dyaw_rate)}};

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/enum_names.h"
 #include "models/acceleration_model.h"
 #include "models/gaussian_process.h"
 #include "models/local_gp.h"
@@ -37,16 +38,23 @@ struct GpOutputModel {
   double data_std = 0.0;
 };
 
-/// What the GPs' outputs are added to: "zero" (the paper's black box: the GPs are the
-/// accelerations) or "nominal" (grey box: the GPs are the residual of the nominal model of
-/// the kart raced with, GreyBoxModel).
-inline const char* const kGpPriors[2] = {"zero", "nominal"};
+/// What the GPs' outputs are added to.
+enum class GpPrior {
+  kZero,     ///< nothing: the GPs are the accelerations (the paper's black box)
+  kNominal,  ///< the nominal model of the kart raced with: the GPs are its residual (grey box)
+};
+
+template <>
+struct EnumNames<GpPrior> {
+  static constexpr std::pair<GpPrior, std::string_view> kValues[] = {
+      {GpPrior::kZero, "zero"}, {GpPrior::kNominal, "nominal"}};
+};
 
 /// The whole model file.
 struct GpModelFile {
-  GpOutputModel dvy;           ///< dvy/dt [m/s^2] (or its residual)
-  GpOutputModel dyaw_rate;     ///< d yaw_rate/dt [rad/s^2] (or its residual)
-  std::string prior = "zero";  ///< "zero" or "nominal" (file key "prior"; absent: "zero")
+  GpOutputModel dvy;               ///< dvy/dt [m/s^2] (or its residual)
+  GpOutputModel dyaw_rate;         ///< d yaw_rate/dt [rad/s^2] (or its residual)
+  GpPrior prior = GpPrior::kZero;  ///< file key "prior": "zero" (or absent) or "nominal"
   nlohmann::json extra = nlohmann::json::object();  ///< training settings, provenance, ...
 };
 

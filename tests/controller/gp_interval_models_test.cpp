@@ -249,9 +249,9 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
     leaving.x[j](kYawRate) = 0.3 * away;
     if (j < n) leaving.u[j](kDSteer) = 0.01 * j;
   }
-  for (const std::string prior : {"zero", "nominal"}) {
+  for (const GpPrior prior : {GpPrior::kZero, GpPrior::kNominal}) {
     for (const GpMode mode : {GpMode::kNearestNeighbour, GpMode::kSubsetOfData}) {
-      SCOPED_TRACE(prior + ", " + std::string(enumName(mode)));
+      SCOPED_TRACE(std::string(enumName(prior)) + ", " + std::string(enumName(mode)));
       model.prior = prior;
       GpControllerSettings settings;
       settings.mode = mode;
@@ -379,10 +379,10 @@ TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
   x0(kVx) = 6.0;
   const OcpTrajectory cold = w.ocp.coldStart(x0);
   GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
-  model.prior = "nominal";
+  model.prior = GpPrior::kNominal;
   EXPECT_THROW(GpIntervalModels(model, GpControllerSettings{}, 33), std::invalid_argument);
   GpIntervalModels grey(model, GpControllerSettings{}, 33, &w.nominal);
-  model.prior = "zero";
+  model.prior = GpPrior::kZero;
   GpIntervalModels black(model, GpControllerSettings{}, 33, &w.nominal);  // prior ignored
   grey.prepare(cold);
   black.prepare(cold);
@@ -396,7 +396,7 @@ TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
   EXPECT_TRUE(test::compareMatrices(j_grey, j_black + j_nominal, 1e-12));
   GpControllerSettings sod;
   sod.mode = GpMode::kSubsetOfData;
-  model.prior = "nominal";
+  model.prior = GpPrior::kNominal;
   GpIntervalModels grey_sod(model, sod, 33, &w.nominal);
   EXPECT_EQ(grey_sod.intervalModel(0).name(), "nominal+gp-sod");
 }

@@ -54,7 +54,7 @@ TEST(GpModelFile, RoundTripsThroughJson) {
   EXPECT_TRUE(test::compareMatrices(loaded.dyaw_rate.alpha, original.dyaw_rate.alpha, 1e-12));
   EXPECT_EQ(loaded.dvy.hyper.noise_std, original.dvy.hyper.noise_std);
   EXPECT_EQ(loaded.extra["provenance"], "test");
-  EXPECT_EQ(loaded.prior, "zero");
+  EXPECT_EQ(loaded.prior, GpPrior::kZero);
   std::filesystem::remove(path);
 }
 
@@ -72,16 +72,16 @@ void expectBroken(const std::function<void(nlohmann::json&)>& edit, const std::s
 TEST(GpModelFile, KeepsAGreyBoxPriorAndRefusesAnUnknownOne) {
   const std::string path = temporaryPath("kart_gp_prior.json");
   GpModelFile grey = model();
-  grey.prior = "nominal";
+  grey.prior = GpPrior::kNominal;
   saveGpModel(path, grey);
-  EXPECT_EQ(loadGpModel(path).prior, "nominal");
+  EXPECT_EQ(loadGpModel(path).prior, GpPrior::kNominal);
   std::filesystem::remove(path);
   expectBroken([](nlohmann::json& d) { d["prior"] = "physics"; }, "prior", "zero");
   // Files from before the prior were black boxes.
   nlohmann::json old = gpModelJson(model());
   old.erase("prior");
   std::ofstream(path) << old.dump();
-  EXPECT_EQ(loadGpModel(path).prior, "zero");
+  EXPECT_EQ(loadGpModel(path).prior, GpPrior::kZero);
   std::filesystem::remove(path);
 }
 
