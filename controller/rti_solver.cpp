@@ -128,12 +128,16 @@ struct RtiOcpSolver::Impl {
   double point_cost = std::numeric_limits<double>::quiet_NaN();
   double merit_penalty = 1.0;
   SolveResult result;
-  SolveResult rescued;  ///< a rescue's result, or a whole solve's that solvePrepared() made
+  /// A result the solver hands out by reference other than `result`: a rescue's, or the
+  /// whole solve of a solvePrepared() that had nothing prepared.
+  SolveResult held;
   /// The warm start prepareSolve() linearised around (null: none, or prepared since).
   const OcpSolution* prepared_for = nullptr;
   /// Whether refinePrepared() may go on from the last solvePrepared(), and from which x0.
   bool refinable = false;
   StateVector refine_x0 = StateVector::Zero();
+  /// Whether `ocp` has per-interval models (the local GPs), whose settings are their own.
+  bool perIntervalModels() const { return ocp->intervalModels() != nullptr; }
   /// SQP iterations a warm solve of `ocp` takes at most, and of them a prepared solve's
   /// after the measurement.
   int warmCap() const;
@@ -405,8 +409,8 @@ const SolveResult& RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const 
   Impl& m = *impl_;
   m.refinable = false;
   if (m.prepared_for != &warm_start || m.ocp != &ocp || m.s0 != s0) {
-    m.rescued = solve(ocp, s0, x0, &warm_start);
-    return m.rescued;
+    m.held = solve(ocp, s0, x0, &warm_start);
+    return m.held;
   }
   m.prepared_for = nullptr;
   // The feedback is its first QPs; the further iterations wait for refinePrepared().
@@ -431,21 +435,18 @@ int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solutio
 }
 
 int RtiOcpSolver::Impl::warmCap() const {
-  return ocp->intervalModels() != nullptr ? settings.interval_model_iterations
-                                          : settings.iterations;
+  return perIntervalModels() ? settings.interval_model_iterations : settings.iterations;
 }
 
 int RtiOcpSolver::Impl::feedbackQps() const {
-  return ocp->intervalModels() != nullptr ? settings.interval_model_feedback_qps
-                                          : settings.feedback_qps;
+  return perIntervalModels() ? settings.interval_model_feedback_qps : settings.feedback_qps;
 }
 
 int RtiOcpSolver::Impl::iterateFurther(const StateVector& x0, bool warm, int cap,
                                        int& qp_iterations) {
   Impl& m = *this;
-  const double defect_tolerance = ocp->intervalModels() != nullptr
-                                      ? m.settings.interval_model_defect_tolerance
-                                      : m.settings.defect_tolerance;
+  const double defect_tolerance = perIntervalModels() ? m.settings.interval_model_defect_tolerance
+                                                      : m.settings.defect_tolerance;
   // Further SQP iterations, each a merit line search along the QP's step. A warm start's
   // node 0 is the last plan's: x0 is embedded first. (A full first step, as before, let
   // the LbNMPC reach an iterate whose tail had turned across the track, s_dot -> 0, and a
@@ -488,12 +489,12 @@ const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateV
   const bool failed =
       m.result.status != SolveStatus::kSolved && m.result.status != SolveStatus::kIterationLimit;
   if (failed && m.settings.rescue && m.rescue) {
-    m.rescued = m.rescue->solve(ocp, s0, x0, warm_start);
-    m.rescued.iterations += iterations;
-    m.rescued.rescued = true;
-    m.rescued.solve_seconds = secondsSince(begin);
-    m.rescued.feedback_seconds = secondsSince(measured);
-    return m.rescued;
+    m.held = m.rescue->solve(ocp, s0, x0, warm_start);
+    m.held.iterations += iterations;
+    m.held.rescued = true;
+    m.held.solve_seconds = secondsSince(begin);
+    m.held.feedback_seconds = secondsSince(measured);
+    return m.held;
   }
   SolveResult& out = m.result;  // in place: the next QP overwrites it
   out.cost = ocp.cost(s0, out.solution.primal);

@@ -43,14 +43,11 @@ struct RtiSolverSettings {
   int cold_iterations = 30;
   /// Of a prepared solve's iterations (OcpSolver::solvePrepared), the QPs solved after the
   /// measurement; the rest, up to the warm cap, run after the command is sent
-  /// (refinePrepared) and improve the next step's warm start. Two for the nominal model: with
-  /// one, its command the first QP's, the nominal NMPC safe-stops in the first lap under
-  /// the large mismatch, where two (the second skipped where the first leaves no defect)
-  /// race as the one-phase solve does (docs/controller.md, "Two phases").
+  /// (refinePrepared) and improve the next step's warm start. The second QP is skipped where
+  /// the first leaves no defect (defect_tolerance). Why two for the nominal model and one
+  /// with the local GPs: docs/controller.md, "Two phases".
   int feedback_qps = 2;
-  /// The same with per-interval models (the local GPs): one, the real-time iteration's
-  /// feedback, races the learned models as the whole solve does.
-  int interval_model_feedback_qps = 1;
+  int interval_model_feedback_qps = 1;  ///< the same with per-interval models (the local GPs)
   /// Extra iterations stop when the step's largest component is below this.
   double step_tolerance = 1e-6;
   /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting

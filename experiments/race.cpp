@@ -30,17 +30,16 @@ double percentile(std::vector<double> values, double p) {
   return values[std::clamp<std::size_t>(rank, 1, values.size()) - 1];
 }
 
-/// The latency `settings` charge a step that took `wall` from read to send [s].
-double chargedLatency(const LatencySettings& settings, std::chrono::steady_clock::duration wall) {
-  switch (settings.mode) {
-    case LatencyMode::kZero:
-      return 0.0;
-    case LatencyMode::kMeasured:
-      return settings.cpu_scale * std::chrono::duration<double>(wall).count();
-    case LatencyMode::kFixed:
-      return settings.seconds;
-  }
-  return 0.0;
+/// The plant time `settings` charge for `wall_seconds` of the controller's computing [s]:
+/// the scaled wall time when measured, none otherwise.
+double chargedCompute(const LatencySettings& settings, double wall_seconds) {
+  return settings.mode == LatencyMode::kMeasured ? settings.cpu_scale * wall_seconds : 0.0;
+}
+
+/// The latency `settings` charge a step that took `wall_seconds` from read to send [s].
+double chargedLatency(const LatencySettings& settings, double wall_seconds) {
+  return settings.mode == LatencyMode::kFixed ? settings.seconds
+                                              : chargedCompute(settings, wall_seconds);
 }
 
 /// The plant's own parameters now (its mismatch as the schedule has it).
@@ -310,7 +309,10 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     // A safe stop is never perturbed: it is what keeps a failing run from harm.
     if (hooks.perturb && step.source != CommandSource::kSafeStop) hooks.perturb(now, step.command);
     row.latency_ms =
-        1e3 * chargedLatency(config.latency, std::chrono::steady_clock::now() - read_at);
+        1e3 *
+        chargedLatency(
+            config.latency,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - read_at).count());
     // The plant runs on under the last command until this one arrives.
     const double arrival = now + 1e-3 * row.latency_ms;
     if (row.latency_ms > 0.0) vehicle.waitUntil(arrival);
@@ -346,9 +348,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     const double prepare_seconds = preparation.seconds;
     // The next tick: the first period boundary at or after the command's arrival and, with
     // measured latency, the preparation's end.
-    const double busy_until =
-        arrival + (config.latency.mode == LatencyMode::kMeasured ? config.latency.cpu_scale : 0.0) *
-                      prepare_seconds;
+    const double busy_until = arrival + chargedCompute(config.latency, prepare_seconds);
     const long next = std::max(k + 1, static_cast<long>(std::ceil(busy_until / period - 1e-9)));
     row.skipped_ticks = static_cast<int>(next - k - 1);
     outcome.skipped_ticks += row.skipped_ticks;
