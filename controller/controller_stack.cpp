@@ -1,6 +1,10 @@
 #include "controller/controller_stack.h"
 
+#include <cmath>
+#include <stdexcept>
 #include <vector>
+
+#include "common/input_error.h"
 
 namespace kart {
 namespace {
@@ -18,7 +22,37 @@ ReferenceLine shiftedLine(const Track& track, const ReferenceLine& line, double 
   return ReferenceLine(track, line.arcLengths(), offsets);
 }
 
+/// `settings`, once valid and given the model their controller needs.
+const ControllerSettings& checked(const ControllerSettings& settings, const GpModelFile* gp) {
+  validateControllerSettings(settings, "controller settings");
+  if ((settings.controller == ControllerKind::kGp) != (gp != nullptr)) {
+    throw std::invalid_argument(gp ? "controller stack: a GP model for a physics-model controller"
+                                   : "controller stack: the gp controller without its GP model");
+  }
+  return settings;
+}
+
 }  // namespace
+
+void validateControllerSettings(const ControllerSettings& settings, const std::string& source) {
+  validateNmpcSettings(settings.nmpc, source + " (nmpc)");
+  validateOcpSettings(settings.ocp, source + " (ocp)");
+  validateIpoptSolverSettings(settings.ipopt, source + " (ipopt)");
+  validateRtiSolverSettings(settings.rti, source + " (rti)");
+  validateGpControllerSettings(settings.gp, source + " (gp)");
+  if (settings.controller == ControllerKind::kGp && settings.gp_model.empty()) {
+    throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
+  }
+  requirePositive(settings.model_grip_scale, source, "model_grip_scale");
+  if (!std::isfinite(settings.line_offset_m)) {
+    throw InputError(source, 0, "line_offset_m", "must be finite");
+  }
+}
+
+std::optional<GpModelFile> loadControllerModel(const ControllerSettings& settings) {
+  if (settings.controller != ControllerKind::kGp) return std::nullopt;
+  return loadGpModel(settings.gp_model);
+}
 
 std::unique_ptr<OcpSolver> makeOcpSolver(const ControllerSettings& settings) {
   if (settings.solver == OcpSolverKind::kRti) {
@@ -31,12 +65,11 @@ std::unique_ptr<OcpSolver> makeOcpSolver(const ControllerSettings& settings) {
 ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optimal,
                                  const KartParams& params, const ControllerSettings& settings,
                                  const GpModelFile* gp, const SolverWrapper& wrap)
-    : line_(shiftedLine(track, optimal, settings.line_offset_m)),
+    : line_(shiftedLine(track, optimal, checked(settings, gp).line_offset_m)),
       nominal_(believedParams(params, settings.model_grip_scale)),
       sod_(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
-      grey_sod_(gp && gp->prior == GpPrior::kNominal
-                    ? std::make_unique<GreyBoxModel>(nominal_, *sod_)
-                    : nullptr),
+      whole_gp_(gp ? std::make_unique<PriorPlusGpModel>(gpPriorModel(gp->prior, nominal_), *sod_)
+                   : nullptr),
       interval_models_(gp ? std::make_unique<GpIntervalModels>(
                                 *gp, settings.gp, Ocp::intervalCount(settings.ocp), &nominal_)
                           : nullptr),
@@ -61,8 +94,7 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
 }
 
 const AccelerationModel& ControllerStack::wholeModel() const {
-  if (grey_sod_) return *grey_sod_;
-  if (sod_) return *sod_;
+  if (whole_gp_) return *whole_gp_;
   return nominal_;
 }
 

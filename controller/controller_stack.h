@@ -7,6 +7,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common/enum_names.h"
@@ -16,8 +17,8 @@
 #include "controller/ocp.h"
 #include "controller/rti_solver.h"
 #include "models/gp_model_file.h"
-#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
+#include "models/prior_plus_gp.h"
 #include "models/spatial_dynamics.h"
 #include "tracks/reference_line.h"
 
@@ -55,8 +56,13 @@ struct EnumNames<OcpSolverKind> {
       {OcpSolverKind::kRti, "rti"}, {OcpSolverKind::kIpopt, "ipopt"}};
 };
 
-/// The settings of one NMPC (a race config's and the kart node's `control` keys).
+/// The settings of one NMPC: the top-level keys of a race config and of the kart node's
+/// config alike (docs/formats.md).
 struct ControllerSettings {
+  /// The prediction model: the physics model, the LbNMPC on gp_model, or (races only) the
+  /// physics model given the plant's parameters.
+  ControllerKind controller = ControllerKind::kNominal;
+  std::string gp_model;  ///< the kart-gp/1 model file of the gp controller
   OcpSolverKind solver = OcpSolverKind::kRti;
   IpoptSolverSettings ipopt;
   RtiSolverSettings rti;
@@ -68,6 +74,10 @@ struct ControllerSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
+    v("controller", controller,
+      "prediction model: nominal, gp (the LbNMPC on gp_model) or informed (races only: the "
+      "nominal model given the plant's parameters)");
+    v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
     v("solver", solver, "OCP solver: rti (the real-time iteration) or ipopt");
     v("ipopt", ipopt, "");
     v("rti", rti, "");
@@ -80,14 +90,25 @@ struct ControllerSettings {
   }
 };
 
+/// Throws InputError naming `source` and the field if the settings make no controller (the
+/// gp controller without a model file among them).
+void validateControllerSettings(const ControllerSettings& settings, const std::string& source);
+
+/// The model file the settings' controller plans with: settings.gp_model loaded for the gp
+/// controller (InputError naming the file if it is missing or bad), none for the others.
+std::optional<GpModelFile> loadControllerModel(const ControllerSettings& settings);
+
 /// The controller. Holds references to the track, which must outlive it.
 class ControllerStack {
  public:
   /// Wraps a solver of the stack (fault injection, instrumentation).
   using SolverWrapper = std::function<std::unique_ptr<OcpSolver>(std::unique_ptr<OcpSolver>)>;
 
-  /// With `gp` (a loaded model file; copied where needed) the LbNMPC, else the nominal NMPC.
-  /// `wrap`, if given, wraps each solver the stack makes (the NMPC's and its backup's).
+  /// The NMPC of settings.controller: the LbNMPC on `gp` (loadControllerModel's; copied
+  /// where needed), which the gp controller requires and the others refuse
+  /// (std::invalid_argument), or the nominal NMPC on `params` (the informed controller's
+  /// caller gives the plant's). `wrap`, if given, wraps each solver the stack makes (the
+  /// NMPC's and its backup's). Throws InputError for invalid settings.
   ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
                   const ControllerSettings& settings, const GpModelFile* gp,
                   const SolverWrapper& wrap = {});
@@ -107,9 +128,9 @@ class ControllerStack {
   const AccelerationModel& wholeModel() const;
 
   ReferenceLine line_;
-  NominalModel nominal_;                    ///< the nominal controller's model, a grey box's prior
-  std::unique_ptr<SodGpModel> sod_;         ///< the gp controller's SoD GP
-  std::unique_ptr<GreyBoxModel> grey_sod_;  ///< nominal + sod for a grey-box model file
+  NominalModel nominal_;             ///< the nominal controller's model, a grey box's prior
+  std::unique_ptr<SodGpModel> sod_;  ///< the gp controller's SoD GP
+  std::unique_ptr<PriorPlusGpModel> whole_gp_;         ///< the file's prior + sod_
   std::unique_ptr<GpIntervalModels> interval_models_;  ///< the gp controller's local GPs
   std::unique_ptr<OnlineLearner> learner_;             ///< with gp.online.enabled
   SpatialDynamics dynamics_;

@@ -126,7 +126,7 @@ NearestNeighbourGp localGpOf(const GpOutputModel& output, int t_nn_setting,
 GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
                                    int intervals, const AccelerationModel* prior)
     : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
-      prior_(model.prior == GpPrior::kNominal ? prior : nullptr),
+      prior_(prior != nullptr ? gpPriorModel(model.prior, *prior) : nullptr),
       sod_(model),
       dvy_(localGpOf(model.dvy, settings.t_nn_dvy, settings.online)),
       dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)) {
@@ -148,21 +148,17 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
   probe_ = std::make_unique<NodeModel>();
   dvy_.reserve(probe_->dvy);
   dyaw_rate_.reserve(probe_->dyaw_rate);
-  if (prior_ != nullptr) {  // [0]: the SoD GP's, [1 + j]: node j's
-    grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, sod_));
-    for (const auto& node : nodes_) grey_.push_back(std::make_unique<GreyBoxModel>(*prior_, *node));
-  }
+  probe_model_ = std::make_unique<PriorPlusGpModel>(prior_, *probe_);
+  models_.push_back(std::make_unique<PriorPlusGpModel>(prior_, sod_));
+  for (const auto& node : nodes_)
+    models_.push_back(std::make_unique<PriorPlusGpModel>(prior_, *node));
 }
 
 GpIntervalModels::~GpIntervalModels() = default;
 
 const AccelerationModel& GpIntervalModels::intervalModel(int j) const {
-  const std::size_t node = static_cast<std::size_t>(j);
-  if (settings_.mode == GpMode::kSubsetOfData) {
-    return grey_.empty() ? static_cast<const AccelerationModel&>(sod_) : *grey_.front();
-  }
-  if (!grey_.empty()) return *grey_.at(1 + node);
-  return *nodes_.at(node);
+  if (settings_.mode == GpMode::kSubsetOfData) return *models_.front();
+  return *models_.at(1 + static_cast<std::size_t>(j));
 }
 
 void GpIntervalModels::prepare(const OcpTrajectory& guess) {
@@ -181,8 +177,7 @@ void GpIntervalModels::prepare(const OcpTrajectory& guess) {
 
 void GpIntervalModels::learn(const GpSample& sample) {
   if (!learning()) throw std::logic_error("GP interval models: learning is off");
-  AccelerationOutput target = sample.target;
-  if (prior_ != nullptr) target -= prior_->evaluate(sample.input);
+  const AccelerationOutput target = gpResidualTarget(prior_, sample.input, sample.target);
   dvy_online_->offer(sample.input.data(), target(0));
   dyaw_rate_online_->offer(sample.input.data(), target(1));
 }
@@ -198,9 +193,7 @@ long GpIntervalModels::pointsForgotten() const {
 AccelerationOutput GpIntervalModels::predict(const AccelerationInput& input) {
   dvy_.select(input, probe_->dvy);
   dyaw_rate_.select(input, probe_->dyaw_rate);
-  AccelerationOutput out = probe_->evaluate(input, nullptr);
-  if (prior_ != nullptr) out += prior_->evaluate(input);
-  return out;
+  return probe_model_->evaluate(input);
 }
 
 const std::vector<Eigen::Index>& GpIntervalModels::neighbours(int j, int output) const {

@@ -15,8 +15,8 @@
 #include "controller/ocp.h"
 #include "models/causal_targets.h"
 #include "models/gp_model_file.h"
-#include "models/grey_box_model.h"
 #include "models/online_gp.h"
+#include "models/prior_plus_gp.h"
 
 namespace kart {
 
@@ -152,10 +152,11 @@ class GpIntervalModels final : public IntervalModels {
  private:
   class NodeModel;
   GpControllerSettings settings_;
-  const AccelerationModel* prior_;  ///< null for a black-box model
+  const AccelerationModel* prior_;  ///< the file's prior (gpPriorModel); null for a black box
   SodGpModel sod_;
-  /// prior + sod_, prior + each node (grey box only).
-  std::vector<std::unique_ptr<GreyBoxModel>> grey_;
+  /// The models handed out: [0] prior + sod_, [1 + j] prior + node j.
+  std::vector<std::unique_ptr<PriorPlusGpModel>> models_;
+  std::unique_ptr<PriorPlusGpModel> probe_model_;  ///< prior + probe_
   NearestNeighbourGp dvy_, dyaw_rate_;
   std::unique_ptr<OnlineGp> dvy_online_, dyaw_rate_online_;  ///< null: fixed data
   std::unique_ptr<NodeModel> probe_;                         ///< predict()'s local GPs

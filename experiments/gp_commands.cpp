@@ -12,6 +12,7 @@
 #include "experiments/commands.h"
 #include "experiments/train.h"
 #include "models/nominal_model.h"
+#include "models/prior_plus_gp.h"
 
 namespace kart::cli {
 namespace {
@@ -46,25 +47,21 @@ void runPredict(const PredictOptions& options) {
   const CsvTable table = readCsvFile(options.inputs);
   std::vector<std::vector<double>> columns;
   for (const char* name : kGpInputNames) columns.push_back(table.column(name));
-  std::unique_ptr<AccelerationModel> model;
-  const SodGpModel* sod = nullptr;
-  const NearestNeighbourGpModel* nn = nullptr;
+  std::unique_ptr<AccelerationModel> gp;
   if (options.mode == GpMode::kSubsetOfData) {
-    model = std::make_unique<SodGpModel>(file);
-    sod = static_cast<const SodGpModel*>(model.get());
+    gp = std::make_unique<SodGpModel>(file);
   } else {
-    model = std::make_unique<NearestNeighbourGpModel>(file);
-    nn = static_cast<const NearestNeighbourGpModel*>(model.get());
+    gp = std::make_unique<NearestNeighbourGpModel>(file);
   }
+  const PriorPlusGpModel model(gpPriorModel(file.prior, nominal), *gp);
   writeFileAtomically(options.out, [&](std::ostream& out) {
     out << "dvy_mean,dvy_std,dyaw_rate_mean,dyaw_rate_std\n";
     out.precision(10);
     for (std::size_t r = 0; r < table.rows.size(); ++r) {
       AccelerationInput x;
       for (int i = 0; i < 6; ++i) x(i) = columns[i][r];
-      AccelerationOutput mean = model->evaluate(x);
-      if (file.prior == GpPrior::kNominal) mean += nominal.evaluate(x);
-      const AccelerationOutput std = sod ? sod->standardDeviation(x) : nn->standardDeviation(x);
+      const AccelerationOutput mean = model.evaluate(x);
+      const AccelerationOutput std = model.standardDeviation(x);
       out << mean(0) << ',' << std(0) << ',' << mean(1) << ',' << std(1) << '\n';
     }
   });

@@ -13,8 +13,8 @@
 #include "common/input_error.h"
 #include "controller/controller_stack.h"
 #include "models/gp_model_file.h"
-#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
+#include "models/prior_plus_gp.h"
 #include "models/spatial_dynamics.h"
 #include "sim/sim_vehicle.h"
 #include "tracks/lap_counter.h"
@@ -182,22 +182,11 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
 }
 
 void validateRaceConfig(const RaceConfig& config, const std::string& source) {
-  validateNmpcSettings(config.nmpc, source + " (nmpc)");
-  validateOcpSettings(config.ocp, source + " (ocp)");
-  validateIpoptSolverSettings(config.ipopt, source + " (ipopt)");
-  validateRtiSolverSettings(config.rti, source + " (rti)");
+  validateControllerSettings(config, source);
   sim::validateSimConfig(config.sim, source + " (sim)");
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
   requireNonNegative(config.latency.seconds, source, "latency.seconds");
   requirePositive(config.latency.cpu_scale, source, "latency.cpu_scale");
-  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
-    throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
-  }
-  validateGpControllerSettings(config.gp, source + " (gp)");
-  requirePositive(config.model_grip_scale, source, "model_grip_scale");
-  if (!std::isfinite(config.line_offset_m)) {
-    throw InputError(source, 0, "line_offset_m", "must be finite");
-  }
   // The NMPC's period must fall on physics steps.
   const double steps = config.nmpc.control_period_s * config.sim.physics_rate_hz;
   if (std::abs(steps - std::round(steps)) > 1e-9) {
@@ -227,8 +216,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   if (laps < 1) throw InputError("--laps", 0, "", "must be at least 1");
   const auto begin = std::chrono::steady_clock::now();
 
-  std::optional<GpModelFile> gp;
-  if (config.controller == ControllerKind::kGp) gp = loadGpModel(config.gp_model);
+  const std::optional<GpModelFile> gp = loadControllerModel(config);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);

@@ -69,10 +69,6 @@ struct LatencySettings {
 /// settings (ControllerSettings, whose keys sit at the top level of a race config) and the
 /// race's own.
 struct RaceConfig : ControllerSettings {
-  /// The prediction model: the physics model, the LbNMPC on gp_model, or the physics model
-  /// given the plant's parameters (sim.mismatch).
-  ControllerKind controller = ControllerKind::kNominal;
-  std::string gp_model;  ///< the kart-gp/1 model file of the gp controller
   sim::SimConfig sim;
   MinCurvatureSettings raceline;       ///< the reference line, computed at the start
   double max_seconds_per_lap = 120.0;  ///< a run ends after laps x this of sim time
@@ -80,10 +76,6 @@ struct RaceConfig : ControllerSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("controller", controller,
-      "prediction model: nominal, gp (the LbNMPC on gp_model) or informed (the nominal model "
-      "given the plant's parameters)");
-    v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
     ControllerSettings::visit(v);
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");

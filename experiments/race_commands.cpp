@@ -74,9 +74,6 @@ void runRaceCommand(const RaceOptions& options) {
     }
   }
   if (options.cpu_scale > 0.0) config.latency.cpu_scale = options.cpu_scale;
-  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
-    throw InputError("--gp", 0, "", "--controller gp needs a GP model file (kart train --out)");
-  }
   experiments::validateRaceConfig(config, options.config.empty() ? "race options" : options.config);
   const experiments::RaceOutcome outcome =
       experiments::runRace(track, params, config, options.laps, options.out);

@@ -10,8 +10,8 @@
 #include "common/atomic_file.h"
 #include "common/csv.h"
 #include "common/input_error.h"
-#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
+#include "models/prior_plus_gp.h"
 
 namespace kart::experiments {
 namespace {
@@ -122,15 +122,14 @@ TrainReport trainGpModel(const GpData& given, const GpData& validation, const Ka
   const auto begin = std::chrono::steady_clock::now();
   const GpData train = config.mirror ? mirroredGpData(given) : given;
   const NominalModel nominal(params);
-  const bool grey = config.prior == GpPrior::kNominal;
-  // The targets: the accelerations, or what the nominal model gets wrong of them.
+  const AccelerationModel* prior = gpPriorModel(config.prior, nominal);
+  // The targets: the accelerations, or what the prior gets wrong of them.
   Eigen::VectorXd dvy = train.dvy, dyaw_rate = train.dyaw_rate;
-  if (grey) {
-    for (Eigen::Index i = 0; i < train.inputs.rows(); ++i) {
-      const AccelerationOutput prior = nominal.evaluate(train.inputs.row(i).transpose());
-      dvy(i) -= prior(0);
-      dyaw_rate(i) -= prior(1);
-    }
+  for (Eigen::Index i = 0; i < train.inputs.rows(); ++i) {
+    const AccelerationOutput target = gpResidualTarget(prior, train.inputs.row(i).transpose(),
+                                                       AccelerationOutput(dvy(i), dyaw_rate(i)));
+    dvy(i) = target(0);
+    dyaw_rate(i) = target(1);
   }
   TrainReport report;
   report.train_samples = static_cast<int>(given.inputs.rows());
@@ -156,9 +155,7 @@ TrainReport trainGpModel(const GpData& given, const GpData& validation, const Ka
 
   const SodGpModel sod_gp(report.model);
   const NearestNeighbourGpModel nn_gp(report.model);
-  const GreyBoxModel grey_sod(nominal, sod_gp), grey_nn(nominal, nn_gp);
-  const AccelerationModel& sod = grey ? static_cast<const AccelerationModel&>(grey_sod) : sod_gp;
-  const AccelerationModel& nn = grey ? static_cast<const AccelerationModel&>(grey_nn) : nn_gp;
+  const PriorPlusGpModel sod(prior, sod_gp), nn(prior, nn_gp);
   report.nominal = errorsOf(nominal, validation.inputs, validation.dvy, validation.dyaw_rate);
   report.sod = errorsOf(sod, validation.inputs, validation.dvy, validation.dyaw_rate);
   report.nn = errorsOf(nn, validation.inputs, validation.dvy, validation.dyaw_rate);

@@ -19,7 +19,7 @@ struct TrainConfig {
   int t_nn_dvy = 30;           ///< neighbours of the local GP of dvy/dt (paper: 30)
   int t_nn_dyaw_rate = 50;     ///< of d yaw_rate/dt (paper: 50)
   /// "zero": the GPs learn the accelerations (the paper's black box); "nominal": they learn
-  /// what the nominal model of the kart file gets wrong (grey box, GreyBoxModel).
+  /// what the nominal model of the kart file gets wrong (grey box, PriorPlusGpModel).
   GpPrior prior = GpPrior::kZero;
   /// Whether every sample is also trained on mirrored (ours; false: the paper's): the kart
   /// is left-right symmetric, so (vx, -vy, -r, acc, -steer, -tv) has the accelerations

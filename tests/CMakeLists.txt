@@ -43,6 +43,7 @@ kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_tes
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)
 kart_add_test(controller_nmpc_test controller/nmpc_test.cpp DEPS kart_controller)
+kart_add_test(controller_controller_stack_test controller/controller_stack_test.cpp DEPS kart_controller kart_tracks)
 # Counts the program's heap allocations (replaces malloc): for the real-time path's tests.
 add_library(kart_allocation_counter STATIC test_util/allocation_counter.cpp)
 target_include_directories(kart_allocation_counter PUBLIC ${PROJECT_SOURCE_DIR})

@@ -41,7 +41,7 @@ grep -q "26.80" "$work/compare.md" || fail "the paper's GP lap time is not besid
 # Bad input: exit 2, one line naming the file and the field.
 sed 's/"acc_cmd"/"acc"/' "$model" >"$work/renamed.json"
 expect 2 "renamed.json: inputs\[3\]: must be \"acc_cmd\"" -- "$kart" race --track "$track" --controller gp --gp "$work/renamed.json" --out "$work/x"
-expect 2 "--controller gp needs a GP model" -- "$kart" race --track "$track" --controller gp --out "$work/x"
+expect 2 "race options: gp_model: the gp controller needs a GP model file" -- "$kart" race --track "$track" --controller gp --out "$work/x"
 expect 2 "gp-mode" -- "$kart" race --track "$track" --controller gp --gp "$model" --gp-mode full --out "$work/x"
 printf 'gp:\n  t_nn_dvy: -3\n' >"$work/bad.yaml"
 expect 2 "bad.yaml.*t_nn_dvy" -- "$kart" race --track "$track" --controller gp --gp "$model" --config "$work/bad.yaml" --out "$work/x"

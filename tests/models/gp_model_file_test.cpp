@@ -11,8 +11,8 @@
 #include <random>
 
 #include "common/finite_difference.h"
-#include "models/grey_box_model.h"
 #include "models/nominal_model.h"
+#include "models/prior_plus_gp.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/test_util/numeric_assertions.h"
 
@@ -145,11 +145,11 @@ TEST(GpAccelerationModels, JacobiansMatchFiniteDifferencesAndNnWithAllPointsIsSo
   EXPECT_NEAR(y_sod(0), by_hand, 1e-9);
 }
 
-TEST(GreyBoxModel, AddsThePriorAndTheResidualAndTheirJacobians) {
+TEST(PriorPlusGpModel, AddsThePriorAndTheGpAndTheirJacobians) {
   const GpModelFile m = model(25);
   const SodGpModel residual(m);
   const NominalModel nominal{KartParams{}};
-  const GreyBoxModel grey(nominal, residual);
+  const PriorPlusGpModel grey(gpPriorModel(GpPrior::kNominal, nominal), residual);
   AccelerationInput x;
   x << 6.0, 0.1, 0.3, 0.5, 0.05, -0.2;
   AccelerationJacobian j_grey, j_prior, j_residual;

@@ -60,14 +60,12 @@ struct EnumNames<NodeMode> {
 
 namespace {
 
-/// Everything the node needs.
-struct NodeConfig {
+/// Everything the node needs: the controller's settings (ControllerSettings, whose keys sit
+/// at the top level, as in a race config) and the node's own.
+struct NodeConfig : ControllerSettings {
   NodeMode mode = NodeMode::kDrive;
   std::string track = "tracks/indoor180.csv";  ///< the track driven
   std::string kart;                            ///< kart parameter YAML; "": the built-in parameters
-  ControllerKind controller = ControllerKind::kNominal;  ///< nominal or gp
-  std::string gp_model;                                  ///< the GP model file of the gp controller
-  ControllerSettings control;
   MinCurvatureSettings raceline;
   SupervisorSettings supervisor;
   RosTopics topics;
@@ -84,10 +82,10 @@ struct NodeConfig {
     // reaction does, and the supervisor takes a failed solve from there. (The race's 5 s cap
     // let one rescue run 3 s through ROS, the kart off the track; a 30 ms cap made every
     // rescue after a paused estimate fail, the kart safe-stopped off the track.)
-    control.ipopt.max_seconds = 0.1;
-    // Learning while driving (off unless control.gp.online.enabled) starts an update only
-    // while the step has used less than half the 50 ms period.
-    control.gp.online.max_step_ms = 25.0;
+    ipopt.max_seconds = 0.1;
+    // Learning while driving (off unless gp.online.enabled) starts an update only while the
+    // step has used less than half the 50 ms period.
+    gp.online.max_step_ms = 25.0;
   }
 
   template <class Visitor>
@@ -95,9 +93,7 @@ struct NodeConfig {
     v("mode", mode, "drive (the NMPC drives) or record (records the commands heard)");
     v("track", track, "track file");
     v("kart", kart, "kart parameter YAML; empty: the built-in parameters");
-    v("controller", controller, "nominal or gp");
-    v("gp_model", gp_model, "GP model file (kart-gp/1) of the gp controller");
-    v("control", control, "the NMPC: solver, nmpc, ocp, rti, ipopt, gp, ...");
+    ControllerSettings::visit(v);
     v("raceline", raceline, "minimum-curvature reference line");
     v("supervisor", supervisor, "what the safety supervisor accepts and enforces");
     v("topics", topics, "");
@@ -146,8 +142,7 @@ bool goingOn(const NodeConfig& config, const RosVehicle& vehicle, double begin) 
 int drive(const NodeConfig& config, const Track& track, const KartParams& params,
           RosVehicle& vehicle, SafetySupervisor& supervisor, DatasetRecorder& recorder,
           std::vector<std::string>& rows) {
-  std::optional<GpModelFile> gp;
-  if (config.controller == ControllerKind::kGp) gp = loadGpModel(config.gp_model);
+  const std::optional<GpModelFile> gp = loadControllerModel(config);
   const ReferenceLine line = computeMinCurvatureLine(track, config.raceline).line;
   std::optional<double> first_accepted;  // ROS time
   ControllerStack::SolverWrapper inject;
@@ -161,9 +156,8 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
     ROS_WARN("kart_node: solver failures injected from %.2f s for %.2f s",
              config.faults.solver_failure.start_s, config.faults.solver_failure.duration_s);
   }
-  ControllerStack stack(track, line, params, config.control, gp ? &*gp : nullptr, inject);
-  SupervisedLoop loop(vehicle, stack.controller(), supervisor,
-                      config.control.nmpc.control_period_s);
+  ControllerStack stack(track, line, params, config, gp ? &*gp : nullptr, inject);
+  SupervisedLoop loop(vehicle, stack.controller(), supervisor, config.nmpc.control_period_s);
   const std::string scheduling = applyRealtimeSettings(config.realtime);
   ROS_INFO("kart_node: %s controller on %s at %.0f Hz, %s",
            std::string(enumName(config.controller)).c_str(), track.name().c_str(),
@@ -196,7 +190,7 @@ int drive(const NodeConfig& config, const Track& track, const KartParams& params
 /// rate, until the duration or shutdown.
 void record(const NodeConfig& config, RosVehicle& vehicle, SafetySupervisor& supervisor,
             DatasetRecorder& recorder, std::vector<std::string>& rows) {
-  const double period = config.control.nmpc.control_period_s;
+  const double period = config.nmpc.control_period_s;
   const std::string scheduling = applyRealtimeSettings(config.realtime);
   ROS_INFO("kart_node: recording at %.0f Hz, %s", 1.0 / period, scheduling.c_str());
   const double begin = vehicle.time();
@@ -220,18 +214,15 @@ int runNode(const NodeConfig& config, const std::string& source) {
     throw InputError(source, 0, "controller",
                      "must be nominal or gp: the real kart's parameters are not known");
   }
-  if (config.controller == ControllerKind::kGp && config.gp_model.empty()) {
-    throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file");
-  }
+  validateControllerSettings(config, source);
   validateSupervisorSettings(config.supervisor, source + " (supervisor)");
   validateRecorderSettings(config.recorder, source + " (recorder)");
   validateRealtimeSettings(config.realtime, source + " (realtime)");
-  requirePositive(config.control.nmpc.control_period_s, source, "control.nmpc.control_period_s");
-  if (config.control.ipopt.max_seconds > 2.0 * config.control.nmpc.control_period_s) {
+  if (config.ipopt.max_seconds > 2.0 * config.nmpc.control_period_s) {
     ROS_WARN(
-        "kart_node: control.ipopt.max_seconds %.3f s is more than two control periods: a "
-        "solve may block the loop that long",
-        config.control.ipopt.max_seconds);
+        "kart_node: ipopt.max_seconds %.3f s is more than two control periods: a solve may "
+        "block the loop that long",
+        config.ipopt.max_seconds);
   }
   const Track track = loadTrack(config.track);
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
@@ -241,7 +232,7 @@ int runNode(const NodeConfig& config, const std::string& source) {
   RosVehicle vehicle(node, config.topics,
                      driving ? RosVehicle::Role::kDrive : RosVehicle::Role::kListen);
   SafetySupervisor supervisor(config.supervisor, commandLimitsOf(params));
-  DatasetRecorder recorder(track, config.control.nmpc.control_period_s, config.recorder);
+  DatasetRecorder recorder(track, config.nmpc.control_period_s, config.recorder);
   std::vector<std::string> rows;
   int deadline_misses = 0;
   if (driving) {

@@ -310,11 +310,11 @@ deployed recorded 30 28
 # a solve was the nominal backup's, gp.nominal_backup). The loop runs in real time, so a
 # starved machine drives fewer steps and more of them on the last plan: one CI run had
 # observations at 175 of the 200 ticks and 117 of its 135 driven steps on its own solves.
-# It learns while it drives (control.gp.online), within the node's time limit per step.
+# It learns while it drives (gp.online), within the node's time limit per step.
 run_pair deploy "laps: 1
 max_seconds: 10" "controller: gp
 gp_model: $root/models/gp/indoor180.json
-control: {gp: {online: {enabled: true}}}"
+gp: {online: {enabled: true}}"
 grep -q "learnt online: [0-9]* points added" "$work/deploy_node.out" ||
   fail "deploy: the node did not say what it learnt: $(tail -3 "$work/deploy_node.out")"
 /usr/bin/python3 - "$work/deploy_sim.json" <<'PY' || fail "deploy: see above"
