@@ -70,8 +70,7 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       sod_(gp ? std::make_unique<SodGpModel>(*gp) : nullptr),
       whole_gp_(gp ? std::make_unique<PriorPlusGpModel>(gpPriorModel(gp->prior, nominal_), *sod_)
                    : nullptr),
-      interval_models_(gp ? std::make_unique<GpIntervalModels>(
-                                *gp, settings.gp, Ocp::intervalCount(settings.ocp), &nominal_)
+      interval_models_(gp ? std::make_unique<GpIntervalModels>(*gp, settings.gp, &nominal_)
                           : nullptr),
       dynamics_(wholeModel(), track),
       ocp_(gp ? gpOcpSettings(settings.ocp, *gp, settings.gp) : settings.ocp, dynamics_, line_,

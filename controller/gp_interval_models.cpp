@@ -65,7 +65,7 @@ UncertaintyPenalty gpUncertaintyPenalty(const GpModelFile& model,
 }
 
 /// The local GPs of one node: fixed neighbour sets between two selections.
-class GpIntervalModels::NodeModel final : public AccelerationModel {
+class GpNodeModel final : public AccelerationModel {
  public:
   AccelerationOutput evaluate(const AccelerationInput& input,
                               AccelerationJacobian* jacobian) const override {
@@ -124,54 +124,61 @@ NearestNeighbourGp localGpOf(const GpOutputModel& output, int t_nn_setting,
 }  // namespace
 
 GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
-                                   int intervals, const AccelerationModel* prior)
+                                   const AccelerationModel* prior)
     : settings_((validateGpControllerSettings(settings, "GP controller settings"), settings)),
       prior_(prior != nullptr ? gpPriorModel(model.prior, *prior) : nullptr),
       sod_(model),
+      sod_model_(prior_, sod_),
       dvy_(localGpOf(model.dvy, settings.t_nn_dvy, settings.online)),
       dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)) {
-  if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
   if (model.prior == GpPrior::kNominal && prior == nullptr) {
     throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
-  }
-  nodes_.reserve(static_cast<std::size_t>(intervals));
-  sites_.resize(static_cast<std::size_t>(intervals));
-  for (int j = 0; j < intervals; ++j) {
-    nodes_.push_back(std::make_unique<NodeModel>());
-    dvy_.reserve(nodes_.back()->dvy);  // no allocation in the loop, not even the first
-    dyaw_rate_.reserve(nodes_.back()->dyaw_rate);
   }
   if (settings.online.enabled) {
     dvy_online_ = std::make_unique<OnlineGp>(dvy_, settings.online);
     dyaw_rate_online_ = std::make_unique<OnlineGp>(dyaw_rate_, settings.online);
   }
-  probe_ = std::make_unique<NodeModel>();
+  probe_ = std::make_unique<GpNodeModel>();
   dvy_.reserve(probe_->dvy);
   dyaw_rate_.reserve(probe_->dyaw_rate);
   probe_model_ = std::make_unique<PriorPlusGpModel>(prior_, *probe_);
-  models_.push_back(std::make_unique<PriorPlusGpModel>(prior_, sod_));
-  for (const auto& node : nodes_)
-    models_.push_back(std::make_unique<PriorPlusGpModel>(prior_, *node));
 }
 
 GpIntervalModels::~GpIntervalModels() = default;
 
-const AccelerationModel& GpIntervalModels::intervalModel(int j) const {
-  if (settings_.mode == GpMode::kSubsetOfData) return *models_.front();
-  return *models_.at(1 + static_cast<std::size_t>(j));
+std::unique_ptr<GpIntervalModelsData> GpIntervalModels::createNodes(int intervals) const {
+  if (intervals < 1) throw std::invalid_argument("GP interval models: need at least one interval");
+  auto data = std::make_unique<GpIntervalModelsData>();
+  const auto n = static_cast<std::size_t>(intervals);
+  data->nodes_.reserve(n);
+  data->models_.reserve(n);
+  data->sites_.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    data->nodes_.push_back(std::make_unique<GpNodeModel>());
+    dvy_.reserve(data->nodes_.back()->dvy);  // no allocation in the loop, not even the first
+    dyaw_rate_.reserve(data->nodes_.back()->dyaw_rate);
+    data->models_.push_back(std::make_unique<PriorPlusGpModel>(prior_, *data->nodes_.back()));
+  }
+  return data;
 }
 
-void GpIntervalModels::prepare(const OcpTrajectory& guess) {
-  const std::size_t n = nodes_.size();
+const AccelerationModel& GpIntervalModels::intervalModel(const IntervalModelsData& data,
+                                                         int j) const {
+  if (settings_.mode == GpMode::kSubsetOfData) return sod_model_;
+  return *static_cast<const GpIntervalModelsData&>(data).models_.at(static_cast<std::size_t>(j));
+}
+
+void GpIntervalModels::prepare(const OcpTrajectory& guess, IntervalModelsData& data) const {
+  auto& nodes = static_cast<GpIntervalModelsData&>(data);
+  const std::size_t n = nodes.nodes_.size();
   if (guess.x.size() < n) {
     throw std::invalid_argument("GP interval models: the guess has fewer nodes than intervals");
   }
-  sites_.resize(n);
-  for (std::size_t j = 0; j < n; ++j) sites_[j] = accelerationInputOf(guess.x[j]);
+  for (std::size_t j = 0; j < n; ++j) nodes.sites_[j] = accelerationInputOf(guess.x[j]);
   if (settings_.mode == GpMode::kSubsetOfData) return;
   for (std::size_t j = 0; j < n; ++j) {
-    dvy_.select(sites_[j], nodes_[j]->dvy);
-    dyaw_rate_.select(sites_[j], nodes_[j]->dyaw_rate);
+    dvy_.select(nodes.sites_[j], nodes.nodes_[j]->dvy);
+    dyaw_rate_.select(nodes.sites_[j], nodes.nodes_[j]->dyaw_rate);
   }
 }
 
@@ -196,12 +203,20 @@ AccelerationOutput GpIntervalModels::predict(const AccelerationInput& input) {
   return probe_model_->evaluate(input);
 }
 
-const std::vector<Eigen::Index>& GpIntervalModels::neighbours(int j, int output) const {
-  const NodeModel& node = *nodes_.at(static_cast<std::size_t>(j));
+GpIntervalModelsData::~GpIntervalModelsData() = default;
+
+const GpIntervalModelsData& GpIntervalModelsData::of(const OcpData& data) {
+  const auto* nodes = dynamic_cast<const GpIntervalModelsData*>(data.intervalModelsData());
+  if (nodes == nullptr) throw std::invalid_argument("OCP data without GP interval models");
+  return *nodes;
+}
+
+const std::vector<Eigen::Index>& GpIntervalModelsData::neighbours(int j, int output) const {
+  const GpNodeModel& node = *nodes_.at(static_cast<std::size_t>(j));
   return output == 0 ? node.dvy.neighbours : node.dyaw_rate.neighbours;
 }
 
-long GpIntervalModels::factorisations() const {
+long GpIntervalModelsData::factorisations() const {
   long total = 0;
   for (const auto& node : nodes_) {
     total += node->dvy.factorisations + node->dyaw_rate.factorisations;

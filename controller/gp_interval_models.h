@@ -109,36 +109,17 @@ UncertaintyPenalty gpUncertaintyPenalty(const GpModelFile& model,
 /// Throws InputError naming `source` and the field for settings that make no GP controller.
 void validateGpControllerSettings(const GpControllerSettings& settings, const std::string& source);
 
-/// The GP models of an OCP's intervals. Not thread-safe across prepare(); the models it
-/// hands out are immutable between prepare() calls.
-class GpIntervalModels final : public IntervalModels {
+/// The local GPs of one shooting node (GpIntervalModels' own, defined with it).
+class GpNodeModel;
+
+/// The per-solve state of GpIntervalModels: each node's local GPs, their neighbour sets
+/// selected at the node's site and factorised.
+class GpIntervalModelsData final : public IntervalModelsData {
  public:
-  /// Models for `intervals` shooting intervals. `prior`: the nominal model a grey-box file
-  /// (prior "nominal") adds its GPs to; it must outlive this and is required for such a
-  /// file (std::invalid_argument otherwise) and ignored for a black-box one. Throws
-  /// InputError for invalid settings.
-  GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings, int intervals,
-                   const AccelerationModel* prior = nullptr);
-  ~GpIntervalModels() override;
-  GpIntervalModels(const GpIntervalModels&) = delete;
-  GpIntervalModels& operator=(const GpIntervalModels&) = delete;
-
-  const AccelerationModel& intervalModel(int j) const override;
-  /// nn mode: selects node j's neighbour sets at accelerationInputOf(guess.x[j]).
-  void prepare(const OcpTrajectory& guess) override;
-
-  /// Whether the GPs learn online (settings.online.enabled).
-  bool learning() const { return dvy_online_ != nullptr; }
-  /// Offers `sample` (its targets the accelerations: a grey box learns their residual of the
-  /// prior) to both outputs' dictionaries; the nodes see it at the next prepare(). Requires
-  /// learning(). Allocates nothing.
-  void learn(const GpSample& sample);
-  /// Points the online learning added and forgot, both outputs together.
-  long pointsAdded() const;
-  long pointsForgotten() const;
-  /// The model's prediction at `input` now (the local GPs at it, plus the prior for a grey
-  /// box), for the one-step check of learning; not for the solver's nodes.
-  AccelerationOutput predict(const AccelerationInput& input);
+  ~GpIntervalModelsData() override;
+  /// The data of `data`'s interval models. Throws std::invalid_argument if they are not
+  /// GpIntervalModels.
+  static const GpIntervalModelsData& of(const OcpData& data);
 
   /// Node j's current neighbour set (SoD row indices, sorted) of output 0 (dvy) or 1
   /// (d yaw_rate); empty in sod mode or before the first prepare().
@@ -147,21 +128,62 @@ class GpIntervalModels final : public IntervalModels {
   long factorisations() const;
   /// The sites of the last prepare(), one per interval.
   const std::vector<AccelerationInput>& sites() const { return sites_; }
+
+ private:
+  friend class GpIntervalModels;
+  std::vector<std::unique_ptr<GpNodeModel>> nodes_;
+  std::vector<std::unique_ptr<PriorPlusGpModel>> models_;  ///< the prior + node j
+  std::vector<AccelerationInput> sites_;
+};
+
+/// The GP models of an OCP's intervals: the model file's GPs, their prior and (online) the
+/// dictionaries they learn into. What follows the trajectory lives in their data
+/// (GpIntervalModelsData). Not thread-safe while it learns.
+class GpIntervalModels final : public IntervalModels {
+ public:
+  /// `prior`: the nominal model a grey-box file (prior "nominal") adds its GPs to; it must
+  /// outlive this and is required for such a file (std::invalid_argument otherwise) and
+  /// ignored for a black-box one. Throws InputError for invalid settings.
+  GpIntervalModels(const GpModelFile& model, const GpControllerSettings& settings,
+                   const AccelerationModel* prior = nullptr);
+  ~GpIntervalModels() override;
+  GpIntervalModels(const GpIntervalModels&) = delete;
+  GpIntervalModels& operator=(const GpIntervalModels&) = delete;
+
+  std::unique_ptr<IntervalModelsData> createData(int intervals) const override {
+    return createNodes(intervals);
+  }
+  /// createData() with its type: the local GPs of `intervals` nodes, their memory reserved.
+  std::unique_ptr<GpIntervalModelsData> createNodes(int intervals) const;
+  const AccelerationModel& intervalModel(const IntervalModelsData& data, int j) const override;
+  /// nn mode: selects node j's neighbour sets at accelerationInputOf(guess.x[j]).
+  void prepare(const OcpTrajectory& guess, IntervalModelsData& data) const override;
+  bool hasUncertainty() const override { return true; }
+
+  /// Whether the GPs learn online (settings.online.enabled).
+  bool learning() const { return dvy_online_ != nullptr; }
+  /// Offers `sample` (its targets the accelerations: a grey box learns their residual of the
+  /// prior) to both outputs' dictionaries; every data's nodes see it at their next
+  /// prepare(). Requires learning(). Allocates nothing.
+  void learn(const GpSample& sample);
+  /// Points the online learning added and forgot, both outputs together.
+  long pointsAdded() const;
+  long pointsForgotten() const;
+  /// The model's prediction at `input` now (the local GPs at it, plus the prior for a grey
+  /// box), for the one-step check of learning; not for the solver's nodes.
+  AccelerationOutput predict(const AccelerationInput& input);
+
   const GpControllerSettings& settings() const { return settings_; }
 
  private:
-  class NodeModel;
   GpControllerSettings settings_;
   const AccelerationModel* prior_;  ///< the file's prior (gpPriorModel); null for a black box
   SodGpModel sod_;
-  /// The models handed out: [0] prior + sod_, [1 + j] prior + node j.
-  std::vector<std::unique_ptr<PriorPlusGpModel>> models_;
-  std::unique_ptr<PriorPlusGpModel> probe_model_;  ///< prior + probe_
+  PriorPlusGpModel sod_model_;  ///< the prior + sod_
   NearestNeighbourGp dvy_, dyaw_rate_;
   std::unique_ptr<OnlineGp> dvy_online_, dyaw_rate_online_;  ///< null: fixed data
-  std::unique_ptr<NodeModel> probe_;                         ///< predict()'s local GPs
-  std::vector<std::unique_ptr<NodeModel>> nodes_;
-  std::vector<AccelerationInput> sites_;
+  std::unique_ptr<GpNodeModel> probe_;                       ///< predict()'s local GPs
+  std::unique_ptr<PriorPlusGpModel> probe_model_;            ///< the prior + probe_
 };
 
 }  // namespace kart

@@ -26,9 +26,10 @@ constexpr int kStateTriangle = kStateSize * (kStateSize + 1) / 2;
 /// The OCP as an Ipopt NLP (layout in ocp.h). Shooting results are cached per iterate.
 class OcpNlp final : public Ipopt::TNLP {
  public:
-  OcpNlp(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm,
-         bool exact_hessian, double regularisation)
+  OcpNlp(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
+         const OcpSolution* warm, bool exact_hessian, double regularisation)
       : ocp_(ocp),
+        data_(data),
         s0_(s0),
         x0_(x0),
         warm_(warm),
@@ -128,7 +129,7 @@ class OcpNlp final : public Ipopt::TNLP {
   }
 
   bool eval_f(Index, const Number* z, bool, Number& value) override {
-    value = ocp_.cost(s0_, trajectoryOf(z));
+    value = ocp_.cost(data_, s0_, trajectoryOf(z));
     return std::isfinite(value);
   }
 
@@ -136,7 +137,7 @@ class OcpNlp final : public Ipopt::TNLP {
     std::fill(grad, grad + n, 0.0);
     gradient_x_.resize(n_intervals_ + 1);
     gradient_u_.resize(n_intervals_);
-    ocp_.costGradient(s0_, trajectoryOf(z), gradient_x_, gradient_u_);
+    ocp_.costGradient(data_, s0_, trajectoryOf(z), gradient_x_, gradient_u_);
     for (int j = 0; j <= n_intervals_; ++j) {
       Eigen::Map<StateVector>(grad + stateIndex(j)) = gradient_x_[j];
       if (j < n_intervals_) Eigen::Map<InputVector>(grad + inputIndex(j)) = gradient_u_[j];
@@ -239,7 +240,7 @@ class OcpNlp final : public Ipopt::TNLP {
         }
         Eigen::Matrix<double, kStateSize, kStateSize> penalty =
             Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-        ocp_.addUncertaintyCurvature(j, x, penalty);
+        ocp_.addUncertaintyCurvature(data_, j, x, penalty);
         h += obj_factor * penalty;
         for (int r = 0; r < kStateSize; ++r) {
           for (int c = 0; c <= r; ++c) values[k++] = h(r, c);
@@ -275,7 +276,8 @@ class OcpNlp final : public Ipopt::TNLP {
       // The uncertainty penalty's Gauss-Newton curvature (positive semidefinite).
       Eigen::Matrix<double, kStateSize, kStateSize> penalty =
           Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-      ocp_.addUncertaintyCurvature(j, Eigen::Map<const StateVector>(z + stateIndex(j)), penalty);
+      ocp_.addUncertaintyCurvature(data_, j, Eigen::Map<const StateVector>(z + stateIndex(j)),
+                                   penalty);
       h.topLeftCorner<kStateSize, kStateSize>() += obj_factor * penalty;
       for (int r = 0; r < kNodeSize; ++r) {
         for (int c = 0; c <= r; ++c) {
@@ -354,7 +356,7 @@ class OcpNlp final : public Ipopt::TNLP {
   bool shoot(const Number* z, bool new_x) {
     if (new_x || !cached_) {
       for (int j = 0; j < n_intervals_; ++j) {
-        shots_[j] = ocp_.shoot(s0_, j, Eigen::Map<const StateVector>(z + stateIndex(j)),
+        shots_[j] = ocp_.shoot(data_, s0_, j, Eigen::Map<const StateVector>(z + stateIndex(j)),
                                Eigen::Map<const InputVector>(z + inputIndex(j)), &a_[j], &b_[j]);
         if (!shots_[j].allFinite() || !a_[j].allFinite() || !b_[j].allFinite()) return false;
       }
@@ -371,7 +373,7 @@ class OcpNlp final : public Ipopt::TNLP {
     auto gradient = [&](const Eigen::Matrix<double, kNodeSize, 1>& p) {
       StateJacobian a;
       InputJacobian b;
-      ocp_.shoot(s0_, j, p.head<kStateSize>(), p.tail<kInputSize>(), &a, &b);
+      ocp_.shoot(data_, s0_, j, p.head<kStateSize>(), p.tail<kInputSize>(), &a, &b);
       Eigen::Matrix<double, kNodeSize, 1> g;
       g << a.transpose() * lambda, b.transpose() * lambda;
       return g;
@@ -391,6 +393,7 @@ class OcpNlp final : public Ipopt::TNLP {
   }
 
   const Ocp& ocp_;
+  const OcpData& data_;
   double s0_;
   StateVector x0_;
   const OcpSolution* warm_;
@@ -458,8 +461,9 @@ struct IpoptOcpSolver::Impl {
   IpoptSolverSettings settings;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   /// One Ipopt run with the given Hessian and caps.
-  SolveResult run(const Ocp& ocp, double s0, const StateVector& x0, const OcpSolution* warm_start,
-                  const std::string& hessian, int max_iterations, double max_seconds);
+  SolveResult run(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
+                  const OcpSolution* warm_start, const std::string& hessian, int max_iterations,
+                  double max_seconds);
 };
 
 IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
@@ -478,10 +482,10 @@ IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
 
 IpoptOcpSolver::~IpoptOcpSolver() = default;
 
-SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
-                                  const OcpSolution* warm_start) {
+SolveResult IpoptOcpSolver::solve(const Ocp& ocp, const OcpData& data, double s0,
+                                  const StateVector& x0, const OcpSolution* warm_start) {
   const IpoptSolverSettings& settings = impl_->settings;
-  SolveResult result = impl_->run(ocp, s0, x0, warm_start, settings.hessian,
+  SolveResult result = impl_->run(ocp, data, s0, x0, warm_start, settings.hessian,
                                   settings.max_iterations, settings.max_seconds);
   // The rescue gets what is left of the time cap (a deployed controller's cap is its deadline).
   const double left = settings.max_seconds - result.solve_seconds;
@@ -491,7 +495,7 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
     // again from where it stopped with the exact Hessian.
     const bool resume = result.solution.has_duals && result.status != SolveStatus::kFailed;
     const OcpSolution from = resume ? result.solution : OcpSolution{};
-    SolveResult rescue = impl_->run(ocp, s0, x0, resume ? &from : warm_start, "exact",
+    SolveResult rescue = impl_->run(ocp, data, s0, x0, resume ? &from : warm_start, "exact",
                                     settings.rescue_max_iterations, left);
     rescue.iterations += result.iterations;
     rescue.solve_seconds += result.solve_seconds;
@@ -503,9 +507,10 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& 
   return result;
 }
 
-SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVector& x0,
-                                      const OcpSolution* warm_start, const std::string& hessian,
-                                      int max_iterations, double max_seconds) {
+SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, const OcpData& data, double s0,
+                                      const StateVector& x0, const OcpSolution* warm_start,
+                                      const std::string& hessian, int max_iterations,
+                                      double max_seconds) {
   const Ipopt::SmartPtr<Ipopt::OptionsList> options = app->Options();
   const bool warm = warm_start != nullptr && warm_start->has_duals;
   options->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
@@ -519,8 +524,8 @@ SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, double s0, const StateVect
   } else {
     options->SetNumericValue("mu_init", 0.1);
   }
-  auto* nlp =
-      new OcpNlp(ocp, s0, x0, warm_start, hessian == "exact", settings.gauss_newton_regularisation);
+  auto* nlp = new OcpNlp(ocp, data, s0, x0, warm_start, hessian == "exact",
+                         settings.gauss_newton_regularisation);
   const Ipopt::SmartPtr<Ipopt::TNLP> owner(nlp);  // Ipopt's intrusive count frees it
   const auto begin = std::chrono::steady_clock::now();
   const Ipopt::ApplicationReturnStatus code = app->OptimizeTNLP(owner);

@@ -66,7 +66,8 @@ class IpoptOcpSolver final : public OcpSolver {
   explicit IpoptOcpSolver(const IpoptSolverSettings& settings = {});
   ~IpoptOcpSolver() override;
 
-  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+  using OcpSolver::solve;
+  SolveResult solve(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override;
   std::string name() const override { return "ipopt"; }
 

@@ -39,10 +39,11 @@ std::string_view toString(CommandSource source) {
   return "unknown";
 }
 
-NmpcController::NmpcController(const NmpcSettings& settings, Ocp& ocp, OcpSolver& solver,
+NmpcController::NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
                                const KartParams& params)
     : settings_(settings),
       ocp_(ocp),
+      data_(ocp.createData()),
       solver_(solver),
       limits_(commandLimitsOf(params)),
       wheelbase_(params.wheelbase()),
@@ -151,17 +152,18 @@ NmpcStep NmpcController::step(const Observation& observation) {
   // Prepares `ocp` around the warm start (or a cold one) and solves it, adding the time and
   // iterations to the step's. The result is the solver's own (a prepared solve's, valid
   // until the solver's next call) or `storage`.
-  auto solve = [&](Ocp& ocp, OcpSolver& solver, SolveResult& storage) -> const SolveResult& {
+  auto solve = [&](const Ocp& ocp, OcpData& data, OcpSolver& solver,
+                   SolveResult& storage) -> const SolveResult& {
     const auto begin = std::chrono::steady_clock::now();
     const bool prepared = use_prepared && &ocp == &ocp_;  // prepare() did the OCP's part
-    if (!prepared) ocp.prepare(warm ? warm->primal : ocp.coldStart(x0));
+    if (!prepared) ocp.prepare(data, warm ? warm->primal : ocp.coldStart(x0));
     const double prepare_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
     const SolveResult* result = &storage;
     if (prepared && prepared_by_solver_) {
-      result = &solver.solvePrepared(ocp, solve_s0, x0, *warm);
+      result = &solver.solvePrepared(ocp, data, solve_s0, x0, *warm);
     } else {
-      storage = solver.solve(ocp, solve_s0, x0, warm);
+      storage = solver.solve(ocp, data, solve_s0, x0, warm);
     }
     out.iterations += result->iterations;
     out.solve_seconds += prepare_seconds + result->solve_seconds;
@@ -178,7 +180,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
     return converged_enough && static_cast<int>(plan.x.size()) == ocp.intervals() + 1 &&
            static_cast<int>(plan.u.size()) == ocp.intervals();
   };
-  const SolveResult* result = &solve(ocp_, solver_, primary_result_);
+  const SolveResult* result = &solve(ocp_, data_, solver_, primary_result_);
   out.solve_status = result->status;  // the primary's, also when the backup plans
   // Its further iterations, if the solver left them for after the command (refinePrepared).
   refine_s0_ = solve_s0;
@@ -203,7 +205,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
   };
   if (!usable(ocp_, *result)) {
     if (backup_ocp_ == nullptr) return fail();
-    result = &solve(*backup_ocp_, *backup_solver_, backup_result_);
+    result = &solve(*backup_ocp_, *backup_data_, *backup_solver_, backup_result_);
     if (!usable(*backup_ocp_, *result)) return fail();
     ++failures_;  // the primary's
     ++backups_;
@@ -214,7 +216,7 @@ NmpcStep NmpcController::step(const Observation& observation) {
              largest_slack(*result) > ocp_.settings().bounds.track_margin_m) {
     // The plan leaves the track (its slack takes the kart past the edge): if the backup's
     // model finds one that leaves it less, that one is driven.
-    const SolveResult& backup = solve(*backup_ocp_, *backup_solver_, backup_result_);
+    const SolveResult& backup = solve(*backup_ocp_, *backup_data_, *backup_solver_, backup_result_);
     if (usable(*backup_ocp_, backup) && largest_slack(backup) < largest_slack(*result)) {
       result = &backup;
       refine_pending_ = false;
@@ -233,7 +235,9 @@ NmpcStep NmpcController::step(const Observation& observation) {
     out.max_slack = std::max(out.max_slack, std::abs(u(kSlack)));
   }
   out.plan = &last_good_->primal;
-  const StateVector predicted = planner->predict(solve_s0, x0, plan, settings_.control_period_s);
+  const OcpData& planner_data = planner == &ocp_ ? data_ : *backup_data_;
+  const StateVector predicted =
+      planner->predict(planner_data, solve_s0, x0, plan, settings_.control_period_s);
   out.predicted_velocity = Eigen::Vector3d(predicted(kVx), predicted(kVy), predicted(kYawRate));
   return finish(planCommand(last_good_->primal, settings_.control_period_s), source);
 }
@@ -247,7 +251,7 @@ NmpcPreparation NmpcController::prepare() {
   };
   // The last solve's further iterations, for a better warm start than its first QP's plan.
   if (refine_pending_ && previous_) {
-    out.iterations = solver_.refinePrepared(ocp_, refine_s0_, *previous_);
+    out.iterations = solver_.refinePrepared(ocp_, data_, refine_s0_, *previous_);
   }
   refine_pending_ = false;
   if (pending_sample_ && learner_ != nullptr) {
@@ -268,9 +272,9 @@ NmpcPreparation NmpcController::prepare() {
   prepared_s_ = *previous_solve_s_ + ahead;
   shiftSolution(ocp_, *previous_, ahead, prepared_);
   have_prepared_ = true;
-  ocp_.prepare(prepared_.primal);
+  ocp_.prepare(data_, prepared_.primal);
   prepared_by_solver_ =
-      solver_.prepareSolve(ocp_, ocp_.track().centreLine().wrap(prepared_s_), prepared_);
+      solver_.prepareSolve(ocp_, data_, ocp_.track().centreLine().wrap(prepared_s_), prepared_);
   out.prepared = true;
   out.seconds = since_begin();
   return out;

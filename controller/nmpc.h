@@ -109,9 +109,9 @@ struct NmpcPreparation {
 /// The NMPC controller of one run. Not thread-safe.
 class NmpcController {
  public:
-  /// Holds references to `ocp` (prepared before every solve) and `solver`, which must
-  /// outlive it.
-  NmpcController(const NmpcSettings& settings, Ocp& ocp, OcpSolver& solver,
+  /// Holds references to `ocp` and `solver`, which must outlive it, and the data of its
+  /// solves (ocp.createData(), prepared before every solve).
+  NmpcController(const NmpcSettings& settings, const Ocp& ocp, OcpSolver& solver,
                  const KartParams& params);
 
   /// The command for the observation `observation` (made at its time stamp). After a
@@ -139,8 +139,9 @@ class NmpcController {
   /// plan whose slack takes the kart past the track's edge (more than the bounds'
   /// track_margin_m) is also planned again by the backup, whose plan is driven if it leaves
   /// the track less (not a failure).
-  void setBackup(Ocp& ocp, OcpSolver& solver) {
+  void setBackup(const Ocp& ocp, OcpSolver& solver) {
     backup_ocp_ = &ocp;
+    backup_data_ = ocp.createData();
     backup_solver_ = &solver;
   }
   /// Steps the backup planned.
@@ -156,6 +157,8 @@ class NmpcController {
   int consecutiveFailures() const { return consecutive_failures_; }
   bool safeStopLatched() const { return safe_stop_; }
   const NmpcSettings& settings() const { return settings_; }
+  /// The data of the primary OCP's solves, as the last step or prepare() left it.
+  const OcpData& data() const { return data_; }
 
  private:
   Command launchCommand(const FrenetPose& frenet) const;
@@ -164,7 +167,8 @@ class NmpcController {
   Command planCommand(const OcpTrajectory& plan, double t) const;
 
   NmpcSettings settings_;
-  Ocp& ocp_;
+  const Ocp& ocp_;
+  OcpData data_;  ///< of ocp_'s solves
   OcpSolver& solver_;
   CommandLimits limits_;
   double wheelbase_;
@@ -197,7 +201,8 @@ class NmpcController {
     Command in_force;
   };
   std::optional<Sample> pending_sample_;  ///< for prepare() to learn
-  Ocp* backup_ocp_ = nullptr;
+  const Ocp* backup_ocp_ = nullptr;
+  std::optional<OcpData> backup_data_;  ///< of the backup's solves
   OcpSolver* backup_solver_ = nullptr;
   OnlineLearner* learner_ = nullptr;
   int failures_ = 0;

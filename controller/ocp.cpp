@@ -60,13 +60,16 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
 }
 
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
-         const ReferenceLine& reference, const KartParams& params, IntervalModels* interval_models,
-         const UncertaintyPenalty& penalty)
+         const ReferenceLine& reference, const KartParams& params,
+         const IntervalModels* interval_models, const UncertaintyPenalty& penalty)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
       interval_models_(interval_models),
       penalty_(penalty),
+      penalises_uncertainty_(penalty.weight > 0.0 &&
+                             (interval_models != nullptr ? interval_models->hasUncertainty()
+                                                         : dynamics.model().hasUncertainty())),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
   if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
@@ -84,7 +87,7 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
   }
   for (std::size_t j = 0; j + 1 < offsets_.size(); ++j) {
     lengths_.push_back(offsets_[j + 1] - offsets_[j]);
-    steps_.push_back(
+    base_steps_.push_back(
         settings_.rk4_steps_per_interval > 0
             ? settings_.rk4_steps_per_interval
             : static_cast<int>(std::ceil(lengths_.back() / settings_.rk4_step_m - 1e-9)));
@@ -99,7 +102,16 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
   input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
 }
 
-void Ocp::prepare(const OcpTrajectory& guess) {
+OcpData Ocp::createData() const {
+  OcpData data;
+  data.owner_ = this;
+  data.steps_ = base_steps_;
+  if (interval_models_ != nullptr) data.intervals_ = interval_models_->createData(intervals());
+  return data;
+}
+
+void Ocp::prepare(OcpData& data, const OcpTrajectory& guess) const {
+  if (data.owner_ != this) throw std::invalid_argument("OCP: prepare() with another OCP's data");
   if (settings_.rk4_steps_per_interval == 0 && settings_.rk4_step_per_speed_squared > 0.0 &&
       static_cast<int>(guess.x.size()) == intervals() + 1) {
     for (int j = 0; j < intervals(); ++j) {
@@ -107,10 +119,10 @@ void Ocp::prepare(const OcpTrajectory& guess) {
           std::max(settings_.bounds.vx_min, std::min(guess.x[j](kVx), guess.x[j + 1](kVx)));
       const double step =
           std::max(settings_.rk4_step_m, settings_.rk4_step_per_speed_squared * speed * speed);
-      steps_[j] = static_cast<int>(std::ceil(lengths_[j] / step - 1e-9));
+      data.steps_[j] = static_cast<int>(std::ceil(lengths_[j] / step - 1e-9));
     }
   }
-  if (interval_models_ != nullptr) interval_models_->prepare(guess);
+  if (interval_models_ != nullptr) interval_models_->prepare(guess, *data.intervals_);
 }
 
 std::pair<double, double> Ocp::trackBounds(double s) const {
@@ -121,23 +133,25 @@ std::pair<double, double> Ocp::trackBounds(double s) const {
   return {lower, upper};
 }
 
-SpatialDynamics Ocp::intervalDynamics(int j) const {
-  return {interval_models_ ? interval_models_->intervalModel(j) : dynamics_.model(), track()};
+SpatialDynamics Ocp::intervalDynamics(const OcpData& data, int j) const {
+  return {intervalModel(data, j), track()};
 }
 
-StateVector Ocp::shoot(double s0, int j, const StateVector& x, const InputVector& u,
-                       StateJacobian* a, InputJacobian* b) const {
-  return integrateRk4(intervalDynamics(j), s0 + offsets_[j], lengths_[j], steps_[j], x, u, a, b);
+StateVector Ocp::shoot(const OcpData& data, double s0, int j, const StateVector& x,
+                       const InputVector& u, StateJacobian* a, InputJacobian* b) const {
+  return integrateRk4(intervalDynamics(data, j), s0 + offsets_[j], lengths_[j],
+                      data.integrationSteps(j), x, u, a, b);
 }
 
-StateVector Ocp::predict(double s0, const StateVector& x0, const OcpTrajectory& plan,
-                         double t) const {
+StateVector Ocp::predict(const OcpData& data, double s0, const StateVector& x0,
+                         const OcpTrajectory& plan, double t) const {
   const double until = x0(kTime) + t;
   StateVector x = x0;
   for (int j = 0; j < intervals() && j < static_cast<int>(plan.u.size()); ++j) {
-    const SpatialDynamics interval = intervalDynamics(j);
-    const double h = lengths_[j] / steps_[j];
-    for (int i = 0; i < steps_[j]; ++i) {
+    const SpatialDynamics interval = intervalDynamics(data, j);
+    const int steps = data.integrationSteps(j);
+    const double h = lengths_[j] / steps;
+    for (int i = 0; i < steps; ++i) {
       const double s = s0 + offsets_[j] + i * h;
       const StateVector next = integrateRk4(interval, s, h, 1, x, plan.u[j]);
       if (next(kTime) >= until) {
@@ -170,19 +184,17 @@ Eigen::Matrix4d Ocp::timeCurvature(double s0, int j, const StateVector& x) const
               2.0 * n * d_a * d_a.transpose() / (d * d * d));
 }
 
-const AccelerationModel& Ocp::intervalModel(int j) const {
-  return interval_models_ != nullptr ? interval_models_->intervalModel(j) : dynamics_.model();
+const AccelerationModel& Ocp::intervalModel(const OcpData& data, int j) const {
+  return interval_models_ != nullptr
+             ? interval_models_->intervalModel(*data.intervalModelsData(), j)
+             : dynamics_.model();
 }
 
-bool Ocp::penalisesUncertainty() const {
-  return penalty_.weight > 0.0 && intervalModel(0).hasUncertainty();
-}
-
-Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
+Eigen::Vector2d Ocp::uncertaintyResidual(const OcpData& data, int j, const StateVector& x,
                                          UncertaintyJacobian* jacobian) const {
   if (jacobian != nullptr) jacobian->setZero();
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
-  const AccelerationModel& model = intervalModel(j);
+  const AccelerationModel& model = intervalModel(data, j);
   const AccelerationInput input = accelerationInputOf(x);
   // Within its bound a node costs nothing: the stds (and gradients) only above it.
   AccelerationJacobian d_std;
@@ -202,11 +214,11 @@ Eigen::Vector2d Ocp::uncertaintyResidual(int j, const StateVector& x,
   return residual;
 }
 
-void Ocp::addUncertaintyCurvature(int j, const StateVector& x,
+void Ocp::addUncertaintyCurvature(const OcpData& data, int j, const StateVector& x,
                                   Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
   if (j < 1 || j >= intervals() || !penalisesUncertainty()) return;
   UncertaintyJacobian jacobian;
-  uncertaintyResidual(j, x, &jacobian);
+  uncertaintyResidual(data, j, x, &jacobian);
   hessian.noalias() += jacobian.transpose() * jacobian;
 }
 
@@ -229,7 +241,7 @@ std::pair<double, double> Ocp::terminalReference(double s0) const {
   return {reference_.headingOffset(s), reference_.lateralOffset(s)};
 }
 
-double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
+double Ocp::cost(const OcpData& data, double s0, const OcpTrajectory& trajectory) const {
   const InputVector weights = inputWeights();
   const StateVector state_weights = stateWeights();
   double total = 0.0;
@@ -239,7 +251,7 @@ double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
   }
   if (penalisesUncertainty()) {
     for (int j = 1; j < intervals(); ++j) {
-      total += 0.5 * uncertaintyResidual(j, trajectory.x[j], nullptr).squaredNorm();
+      total += 0.5 * uncertaintyResidual(data, j, trajectory.x[j], nullptr).squaredNorm();
     }
   }
   const StateVector& x = trajectory.x.back();
@@ -251,8 +263,8 @@ double Ocp::cost(double s0, const OcpTrajectory& trajectory) const {
   return total;
 }
 
-void Ocp::costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
-                       std::vector<InputVector>& input,
+void Ocp::costGradient(const OcpData& data, double s0, const OcpTrajectory& trajectory,
+                       std::vector<StateVector>& state, std::vector<InputVector>& input,
                        std::vector<UncertaintyJacobian>* uncertainty_jacobians) const {
   const InputVector weights = inputWeights();
   const StateVector state_weights = stateWeights();
@@ -267,7 +279,7 @@ void Ocp::costGradient(double s0, const OcpTrajectory& trajectory, std::vector<S
     UncertaintyJacobian local;
     for (int j = 1; j < intervals(); ++j) {
       UncertaintyJacobian& jacobian = uncertainty_jacobians ? (*uncertainty_jacobians)[j] : local;
-      const Eigen::Vector2d residual = uncertaintyResidual(j, trajectory.x[j], &jacobian);
+      const Eigen::Vector2d residual = uncertaintyResidual(data, j, trajectory.x[j], &jacobian);
       state[j].noalias() += jacobian.transpose() * residual;
     }
   }

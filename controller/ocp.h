@@ -10,6 +10,7 @@
 // j < N, then e_y_N + eta_{N-1}: so every solver's duals are per node too.
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "models/kart_params.h"
@@ -139,19 +140,54 @@ struct OcpTrajectory {
   std::vector<InputVector> u;
 };
 
+/// The per-solve state of an IntervalModels (e.g. each node's neighbour sets), made by its
+/// createData().
+class IntervalModelsData {
+ public:
+  virtual ~IntervalModelsData() = default;
+};
+
 /// Acceleration models that differ from shooting interval to shooting interval and follow
-/// the predicted trajectory: the LbNMPC's local GPs, one neighbour set per node. The OCP
-/// shoots interval j with intervalModel(j); Ocp::prepare() (which the NMPC calls before every
-/// solve) calls prepare().
+/// the predicted trajectory: the LbNMPC's local GPs, one neighbour set per node. The models
+/// themselves (the GP's data) are this object; what follows the trajectory lives in the
+/// data it makes (createData()), which an OcpData holds and Ocp::prepare() adapts.
 class IntervalModels {
  public:
   virtual ~IntervalModels() = default;
-  /// The model of interval j (node j to node j + 1), j = 0..N-1. Immutable between two
-  /// prepare() calls and safe to evaluate from several threads then.
-  virtual const AccelerationModel& intervalModel(int j) const = 0;
-  /// Adapts the models to `guess`, the initial guess of the coming solve (the previous plan
+  /// Per-solve state for `intervals` intervals, sized so that prepare() allocates nothing.
+  virtual std::unique_ptr<IntervalModelsData> createData(int intervals) const = 0;
+  /// The model of interval j (node j to node j + 1), j = 0..N-1, in `data` (made by this
+  /// createData()). Immutable between two prepare() calls on `data`, and safe to evaluate
+  /// from several threads then.
+  virtual const AccelerationModel& intervalModel(const IntervalModelsData& data, int j) const = 0;
+  /// Adapts `data` to `guess`, the initial guess of the coming solve (the previous plan
   /// shifted, or the cold start): for node j the model is chosen around guess.x[j].
-  virtual void prepare(const OcpTrajectory& guess) = 0;
+  virtual void prepare(const OcpTrajectory& guess, IntervalModelsData& data) const = 0;
+  /// Whether the models have an uncertainty (AccelerationModel::hasUncertainty).
+  virtual bool hasUncertainty() const = 0;
+};
+
+class Ocp;
+
+/// The per-solve data of an Ocp (as MuJoCo's mjData to its mjModel, Crocoddyl's
+/// createData(), Drake's Context): what the coming solve adapts to its initial guess, the
+/// RK4 steps of every interval and the interval models' state. Made once by
+/// Ocp::createData(); Ocp::prepare() adapts it without allocating. Each solver in flight
+/// needs its own (the NMPC and its backup each hold one).
+class OcpData {
+ public:
+  /// RK4 steps in interval j.
+  int integrationSteps(int j) const { return steps_[static_cast<std::size_t>(j)]; }
+  /// The interval models' state, or null for an OCP without them.
+  const IntervalModelsData* intervalModelsData() const { return intervals_.get(); }
+  /// Which Ocp made it (an OCP refuses another's data).
+  const Ocp* owner() const { return owner_; }
+
+ private:
+  friend class Ocp;
+  const Ocp* owner_ = nullptr;
+  std::vector<int> steps_;
+  std::unique_ptr<IntervalModelsData> intervals_;
 };
 
 /// The cautious LbNMPC's penalty on the model's uncertainty along the plan: it keeps the
@@ -178,50 +214,49 @@ struct Box {
   Eigen::Matrix<double, Size, 1> lower, upper;
 };
 
-/// The OCP of one track, one model and one set of settings. Immutable; cheap to query.
+/// The OCP of one track, one model and one set of settings: the problem (grid, cost, bounds,
+/// dynamics, reference line, models). Immutable and cheap to query; what a solve adapts
+/// lives in its OcpData.
 class Ocp {
  public:
   /// Holds references to `dynamics` and `reference` (which must outlive it). With
   /// `interval_models` (which must outlive it too) interval j is shot with
-  /// interval_models->intervalModel(j) instead of dynamics.model(). `penalty`: the cost on
-  /// the models' uncertainty (none by default). Throws std::invalid_argument for a penalty
-  /// with a negative weight or a non-positive scale.
+  /// interval_models->intervalModel(data, j) instead of dynamics.model(). `penalty`: the
+  /// cost on the models' uncertainty (none by default). Throws std::invalid_argument for a
+  /// penalty with a negative weight or a non-positive scale.
   Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
-      const KartParams& params, IntervalModels* interval_models = nullptr,
+      const KartParams& params, const IntervalModels* interval_models = nullptr,
       const UncertaintyPenalty& penalty = {});
 
   const OcpSettings& settings() const { return settings_; }
   const SpatialDynamics& dynamics() const { return dynamics_; }
   const ReferenceLine& reference() const { return reference_; }
   const Track& track() const { return dynamics_.track(); }
-  /// The per-interval models, or nullptr when every interval uses dynamics().model().
-  IntervalModels* intervalModels() const { return interval_models_; }
-  /// The model interval j is shot with.
-  const AccelerationModel& intervalModel(int j) const;
+  /// Whether the intervals have models of their own (else all use dynamics().model()).
+  bool hasIntervalModels() const { return interval_models_ != nullptr; }
+  /// The model interval j is shot with in `data`.
+  const AccelerationModel& intervalModel(const OcpData& data, int j) const;
   const UncertaintyPenalty& uncertaintyPenalty() const { return penalty_; }
   /// Whether the cost has the uncertainty penalty: a weight, and models that have an
   /// uncertainty.
-  bool penalisesUncertainty() const;
+  bool penalisesUncertainty() const { return penalises_uncertainty_; }
 
-  /// Adapts the OCP to `guess`, the initial guess of the coming solve (the previous plan
+  /// Data for this OCP's solves, unprepared: steps of at most rk4_step_m everywhere, and
+  /// interval models that need a prepare() before they are evaluated. Allocates; prepare()
+  /// then does not.
+  OcpData createData() const;
+  /// Adapts `data` to `guess`, the initial guess of the coming solve (the previous plan
   /// shifted, or the cold start): the integration steps to its speeds (see
   /// rk4_step_per_speed_squared), and the interval models to its states. The NMPC calls it
-  /// before every solve; without it the steps are rk4_step_m's everywhere.
-  void prepare(const OcpTrajectory& guess);
+  /// before every solve. Throws std::invalid_argument for another OCP's data.
+  void prepare(OcpData& data, const OcpTrajectory& guess) const;
 
   /// Number of shooting intervals N.
   int intervals() const { return static_cast<int>(lengths_.size()); }
-  /// The N that `settings` make.
-  static int intervalCount(const OcpSettings& settings) {
-    return settings.uniform_intervals > 0 ? settings.uniform_intervals
-                                          : static_cast<int>(settings.grid.size());
-  }
   /// Node j's distance from the start of the horizon [m] (j = 0..N).
   double nodeOffset(int j) const { return offsets_[j]; }
   /// Interval j's length [m].
   double intervalLength(int j) const { return lengths_[j]; }
-  /// RK4 steps in interval j (as set by the last prepare()).
-  int integrationSteps(int j) const { return steps_[j]; }
   /// The horizon's length [m].
   double horizon() const { return offsets_.back(); }
 
@@ -232,16 +267,18 @@ class Ocp {
   /// Bounds on e_y + eta at arc length s: the track less the half width and the margin.
   std::pair<double, double> trackBounds(double s) const;
 
-  /// The shooting map of interval j for a horizon starting at s0, with sensitivities if
-  /// `a`, `b` are non-null.
-  StateVector shoot(double s0, int j, const StateVector& x, const InputVector& u,
-                    StateJacobian* a = nullptr, InputJacobian* b = nullptr) const;
+  /// The shooting map of interval j for a horizon starting at s0 with `data`'s steps and
+  /// models, with sensitivities if `a`, `b` are non-null.
+  StateVector shoot(const OcpData& data, double s0, int j, const StateVector& x,
+                    const InputVector& u, StateJacobian* a = nullptr,
+                    InputJacobian* b = nullptr) const;
 
   /// The model's prediction of the state `t` seconds after x0 at s0 under the plan's inputs:
   /// the shooting intervals integrated one RK4 step at a time from x0 (not from the plan's
   /// nodes), the step that passes t shortened to end on it. The last state if the horizon
   /// ends sooner. The one-step-ahead prediction of the paper's RMSE_simulation (docs/method.md).
-  StateVector predict(double s0, const StateVector& x0, const OcpTrajectory& plan, double t) const;
+  StateVector predict(const OcpData& data, double s0, const StateVector& x0,
+                      const OcpTrajectory& plan, double t) const;
 
   /// The states the time of an interval depends on, in the order of timeCurvature()'s rows.
   static constexpr int kTimeStates[4] = {kVx, kVy, kEpsi, kEy};
@@ -252,7 +289,7 @@ class Ocp {
   Eigen::Matrix4d timeCurvature(double s0, int j, const StateVector& x) const;
 
   /// The cost of a trajectory whose horizon starts at s0.
-  double cost(double s0, const OcpTrajectory& trajectory) const;
+  double cost(const OcpData& data, double s0, const OcpTrajectory& trajectory) const;
   /// The uncertainty penalty's residual Jacobian at one node (zero at nodes without it).
   using UncertaintyJacobian = Eigen::Matrix<double, 2, kStateSize>;
   /// The cost's gradient at a trajectory whose horizon starts at s0, node by node: d/dx_j
@@ -260,8 +297,8 @@ class Ocp {
   /// trajectory's sizes (nothing is allocated). With `uncertainty_jacobians` non-null (N
   /// entries) also the uncertainty penalty's residual Jacobian at every node, from the same
   /// evaluation, for its Gauss-Newton curvature J' J.
-  void costGradient(double s0, const OcpTrajectory& trajectory, std::vector<StateVector>& state,
-                    std::vector<InputVector>& input,
+  void costGradient(const OcpData& data, double s0, const OcpTrajectory& trajectory,
+                    std::vector<StateVector>& state, std::vector<InputVector>& input,
                     std::vector<UncertaintyJacobian>* uncertainty_jacobians = nullptr) const;
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
@@ -270,11 +307,11 @@ class Ocp {
   StateVector stateWeights() const;
   /// The uncertainty penalty's residual at node j (1 <= j < N; zero otherwise and without
   /// the penalty), the cost being 1/2 |r|^2, with dr/dx_j into `jacobian` if non-null.
-  Eigen::Vector2d uncertaintyResidual(int j, const StateVector& x,
+  Eigen::Vector2d uncertaintyResidual(const OcpData& data, int j, const StateVector& x,
                                       UncertaintyJacobian* jacobian) const;
   /// Adds the uncertainty penalty's Gauss-Newton curvature J' J at node j's state x to
   /// `hessian` (the node's state block).
-  void addUncertaintyCurvature(int j, const StateVector& x,
+  void addUncertaintyCurvature(const OcpData& data, int j, const StateVector& x,
                                Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const;
   /// The terminal references (e_psi_ref, e_y_ref) at the end of a horizon from s0.
   std::pair<double, double> terminalReference(double s0) const;
@@ -302,18 +339,19 @@ class Ocp {
   double distanceAtTime(const OcpTrajectory& trajectory, double t) const;
 
  private:
-  /// The dynamics interval j is shot with: its own model, or dynamics().model().
-  SpatialDynamics intervalDynamics(int j) const;
+  /// The dynamics interval j is shot with in `data`: its own model, or dynamics().model().
+  SpatialDynamics intervalDynamics(const OcpData& data, int j) const;
 
   OcpSettings settings_;
   const SpatialDynamics& dynamics_;
   const ReferenceLine& reference_;
-  IntervalModels* interval_models_;
+  const IntervalModels* interval_models_;
   UncertaintyPenalty penalty_;
+  bool penalises_uncertainty_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;
-  std::vector<int> steps_;
+  std::vector<int> base_steps_;  ///< the steps of unprepared data
   Box<kStateSize> state_bounds_;
   Box<kInputSize> input_bounds_;
 };

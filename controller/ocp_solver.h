@@ -57,12 +57,22 @@ struct SolveResult {
 };
 
 /// A solver of the OCP for a horizon starting at arc length `s0` from the fixed state `x0`.
+/// Every call takes the problem (`ocp`) and the data of the solve at hand (`data`, made by
+/// ocp.createData() and prepared by its owner); the solver only reads them.
 class OcpSolver {
  public:
   virtual ~OcpSolver() = default;
   /// Solves from `warm_start` if given (same node count as `ocp`), else from a cold start.
-  virtual SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+  virtual SolveResult solve(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                             const OcpSolution* warm_start) = 0;
+  /// The same with data of its own, made for this solve and unprepared (steps of at most
+  /// rk4_step_m; an OCP whose intervals have their own models needs prepared data, the form
+  /// above). Allocates: for one-off solves, not a control loop.
+  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+                    const OcpSolution* warm_start) {
+    const OcpData data = ocp.createData();
+    return solve(ocp, data, s0, x0, warm_start);
+  }
   /// Sizes the solver's memory for `ocp`'s horizon before the control loop, so that the
   /// first solve pays no allocation or first touch of it (the RTI's workspace and QP; a
   /// solver that allocates per solve, as Ipopt, does nothing).
@@ -71,29 +81,34 @@ class OcpSolver {
   virtual std::string name() const = 0;
 
   /// The preparation phase of a two-phase solver (before the measurement): prepares the
-  /// solve of `ocp` (itself prepared around warm_start.primal) for a horizon from `s0` from
-  /// `warm_start`, which must outlive the solvePrepared() that follows. Returns whether it
-  /// did; a one-phase solver (the default) does nothing and returns false.
-  virtual bool prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) {
-    static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(warm_start);
+  /// solve of `ocp` with `data` (prepared around warm_start.primal) for a horizon from `s0`
+  /// from `warm_start`; `data` and `warm_start` must outlive the solvePrepared() that
+  /// follows. Returns whether it did; a one-phase solver (the default) does nothing and
+  /// returns false.
+  virtual bool prepareSolve(const Ocp& ocp, const OcpData& data, double s0,
+                            const OcpSolution& warm_start) {
+    static_cast<void>(ocp), static_cast<void>(data), static_cast<void>(s0);
+    static_cast<void>(warm_start);
     return false;
   }
   /// The feedback phase: the solve prepareSolve() prepared, from the measured `x0`, as
-  /// solve(ocp, s0, x0, &warm_start) with the same arguments would give it, its
+  /// solve(ocp, data, s0, x0, &warm_start) with the same arguments would give it, its
   /// solve_seconds the feedback phase's alone (the preparation is its caller's to count).
   /// A one-phase solver solves it whole.
   /// The result is the solver's, valid until its next call.
-  virtual const SolveResult& solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
-                                           const OcpSolution& warm_start) {
-    whole_ = solve(ocp, s0, x0, &warm_start);
+  virtual const SolveResult& solvePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                                           const StateVector& x0, const OcpSolution& warm_start) {
+    whole_ = solve(ocp, data, s0, x0, &warm_start);
     return whole_;
   }
   /// After the command of solvePrepared()'s plan is out: the solver's further iterations on
-  /// the same problem (same ocp and s0), their plan into `solution` (the next warm start)
-  /// if they ended solved. Returns how many ran; a solver whose feedback is the whole solve
-  /// (the default) has none.
-  virtual int refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
-    static_cast<void>(ocp), static_cast<void>(s0), static_cast<void>(solution);
+  /// the same problem (same ocp, data and s0), their plan into `solution` (the next warm
+  /// start) if they ended solved. Returns how many ran; a solver whose feedback is the
+  /// whole solve (the default) has none.
+  virtual int refinePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                             OcpSolution& solution) {
+    static_cast<void>(ocp), static_cast<void>(data), static_cast<void>(s0);
+    static_cast<void>(solution);
     return 0;
   }
 

@@ -113,6 +113,7 @@ struct RtiOcpSolver::Impl {
   std::unique_ptr<OcpSolver> rescue;  ///< solves again what the SQP failed (may be null)
   std::unique_ptr<OcpQpSolver> qp;
   const Ocp* ocp = nullptr;
+  const OcpData* data = nullptr;  ///< ocp's data of the solve at hand
   double s0 = 0.0;
   OcpTrajectory point;  ///< the linearisation point
   OcpTrajectory trial;  ///< line-search trials
@@ -137,7 +138,7 @@ struct RtiOcpSolver::Impl {
   bool refinable = false;
   StateVector refine_x0 = StateVector::Zero();
   /// Whether `ocp` has per-interval models (the local GPs), whose settings are their own.
-  bool perIntervalModels() const { return ocp->intervalModels() != nullptr; }
+  bool perIntervalModels() const { return ocp->hasIntervalModels(); }
   /// SQP iterations a warm solve of `ocp` takes at most, and of them a prepared solve's
   /// after the measurement.
   int warmCap() const;
@@ -150,7 +151,7 @@ struct RtiOcpSolver::Impl {
 bool RtiOcpSolver::Impl::shootWithSensitivities(const OcpTrajectory& z) {
   for (int j = 0; j < ocp->intervals(); ++j) {
     LqStage<kStateSize, kInputSize>& stage = qp->qp().stage(j);
-    shots[j] = ocp->shoot(s0, j, z.x[j], z.u[j], &stage.a, &stage.b);
+    shots[j] = ocp->shoot(*data, s0, j, z.x[j], z.u[j], &stage.a, &stage.b);
     if (!shots[j].allFinite() || !stage.a.allFinite() || !stage.b.allFinite()) return false;
   }
   return true;
@@ -163,7 +164,8 @@ bool RtiOcpSolver::Impl::linearise() {
   if (!point_shot && !shootWithSensitivities(point)) return false;
   point_shot = false;
   const bool penalty = o.penalisesUncertainty();
-  o.costGradient(s0, point, gradient_x, gradient_u, penalty ? &uncertainty_jacobians : nullptr);
+  o.costGradient(*data, s0, point, gradient_x, gradient_u,
+                 penalty ? &uncertainty_jacobians : nullptr);
   const InputVector input_weights = o.inputWeights();
   const StateVector state_weights = o.stateWeights();
   const OcpWeights& w = o.settings().weights;
@@ -245,18 +247,18 @@ double RtiOcpSolver::Impl::merit(const OcpTrajectory& z, double mu, bool sensiti
   if (sensitivities) {
     if (!shootWithSensitivities(z)) return cost;
   } else {
-    for (int j = 0; j < ocp->intervals(); ++j) shots[j] = ocp->shoot(s0, j, z.x[j], z.u[j]);
+    for (int j = 0; j < ocp->intervals(); ++j) shots[j] = ocp->shoot(*data, s0, j, z.x[j], z.u[j]);
   }
   double infeasibility = 0.0;
   for (int j = 0; j < ocp->intervals(); ++j) infeasibility += (shots[j] - z.x[j + 1]).lpNorm<1>();
-  cost = ocp->cost(s0, z);
+  cost = ocp->cost(*data, s0, z);
   return cost + mu * infeasibility;
 }
 
 void RtiOcpSolver::Impl::embedInitialState(const StateVector& x0) {
   point.x[0] = x0;
   point_cost = std::numeric_limits<double>::quiet_NaN();  // node 0 has a stage cost
-  defects[0] = ocp->shoot(s0, 0, x0, point.u[0]) - point.x[1];
+  defects[0] = ocp->shoot(*data, s0, 0, x0, point.u[0]) - point.x[1];
 }
 
 double RtiOcpSolver::Impl::largestDefect() const {
@@ -294,7 +296,7 @@ bool RtiOcpSolver::Impl::lineSearchStep(bool linearise_full) {
     infeasibility += defects[j].lpNorm<1>();
   }
   slope -= merit_penalty * infeasibility;
-  if (!std::isfinite(point_cost)) point_cost = ocp->cost(s0, point);
+  if (!std::isfinite(point_cost)) point_cost = ocp->cost(*data, s0, point);
   const double start = point_cost + merit_penalty * infeasibility;
   constexpr int kHalvings = 10;  // the step length down to 1/1024
   double alpha = 1.0;
@@ -335,7 +337,9 @@ const RtiSolverSettings& RtiOcpSolver::settings() const { return impl_->settings
 
 void RtiOcpSolver::reserve(const Ocp& ocp) { impl_->size(ocp.intervals()); }
 
-bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess) {
+bool RtiOcpSolver::prepare(const Ocp& ocp, const OcpData& data, double s0,
+                           const OcpTrajectory& guess) {
+  if (data.owner() != &ocp) throw std::invalid_argument("RTI: data of another OCP");
   const int n = ocp.intervals();
   if (static_cast<int>(guess.x.size()) != n + 1 || static_cast<int>(guess.u.size()) != n) {
     throw std::invalid_argument("RTI: the guess does not have the OCP's node count");
@@ -345,6 +349,7 @@ bool RtiOcpSolver::prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess
   m.refinable = false;
   m.size(n);
   m.ocp = &ocp;
+  m.data = &data;
   m.s0 = s0;
   for (int j = 0; j <= n; ++j) {
     m.point.x[j] = guess.x[j];
@@ -359,7 +364,7 @@ const SolveResult& RtiOcpSolver::feedback(const StateVector& x0) {
   Impl& m = *impl_;
   if (m.ocp == nullptr) throw std::logic_error("RTI: feedback() before prepare()");
   m.solveQp(x0);
-  m.result.cost = m.ocp->cost(m.s0, m.result.solution.primal);
+  m.result.cost = m.ocp->cost(*m.data, m.s0, m.result.solution.primal);
   return m.result;
 }
 
@@ -383,46 +388,49 @@ void RtiOcpSolver::Impl::solveQp(const StateVector& x0) {
   r.solve_seconds = r.feedback_seconds;
 }
 
-SolveResult RtiOcpSolver::solve(const Ocp& ocp, double s0, const StateVector& x0,
-                                const OcpSolution* warm_start) {
+SolveResult RtiOcpSolver::solve(const Ocp& ocp, const OcpData& data, double s0,
+                                const StateVector& x0, const OcpSolution* warm_start) {
   const Clock::time_point begin = Clock::now();
   const bool warm = warm_start != nullptr;
   OcpTrajectory cold;
   if (!warm) cold = ocp.coldStart(x0);
-  if (!prepare(ocp, s0, warm ? warm_start->primal : cold)) {
+  if (!prepare(ocp, data, s0, warm ? warm_start->primal : cold)) {
     SolveResult failed;
     failed.status = SolveStatus::kFailed;
     failed.solve_seconds = secondsSince(begin);
     return failed;
   }
-  return iterate(ocp, s0, x0, warm_start, begin, 0);
+  return iterate(ocp, data, s0, x0, warm_start, begin, 0);
 }
 
-bool RtiOcpSolver::prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) {
-  if (!prepare(ocp, s0, warm_start.primal)) return false;
+bool RtiOcpSolver::prepareSolve(const Ocp& ocp, const OcpData& data, double s0,
+                                const OcpSolution& warm_start) {
+  if (!prepare(ocp, data, s0, warm_start.primal)) return false;
   impl_->prepared_for = &warm_start;
   return true;
 }
 
-const SolveResult& RtiOcpSolver::solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
+const SolveResult& RtiOcpSolver::solvePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                                               const StateVector& x0,
                                                const OcpSolution& warm_start) {
   Impl& m = *impl_;
   m.refinable = false;
-  if (m.prepared_for != &warm_start || m.ocp != &ocp || m.s0 != s0) {
-    m.held = solve(ocp, s0, x0, &warm_start);
+  if (m.prepared_for != &warm_start || m.ocp != &ocp || m.data != &data || m.s0 != s0) {
+    m.held = solve(ocp, data, s0, x0, &warm_start);
     return m.held;
   }
   m.prepared_for = nullptr;
   // The feedback is its first QPs; the further iterations wait for refinePrepared().
-  const SolveResult& out = iterate(ocp, s0, x0, &warm_start, Clock::now(), m.feedbackQps());
+  const SolveResult& out = iterate(ocp, data, s0, x0, &warm_start, Clock::now(), m.feedbackQps());
   m.refinable = !out.rescued && out.status == SolveStatus::kSolved;
   m.refine_x0 = x0;
   return out;
 }
 
-int RtiOcpSolver::refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) {
+int RtiOcpSolver::refinePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                                 OcpSolution& solution) {
   Impl& m = *impl_;
-  if (!m.refinable || m.ocp != &ocp || m.s0 != s0) return 0;
+  if (!m.refinable || m.ocp != &ocp || m.data != &data || m.s0 != s0) return 0;
   m.refinable = false;
   int qp_iterations = 0;
   const int further =
@@ -472,8 +480,8 @@ int RtiOcpSolver::Impl::iterateFurther(const StateVector& x0, bool warm, int cap
   return iterations;
 }
 
-const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateVector& x0,
-                                         const OcpSolution* warm_start,
+const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, const OcpData& data, double s0,
+                                         const StateVector& x0, const OcpSolution* warm_start,
                                          std::chrono::steady_clock::time_point begin, int cap) {
   Impl& m = *impl_;
   const bool warm = warm_start != nullptr;
@@ -489,7 +497,7 @@ const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateV
   const bool failed =
       m.result.status != SolveStatus::kSolved && m.result.status != SolveStatus::kIterationLimit;
   if (failed && m.settings.rescue && m.rescue) {
-    m.held = m.rescue->solve(ocp, s0, x0, warm_start);
+    m.held = m.rescue->solve(ocp, data, s0, x0, warm_start);
     m.held.iterations += iterations;
     m.held.rescued = true;
     m.held.solve_seconds = secondsSince(begin);
@@ -497,7 +505,7 @@ const SolveResult& RtiOcpSolver::iterate(const Ocp& ocp, double s0, const StateV
     return m.held;
   }
   SolveResult& out = m.result;  // in place: the next QP overwrites it
-  out.cost = ocp.cost(s0, out.solution.primal);
+  out.cost = ocp.cost(data, s0, out.solution.primal);
   out.iterations = iterations;
   out.qp_iterations = qp_iterations;
   out.feedback_seconds = secondsSince(measured);

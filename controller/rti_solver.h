@@ -112,27 +112,30 @@ class RtiOcpSolver final : public OcpSolver {
                         std::unique_ptr<OcpSolver> rescue = nullptr);
   ~RtiOcpSolver() override;
 
+  using OcpSolver::solve;
   /// Preparation, then feedback, then (if set) more SQP iterations.
-  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+  SolveResult solve(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override;
   std::string name() const override { return "rti"; }
   /// The linearisation around warm_start (prepare()), before the measurement.
-  bool prepareSolve(const Ocp& ocp, double s0, const OcpSolution& warm_start) override;
+  bool prepareSolve(const Ocp& ocp, const OcpData& data, double s0,
+                    const OcpSolution& warm_start) override;
   /// The feedback of the solve prepareSolve() prepared: its first QP (a whole solve() if
   /// it prepared another problem or failed). The further SQP iterations wait for
   /// refinePrepared().
-  const SolveResult& solvePrepared(const Ocp& ocp, double s0, const StateVector& x0,
-                                   const OcpSolution& warm_start) override;
+  const SolveResult& solvePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                                   const StateVector& x0, const OcpSolution& warm_start) override;
   /// The further SQP iterations (up to the warm cap) of the last solvePrepared().
-  int refinePrepared(const Ocp& ocp, double s0, OcpSolution& solution) override;
+  int refinePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                     OcpSolution& solution) override;
   /// Sizes the workspace and the QP for `ocp`'s interval count (solve() would, the first
-  /// time: 1.3-1.5 ms of that solve, measured).
+  /// time, inside its own timing).
   void reserve(const Ocp& ocp) override;
 
-  /// The preparation phase: linearises `ocp` for a horizon from s0 around `guess` (same node
-  /// count) and builds the QP. False if the shooting was not finite. `ocp` must outlive
-  /// the following feedback().
-  bool prepare(const Ocp& ocp, double s0, const OcpTrajectory& guess);
+  /// The preparation phase: linearises `ocp` with `data` for a horizon from s0 around
+  /// `guess` (same node count) and builds the QP. False if the shooting was not finite.
+  /// `ocp` and `data` must outlive the following feedback().
+  bool prepare(const Ocp& ocp, const OcpData& data, double s0, const OcpTrajectory& guess);
   /// The feedback phase: the prepared QP solved from x_0 = x0. The result lives until the
   /// next prepare().
   const SolveResult& feedback(const StateVector& x0);
@@ -144,7 +147,7 @@ class RtiOcpSolver final : public OcpSolver {
  private:
   /// The feedback and the further iterations, `cap` QPs in all (0: the settings' cap), of
   /// a prepared solve begun at `begin`.
-  const SolveResult& iterate(const Ocp& ocp, double s0, const StateVector& x0,
+  const SolveResult& iterate(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                              const OcpSolution* warm_start,
                              std::chrono::steady_clock::time_point begin, int cap);
   struct Impl;

@@ -187,11 +187,23 @@ void validateRaceConfig(const RaceConfig& config, const std::string& source) {
   requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
   requireNonNegative(config.latency.seconds, source, "latency.seconds");
   requirePositive(config.latency.cpu_scale, source, "latency.cpu_scale");
+  requireNonNegative(config.latency.deadline_periods, source, "latency.deadline_periods");
   // The NMPC's period must fall on physics steps.
   const double steps = config.nmpc.control_period_s * config.sim.physics_rate_hz;
   if (std::abs(steps - std::round(steps)) > 1e-9) {
     throw InputError(source, 0, "nmpc.control_period_s", "must be a whole number of physics steps");
   }
+}
+
+ControllerSettings raceControllerSettings(const RaceConfig& config) {
+  ControllerSettings settings = config;
+  const LatencySettings& latency = config.latency;
+  if (latency.mode == LatencyMode::kMeasured && latency.deadline_periods > 0.0) {
+    const double deadline =
+        latency.deadline_periods * config.nmpc.control_period_s / latency.cpu_scale;
+    settings.ipopt.max_seconds = std::min(settings.ipopt.max_seconds, deadline);
+  }
+  return settings;
 }
 
 double footprintViolation(const Track& track, const KartParams& params, const Pose2& pose,
@@ -225,8 +237,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   const bool informed = config.controller == ControllerKind::kInformed;
   KartParams model_params = informed ? plant : params;
   RaceConfig lap_config = config;
-  auto lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
-                                               gp ? &*gp : nullptr);
+  auto lap = std::make_unique<ControllerStack>(
+      track, raceline.line, model_params, raceControllerSettings(lap_config), gp ? &*gp : nullptr);
   int earlier_failures = 0;  // of the controllers of earlier laps
   int lap_index = 0;         // laps done when the controller was last built
 
@@ -273,8 +285,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         model_params = sim::plantParams(params, phase.mismatch);
         const Command in_force = vehicle.command();
         earlier_failures += lap->controller().failures();
-        lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
-                                                nullptr);
+        lap = std::make_unique<ControllerStack>(track, raceline.line, model_params,
+                                                raceControllerSettings(lap_config), nullptr);
         lap->controller().takeOver(in_force);
       }
     }
@@ -323,9 +335,11 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     }
     if (gp && step.source == CommandSource::kSolver && step.plan != nullptr) {
       // Coverage, outside the step's timing: the primary OCP's node models are the plan's.
-      for (int j = 1; j < lap->ocp().intervals(); ++j) {
+      const Ocp& ocp = lap->ocp();
+      for (int j = 1; j < ocp.intervals(); ++j) {
         const AccelerationOutput deviation =
-            lap->ocp().intervalModel(j).standardDeviation(accelerationInputOf(step.plan->x[j]));
+            ocp.intervalModel(lap->controller().data(), j)
+                .standardDeviation(accelerationInputOf(step.plan->x[j]));
         covered += (deviation.array() <= coverage_bound.array()).all() ? 1 : 0;
         ++outcome.coverage_nodes;
       }
@@ -380,7 +394,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       hooks.before_lap(lap_index + 1, lap_config);
       validateRaceConfig(lap_config, "race config of lap " + std::to_string(lap_index + 1));
       earlier_failures += lap->controller().failures();
-      lap = std::make_unique<ControllerStack>(track, raceline.line, model_params, lap_config,
+      lap = std::make_unique<ControllerStack>(track, raceline.line, model_params,
+                                              raceControllerSettings(lap_config),
                                               gp ? &*gp : nullptr);
       lap->controller().takeOver(step.command);
     }

@@ -33,17 +33,33 @@ class FaultInjectingSolver final : public OcpSolver {
   FaultInjectingSolver(std::unique_ptr<OcpSolver> inner, std::function<bool()> failing)
       : inner_(std::move(inner)), failing_(std::move(failing)) {}
 
-  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+  using OcpSolver::solve;
+  SolveResult solve(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override {
     if (failing_()) return SolveResult{};
-    return inner_->solve(ocp, s0, x0, warm_start);
+    return inner_->solve(ocp, data, s0, x0, warm_start);
   }
   std::string name() const override { return inner_->name(); }
   void reserve(const Ocp& ocp) override { inner_->reserve(ocp); }
+  bool prepareSolve(const Ocp& ocp, const OcpData& data, double s0,
+                    const OcpSolution& warm_start) override {
+    return inner_->prepareSolve(ocp, data, s0, warm_start);
+  }
+  const SolveResult& solvePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                                   const StateVector& x0, const OcpSolution& warm_start) override {
+    if (!failing_()) return inner_->solvePrepared(ocp, data, s0, x0, warm_start);
+    failed_ = SolveResult{};
+    return failed_;
+  }
+  int refinePrepared(const Ocp& ocp, const OcpData& data, double s0,
+                     OcpSolution& solution) override {
+    return inner_->refinePrepared(ocp, data, s0, solution);
+  }
 
  private:
   std::unique_ptr<OcpSolver> inner_;
   std::function<bool()> failing_;
+  SolveResult failed_;  ///< solvePrepared()'s result while failing
 };
 
 }  // namespace kart

@@ -181,21 +181,25 @@ struct BothOcps {
         gp_file(kart::loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json")),
         sod(gp_file),
         gp_dynamics(sod, track),
-        nodes(gp_file, kart::GpControllerSettings{}, nominal_ocp.intervals()),
-        gp_ocp(settings, gp_dynamics, line, params, &nodes) {
+        nodes(gp_file, kart::GpControllerSettings{}),
+        gp_ocp(settings, gp_dynamics, line, params, &nodes),
+        nominal_data(nominal_ocp.createData()),
+        gp_data(gp_ocp.createData()) {
     kart::StateVector x0 = kart::StateVector::Zero();
     x0(kart::kVx) = 8.0;
     kart::IpoptOcpSolver solver;
     plan = solver.solve(nominal_ocp, s0, x0, nullptr).solution.primal;
-    nodes.prepare(plan);
+    nominal_ocp.prepare(nominal_data, plan);
+    gp_ocp.prepare(gp_data, plan);
   }
   /// One pass over every interval with sensitivities; returns a checksum.
-  static double shootingPass(const kart::Ocp& ocp, const kart::OcpTrajectory& plan, double s0) {
+  static double shootingPass(const kart::Ocp& ocp, const kart::OcpData& data,
+                             const kart::OcpTrajectory& plan, double s0) {
     double sum = 0.0;
     kart::StateJacobian a;
     kart::InputJacobian b;
     for (int j = 0; j < ocp.intervals(); ++j) {
-      sum += ocp.shoot(s0, j, plan.x[j], plan.u[j], &a, &b).sum() + a(0, 0) + b(0, 0);
+      sum += ocp.shoot(data, s0, j, plan.x[j], plan.u[j], &a, &b).sum() + a(0, 0) + b(0, 0);
     }
     return sum;
   }
@@ -210,6 +214,7 @@ struct BothOcps {
   kart::SpatialDynamics gp_dynamics;
   kart::GpIntervalModels nodes;
   kart::Ocp gp_ocp;
+  kart::OcpData nominal_data, gp_data;  ///< both prepared at the plan
   kart::OcpTrajectory plan;
   double s0 = 20.0;
 };
@@ -217,11 +222,12 @@ struct BothOcps {
 void BM_ShootingPassNominal(benchmark::State& state) {
   const BothOcps f;
   for (auto _ : state)
-    benchmark::DoNotOptimize(BothOcps::shootingPass(f.nominal_ocp, f.plan, f.s0));
+    benchmark::DoNotOptimize(BothOcps::shootingPass(f.nominal_ocp, f.nominal_data, f.plan, f.s0));
 }
 void BM_ShootingPassGpNearestNeighbour(benchmark::State& state) {
   const BothOcps f;
-  for (auto _ : state) benchmark::DoNotOptimize(BothOcps::shootingPass(f.gp_ocp, f.plan, f.s0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(BothOcps::shootingPass(f.gp_ocp, f.gp_data, f.plan, f.s0));
 }
 BENCHMARK(BM_ShootingPassNominal)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ShootingPassGpNearestNeighbour)->Unit(benchmark::kMillisecond);
@@ -233,14 +239,17 @@ void BM_GpNeighbourUpdate(benchmark::State& state) {
   kart::OcpSolution previous;
   previous.primal = f.plan;
   const kart::OcpTrajectory moved = kart::shiftedSolution(f.gp_ocp, previous, 0.5).primal;
-  const long before = f.nodes.factorisations();
+  const std::unique_ptr<kart::GpIntervalModelsData> nodes =
+      f.nodes.createNodes(f.gp_ocp.intervals());
+  f.nodes.prepare(f.plan, *nodes);
+  const long before = nodes->factorisations();
   bool flip = false;
   for (auto _ : state) {
-    f.nodes.prepare(flip ? f.plan : moved);
+    f.nodes.prepare(flip ? f.plan : moved, *nodes);
     flip = !flip;
   }
   state.counters["factorisations_per_update"] = benchmark::Counter(
-      static_cast<double>(f.nodes.factorisations() - before), benchmark::Counter::kAvgIterations);
+      static_cast<double>(nodes->factorisations() - before), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_GpNeighbourUpdate)->Unit(benchmark::kMicrosecond);
 
@@ -252,20 +261,21 @@ void warmStep(benchmark::State& state, bool gp, kart::OcpSolver& solver, bool ad
   kart::OcpSettings settings;  // adaptive steps by default
   if (!adaptive_steps) settings.rk4_step_per_speed_squared = 0.0;
   BothOcps f(settings);
-  kart::Ocp& ocp = gp ? f.gp_ocp : f.nominal_ocp;
+  const kart::Ocp& ocp = gp ? f.gp_ocp : f.nominal_ocp;
+  kart::OcpData& data = gp ? f.gp_data : f.nominal_data;
   kart::StateVector x0 = f.plan.x[0];
   kart::OcpSolution previous;
   previous.primal = f.plan;
   const kart::OcpSolution moved = kart::shiftedSolution(ocp, previous, 0.4);
   kart::IpoptOcpSolver reference;  // a warm start with duals for Ipopt
-  const kart::SolveResult first = reference.solve(ocp, f.s0, x0, nullptr);
+  const kart::SolveResult first = reference.solve(ocp, data, f.s0, x0, nullptr);
   const kart::OcpSolution warm = kart::shiftedSolution(ocp, first.solution, 0.4);
   bool flip = false;
   int iterations = 0;
   for (auto _ : state) {
-    ocp.prepare(flip ? f.plan : moved.primal);  // steps to speed, the GP's neighbours
+    ocp.prepare(data, flip ? f.plan : moved.primal);  // steps to speed, the GP's neighbours
     flip = !flip;
-    const kart::SolveResult result = solver.solve(ocp, f.s0 + 0.4, x0, &warm);
+    const kart::SolveResult result = solver.solve(ocp, data, f.s0 + 0.4, x0, &warm);
     iterations = result.iterations;
     benchmark::DoNotOptimize(result.cost);
   }
@@ -317,7 +327,8 @@ BENCHMARK(BM_RtiWarmStepGpFixedSteps)->Unit(benchmark::kMillisecond);
 void BM_RtiPreparationNominal(benchmark::State& state) {
   const BothOcps f;
   kart::RtiOcpSolver rti;
-  for (auto _ : state) benchmark::DoNotOptimize(rti.prepare(f.nominal_ocp, f.s0, f.plan));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(rti.prepare(f.nominal_ocp, f.nominal_data, f.s0, f.plan));
 }
 /// Feedback with the QP tolerance 10^-range(0).
 void BM_RtiFeedbackNominal(benchmark::State& state) {
@@ -326,7 +337,7 @@ void BM_RtiFeedbackNominal(benchmark::State& state) {
   settings.qp_tolerance = std::pow(10.0, -static_cast<double>(state.range(0)));
   settings.qp_polish = state.range(1) != 0;
   kart::RtiOcpSolver rti(settings);
-  rti.prepare(f.nominal_ocp, f.s0, f.plan);
+  rti.prepare(f.nominal_ocp, f.nominal_data, f.s0, f.plan);
   int qp_iterations = 0;
   for (auto _ : state) {
     const kart::SolveResult& result = rti.feedback(f.plan.x[0]);

@@ -79,13 +79,15 @@ struct OcpFixture {
         reference(ReferenceLine::centreLine(track)),
         model(params),
         dynamics(model, track),
-        ocp(settings, dynamics, reference, params) {}
+        ocp(settings, dynamics, reference, params),
+        data(ocp.createData()) {}
   KartParams params;
   Track track;
   ReferenceLine reference;
   NominalModel model;
   SpatialDynamics dynamics;
   Ocp ocp;
+  OcpData data;  ///< unprepared until a test prepares it
 };
 
 /// At rest on the centre line but for the speed vx [m/s].
@@ -112,7 +114,7 @@ inline double worstViolation(const OcpFixture& f, double s0, const StateVector& 
     if (j == f.ocp.intervals()) break;
     worst = std::max(worst, (ib.lower - t.u[j]).maxCoeff());
     worst = std::max(worst, (t.u[j] - ib.upper).maxCoeff());
-    const StateVector next = f.ocp.shoot(s0, j, t.x[j], t.u[j]);
+    const StateVector next = f.ocp.shoot(f.data, s0, j, t.x[j], t.u[j]);
     worst = std::max(worst, (next - t.x[j + 1]).lpNorm<Eigen::Infinity>());
   }
   return worst;

@@ -93,13 +93,14 @@ double largestDifference(const OcpTrajectory& a, const OcpTrajectory& b, int com
 
 /// The GP's largest error against the nominal model at the nodes of `trajectory`, with
 /// interval j's model at node j [dvy m/s^2, d yaw_rate rad/s^2].
-AccelerationOutput modelErrorAlong(const IntervalModels& models, const AccelerationModel& nominal,
+AccelerationOutput modelErrorAlong(const Ocp& ocp, const OcpData& data,
+                                   const AccelerationModel& nominal,
                                    const OcpTrajectory& trajectory) {
   AccelerationOutput worst = AccelerationOutput::Zero();
   for (std::size_t j = 0; j + 1 < trajectory.x.size(); ++j) {
     const AccelerationInput x = accelerationInputOf(trajectory.x[j]);
     const AccelerationOutput error =
-        models.intervalModel(static_cast<int>(j)).evaluate(x) - nominal.evaluate(x);
+        ocp.intervalModel(data, static_cast<int>(j)).evaluate(x) - nominal.evaluate(x);
     worst = worst.cwiseMax(error.cwiseAbs());
   }
   return worst;
@@ -121,17 +122,18 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
     SCOPED_TRACE(std::string(enumName(mode)));
     GpControllerSettings settings;
     settings.mode = mode;
-    GpIntervalModels models(model, settings, w.ocp.intervals());
+    const GpIntervalModels models(model, settings);
     const SodGpModel whole(model);
     const SpatialDynamics gp_dynamics(whole, w.track);
-    Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+    const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+    OcpData data = gp_ocp.createData();
     // As in a warm-started NMPC step: the sets chosen along the last plan, the solver
     // started from it. (The SoD GP, valid everywhere the data is, also from a cold start;
     // a local GP is only valid near its node's site, so a cold start's first iterates far
     // from it would find optima in the local GPs' extrapolation: the NMPC never does that.)
-    models.prepare(nominal.solution.primal);
+    gp_ocp.prepare(data, nominal.solution.primal);
     const SolveResult gp = solver.solve(
-        gp_ocp, s0, x0, mode == GpMode::kNearestNeighbour ? &nominal.solution : nullptr);
+        gp_ocp, data, s0, x0, mode == GpMode::kNearestNeighbour ? &nominal.solution : nullptr);
     ASSERT_EQ(gp.status, SolveStatus::kSolved);
 
     // The tolerance follows from the model error. Along the plan the GP is within
@@ -143,7 +145,7 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
     // cost (flat at the optimum, measured 3e-4 relative) within 0.5 %, the first command
     // (what a kart would get) within 5 mrad and 0.02 m/s^2 (measured 1e-4, 3e-4).
     const AccelerationOutput e(0.02, 0.05);
-    const AccelerationOutput error = modelErrorAlong(models, w.nominal, gp.solution.primal);
+    const AccelerationOutput error = modelErrorAlong(gp_ocp, data, w.nominal, gp.solution.primal);
     EXPECT_LT(error(0), e(0));
     EXPECT_LT(error(1), e(1));
     const double horizon_s = nominal.solution.primal.x.back()(kTime);
@@ -187,11 +189,12 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   ASSERT_EQ(nominal.status, SolveStatus::kSolved);
   const GpModelFile model =
       modelTrainedOnNominal(w.nominal, {nominal.solution.primal, w.ocp.coldStart(x0)}, 4);
-  GpIntervalModels models(model, GpControllerSettings{}, w.ocp.intervals());
+  const GpIntervalModels models(model, GpControllerSettings{});
   const SodGpModel whole(model);
   const SpatialDynamics gp_dynamics(whole, w.track);
-  Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+  const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
   NmpcController nmpc(NmpcSettings{}, gp_ocp, ipopt, w.params);
+  const GpIntervalModelsData& nodes = GpIntervalModelsData::of(nmpc.data());
 
   // The first call: the sets are chosen at the cold start, every node at the measurement.
   Observation first;
@@ -203,8 +206,8 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   const OcpTrajectory plan = *step.plan;
   const AccelerationInput at_x0 = accelerationInputOf(gp_ocp.coldStart(x0).x[0]);
   for (int j = 0; j < gp_ocp.intervals(); ++j) {
-    EXPECT_EQ(models.sites()[j], at_x0);
-    EXPECT_EQ(models.neighbours(j, 0), bruteForceNeighbours(model.dvy, at_x0));
+    EXPECT_EQ(nodes.sites()[j], at_x0);
+    EXPECT_EQ(nodes.neighbours(j, 0), bruteForceNeighbours(model.dvy, at_x0));
   }
 
   // The second, 0.5 m on along the straight: the sets are chosen along the plan shifted.
@@ -220,10 +223,10 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   for (int j = 0; j < gp_ocp.intervals(); ++j) {
     SCOPED_TRACE(j);
     const AccelerationInput site = accelerationInputOf(shifted.x[j]);
-    EXPECT_LT((models.sites()[j] - site).norm(), 1e-12);
-    EXPECT_EQ(models.neighbours(j, 0), bruteForceNeighbours(model.dvy, site));
-    EXPECT_EQ(models.neighbours(j, 1), bruteForceNeighbours(model.dyaw_rate, site));
-    if (j > 0 && models.neighbours(j, 0) != models.neighbours(0, 0)) ++distinct;
+    EXPECT_LT((nodes.sites()[j] - site).norm(), 1e-12);
+    EXPECT_EQ(nodes.neighbours(j, 0), bruteForceNeighbours(model.dvy, site));
+    EXPECT_EQ(nodes.neighbours(j, 1), bruteForceNeighbours(model.dyaw_rate, site));
+    if (j > 0 && nodes.neighbours(j, 0) != nodes.neighbours(0, 0)) ++distinct;
   }
   // The plan accelerates, so the nodes' sets are not all the first node's.
   EXPECT_GT(distinct, 0);
@@ -255,19 +258,21 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
       model.prior = prior;
       GpControllerSettings settings;
       settings.mode = mode;
-      GpIntervalModels models(model, settings, n, &w.nominal);
+      const GpIntervalModels models(model, settings, &w.nominal);
       const UncertaintyPenalty penalty = gpUncertaintyPenalty(model, settings);
       const Ocp plain(OcpSettings{}, w.dynamics, w.reference, w.params, &models);
       const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params, &models, penalty);
       ASSERT_TRUE(ocp.penalisesUncertainty());
       ASSERT_FALSE(plain.penalisesUncertainty());
-      models.prepare(leaving);
+      OcpData data = ocp.createData(), plain_data = plain.createData();
+      ocp.prepare(data, leaving);
+      plain.prepare(plain_data, leaving);
 
       // The cost is the plain one plus 1/2 |r_j|^2; the hinge is off near the data.
       double penalty_cost = 0.0;
       int active = 0;
       for (int j = 0; j <= n; ++j) {
-        const Eigen::Vector2d r = ocp.uncertaintyResidual(j, leaving.x[j], nullptr);
+        const Eigen::Vector2d r = ocp.uncertaintyResidual(data, j, leaving.x[j], nullptr);
         penalty_cost += 0.5 * r.squaredNorm();
         active += r.squaredNorm() > 0.0 ? 1 : 0;
         if (j <= 5 || j == n) {
@@ -275,7 +280,7 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
         }
       }
       EXPECT_GT(active, 5);
-      EXPECT_NEAR(ocp.cost(3.0, leaving) - plain.cost(3.0, leaving), penalty_cost,
+      EXPECT_NEAR(ocp.cost(data, 3.0, leaving) - plain.cost(plain_data, 3.0, leaving), penalty_cost,
                   1e-12 * penalty_cost);
 
       // The residual's Jacobian against finite differences; the cost's gradient is the plain
@@ -283,23 +288,23 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
       std::vector<StateVector> gx(n + 1), gx_plain(n + 1);
       std::vector<InputVector> gu(n), gu_plain(n);
       std::vector<Ocp::UncertaintyJacobian> jacobians(n);
-      ocp.costGradient(3.0, leaving, gx, gu, &jacobians);
-      plain.costGradient(3.0, leaving, gx_plain, gu_plain);
+      ocp.costGradient(data, 3.0, leaving, gx, gu, &jacobians);
+      plain.costGradient(plain_data, 3.0, leaving, gx_plain, gu_plain);
       for (int j = 1; j < n; ++j) {
         SCOPED_TRACE(j);
         Ocp::UncertaintyJacobian jacobian;
-        const Eigen::Vector2d r = ocp.uncertaintyResidual(j, leaving.x[j], &jacobian);
+        const Eigen::Vector2d r = ocp.uncertaintyResidual(data, j, leaving.x[j], &jacobian);
         EXPECT_TRUE(test::compareMatrices(jacobians[j], jacobian, 1e-14));
         const Eigen::MatrixXd numeric = centralDifferenceJacobian(
             [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-              return ocp.uncertaintyResidual(j, StateVector(x), nullptr);
+              return ocp.uncertaintyResidual(data, j, StateVector(x), nullptr);
             },
             leaving.x[j]);
         EXPECT_TRUE(test::compareMatrices(jacobian, numeric, test::kFiniteDifferenceTolerance));
         EXPECT_TRUE(test::compareMatrices(gx[j] - gx_plain[j], jacobian.transpose() * r, 1e-12));
         Eigen::Matrix<double, kStateSize, kStateSize> curvature =
             Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-        ocp.addUncertaintyCurvature(j, leaving.x[j], curvature);
+        ocp.addUncertaintyCurvature(data, j, leaving.x[j], curvature);
         EXPECT_TRUE(test::compareMatrices(curvature, jacobian.transpose() * jacobian, 1e-12));
       }
     }
@@ -330,26 +335,27 @@ TEST(GpIntervalModels, TheCautiousPlanStaysNearerTheData) {
   double worst[2] = {0.0, 0.0}, top_speed[2] = {0.0, 0.0};
   for (const bool cautious : {false, true}) {
     SCOPED_TRACE(cautious ? "cautious" : "plain");
-    GpIntervalModels models(model, GpControllerSettings{}, n);
+    const GpIntervalModels models(model, GpControllerSettings{});
     const Ocp ocp(
         OcpSettings{}, w.dynamics, w.reference, w.params, &models,
         cautious ? gpUncertaintyPenalty(model, GpControllerSettings{}) : UncertaintyPenalty{});
-    models.prepare(cold);
+    OcpData data = ocp.createData();
+    ocp.prepare(data, cold);
     OcpSolution warm;
     warm.primal = cold;
     RtiOcpSolver rti(converging);
-    const SolveResult result = rti.solve(ocp, 3.0, x0, &warm);
+    const SolveResult result = rti.solve(ocp, data, 3.0, x0, &warm);
     ASSERT_EQ(result.status, SolveStatus::kSolved);
     EXPECT_LT(result.iterations, 100) << "the SQP should converge, not hit its cap";
     for (int j = 1; j < n; ++j) {
       const StateVector& x = result.solution.primal.x[j];
       const AccelerationOutput deviation =
-          models.intervalModel(j).standardDeviation(accelerationInputOf(x));
+          ocp.intervalModel(data, j).standardDeviation(accelerationInputOf(x));
       worst[cautious] = std::max(worst[cautious], (deviation - bound).maxCoeff());
       top_speed[cautious] = std::max(top_speed[cautious], x(kVx));
     }
     IpoptOcpSolver ipopt(patient);
-    const SolveResult from_sqp = ipopt.solve(ocp, 3.0, x0, &result.solution);
+    const SolveResult from_sqp = ipopt.solve(ocp, data, 3.0, x0, &result.solution);
     EXPECT_GE(from_sqp.cost, result.cost - 1e-6 * result.cost);
   }
   EXPECT_GT(worst[0], 0.0);  // without the penalty the plan leaves the data
@@ -363,14 +369,20 @@ TEST(GpIntervalModels, RefusesBadSettingsAndShortGuesses) {
   const GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
   GpControllerSettings settings;
   settings.t_nn_dyaw_rate = -1;
-  test::expectInputError([&] { GpIntervalModels(model, settings, 33); },
+  test::expectInputError([&] { GpIntervalModels(model, settings); },
                          {"GP controller settings", 0, "t_nn_dyaw_rate", ">= 0"});
-  GpIntervalModels models(model, GpControllerSettings{}, 33);
+  const GpIntervalModels models(model, GpControllerSettings{});
+  const std::unique_ptr<GpIntervalModelsData> nodes = models.createNodes(33);
   OcpTrajectory short_guess = cold;
   short_guess.x.resize(10);
-  EXPECT_THROW(models.prepare(short_guess), std::invalid_argument);
+  EXPECT_THROW(models.prepare(short_guess, *nodes), std::invalid_argument);
   // Evaluated before any selection: a programming error, said so.
-  EXPECT_THROW(models.intervalModel(0).evaluate(AccelerationInput::Zero()), std::logic_error);
+  EXPECT_THROW(models.intervalModel(*nodes, 0).evaluate(AccelerationInput::Zero()),
+               std::logic_error);
+  EXPECT_THROW(static_cast<void>(models.createNodes(0)), std::invalid_argument);
+  // The data of an OCP without GPs are not a GP's.
+  EXPECT_THROW(static_cast<void>(GpIntervalModelsData::of(w.ocp.createData())),
+               std::invalid_argument);
 }
 
 TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
@@ -380,25 +392,27 @@ TEST(GpIntervalModels, AGreyBoxFileAddsItsGpsToThePriorAndNeedsIt) {
   const OcpTrajectory cold = w.ocp.coldStart(x0);
   GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
   model.prior = GpPrior::kNominal;
-  EXPECT_THROW(GpIntervalModels(model, GpControllerSettings{}, 33), std::invalid_argument);
-  GpIntervalModels grey(model, GpControllerSettings{}, 33, &w.nominal);
+  EXPECT_THROW(GpIntervalModels(model, GpControllerSettings{}), std::invalid_argument);
+  const GpIntervalModels grey(model, GpControllerSettings{}, &w.nominal);
   model.prior = GpPrior::kZero;
-  GpIntervalModels black(model, GpControllerSettings{}, 33, &w.nominal);  // prior ignored
-  grey.prepare(cold);
-  black.prepare(cold);
+  const GpIntervalModels black(model, GpControllerSettings{}, &w.nominal);  // prior ignored
+  const std::unique_ptr<GpIntervalModelsData> grey_nodes = grey.createNodes(33);
+  const std::unique_ptr<GpIntervalModelsData> black_nodes = black.createNodes(33);
+  grey.prepare(cold, *grey_nodes);
+  black.prepare(cold, *black_nodes);
   AccelerationInput x;  // a moving kart (the nominal model needs vx > 0)
   x << 6.0, 0.1, 0.3, 0.5, 0.05, -0.2;
   AccelerationJacobian j_grey, j_black, j_nominal;
-  const AccelerationOutput y_grey = grey.intervalModel(3).evaluate(x, &j_grey);
-  const AccelerationOutput y_black = black.intervalModel(3).evaluate(x, &j_black);
+  const AccelerationOutput y_grey = grey.intervalModel(*grey_nodes, 3).evaluate(x, &j_grey);
+  const AccelerationOutput y_black = black.intervalModel(*black_nodes, 3).evaluate(x, &j_black);
   const AccelerationOutput y_nominal = w.nominal.evaluate(x, &j_nominal);
   EXPECT_TRUE(test::compareMatrices(y_grey, y_black + y_nominal, 1e-12));
   EXPECT_TRUE(test::compareMatrices(j_grey, j_black + j_nominal, 1e-12));
   GpControllerSettings sod;
   sod.mode = GpMode::kSubsetOfData;
   model.prior = GpPrior::kNominal;
-  GpIntervalModels grey_sod(model, sod, 33, &w.nominal);
-  EXPECT_EQ(grey_sod.intervalModel(0).name(), "nominal+gp-sod");
+  const GpIntervalModels grey_sod(model, sod, &w.nominal);
+  EXPECT_EQ(grey_sod.intervalModel(*grey_sod.createNodes(33), 0).name(), "nominal+gp-sod");
 }
 
 }  // namespace

@@ -22,14 +22,15 @@ namespace {
 /// Ipopt, until told to fail: then every solve reports kFailed with no solution.
 class FailingSolver final : public OcpSolver {
  public:
-  SolveResult solve(const Ocp& ocp, double s0, const StateVector& x0,
+  using OcpSolver::solve;
+  SolveResult solve(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
                     const OcpSolution* warm_start) override {
     ++calls;
     warm_started = warm_start != nullptr;
     warm_has_duals = warm_started && warm_start->has_duals;
     if (warm_started) warm_primal = warm_start->primal;
     if (failing) return SolveResult{};
-    SolveResult result = ipopt.solve(ocp, s0, x0, warm_start);
+    SolveResult result = ipopt.solve(ocp, data, s0, x0, warm_start);
     if (capped_violation >= 0.0) {  // pretend the iteration cap stopped it there
       result.status = SolveStatus::kIterationLimit;
       result.constraint_violation = capped_violation;
@@ -250,8 +251,8 @@ TEST(NmpcController, APreparedStepRunsOneQpAndPlansAsTheWholeStepDoes) {
   NmpcSettings settings;
   settings.launch_warm_up = false;
   NmpcController one_phase(settings, f.ocp, one_phase_solver, f.params);
-  Fixture g;  // its own OCP: prepare() changes the OCP's state for the next solve
-  NmpcController two_phase(settings, g.ocp, two_phase_solver, g.params);
+  // On the same OCP: each controller holds the data of its own solves.
+  NmpcController two_phase(settings, f.ocp, two_phase_solver, f.params);
   // Down the bottom straight at 8 m/s, each measurement where the last plan said.
   Observation o = onStraight(5.0, 8.0, 0.0);
   double largest_difference = 0.0;
@@ -270,7 +271,7 @@ TEST(NmpcController, APreparedStepRunsOneQpAndPlansAsTheWholeStepDoes) {
     const NmpcPreparation preparation = two_phase.prepare();
     EXPECT_TRUE(preparation.prepared);
     EXPECT_GT(preparation.seconds, 0.0);
-    const double ahead = g.ocp.distanceAtTime(*fed.plan, settings.control_period_s);
+    const double ahead = f.ocp.distanceAtTime(*fed.plan, settings.control_period_s);
     EXPECT_GT(ahead, 0.3);  // about 8 m/s for 0.05 s
     o = onStraight(o.x + ahead, fed.plan->x[0](kVx), o.time + settings.control_period_s);
   }

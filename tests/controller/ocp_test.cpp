@@ -7,10 +7,12 @@
 
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 
 #include "common/finite_difference.h"
 #include "controller/ipopt_solver.h"
 #include "controller/rk4.h"
+#include "controller/rti_solver.h"
 #include "models/nominal_model.h"
 #include "tests/controller/controller_fixtures.h"
 #include "tests/test_util/numeric_assertions.h"
@@ -60,8 +62,8 @@ TEST(Rk4, DefaultStepsAreCloseToAFineIntegrationWhereOneStepIsNot) {
   EXPECT_LT((ours - fine).lpNorm<Eigen::Infinity>(), 1e-4);
   EXPECT_GT((paper - fine).lpNorm<Eigen::Infinity>(), 1e-2);  // stiff lateral modes at 6 m/s
   EXPECT_NEAR(fine(kTime), 0.9 / 6.0, 0.01);
-  EXPECT_EQ(f.ocp.integrationSteps(0), 4);
-  EXPECT_EQ(f.ocp.integrationSteps(32), 12);
+  EXPECT_EQ(f.data.integrationSteps(0), 4);
+  EXPECT_EQ(f.data.integrationSteps(32), 12);
 }
 
 TEST(Ocp, PaperGridHas33IntervalsOver24Metres) {
@@ -84,22 +86,39 @@ TEST(Ocp, PrepareFitsTheStepsToTheGuesssSpeed) {
   test::OcpFixture f(test::stadium(), settings);
   const int last = f.ocp.intervals() - 1;  // a 0.9 m interval
   ASSERT_NEAR(f.ocp.intervalLength(last), 0.9, 1e-12);
-  EXPECT_EQ(f.ocp.integrationSteps(last), 12);  // 0.075 m steps before any prepare()
-  f.ocp.prepare(f.ocp.coldStart(stateAt(12.0)));
+  EXPECT_EQ(f.data.integrationSteps(last), 12);  // 0.075 m steps before any prepare()
+  f.ocp.prepare(f.data, f.ocp.coldStart(stateAt(12.0)));
   // 1/185 * 12^2 = 0.78 m: two steps; the first 0.3 m interval one.
-  EXPECT_EQ(f.ocp.integrationSteps(last), 2);
-  EXPECT_EQ(f.ocp.integrationSteps(0), 1);
-  f.ocp.prepare(f.ocp.coldStart(stateAt(3.0)));  // slow: the stiff modes want 0.075 m again
-  EXPECT_EQ(f.ocp.integrationSteps(last), 12);
+  EXPECT_EQ(f.data.integrationSteps(last), 2);
+  EXPECT_EQ(f.data.integrationSteps(0), 1);
+  f.ocp.prepare(f.data, f.ocp.coldStart(stateAt(3.0)));  // slow: the stiff modes want 0.075 m again
+  EXPECT_EQ(f.data.integrationSteps(last), 12);
   // And the steps it picks keep the shooting close to a fine integration at speed.
-  f.ocp.prepare(f.ocp.coldStart(stateAt(12.0)));
+  f.ocp.prepare(f.data, f.ocp.coldStart(stateAt(12.0)));
   StateVector x = stateAt(12.0);
   x(kSteer) = 0.1;
   x(kVy) = 0.2;
   const InputVector u = InputVector::Zero();
-  const StateVector coarse = f.ocp.shoot(110.0, last, x, u);
+  const StateVector coarse = f.ocp.shoot(f.data, 110.0, last, x, u);
   const StateVector fine = integrateRk4(f.dynamics, 110.0 + f.ocp.nodeOffset(last), 0.9, 200, x, u);
   EXPECT_TRUE(test::compareMatrices(coarse, fine, 1e-3));
+}
+
+TEST(Ocp, EachSolvesDataIsItsOwnAndRefusedByAnotherOcp) {
+  OcpSettings settings;
+  settings.rk4_step_per_speed_squared = 1.0 / 185.0;
+  test::OcpFixture f(test::stadium(), settings), g(test::stadium(), settings);
+  const int last = f.ocp.intervals() - 1;
+  OcpData fast = f.ocp.createData(), slow = f.ocp.createData();
+  f.ocp.prepare(fast, f.ocp.coldStart(stateAt(12.0)));
+  f.ocp.prepare(slow, f.ocp.coldStart(stateAt(3.0)));
+  EXPECT_EQ(fast.integrationSteps(last), 2);  // one problem, two solves' data apart
+  EXPECT_EQ(slow.integrationSteps(last), 12);
+  EXPECT_EQ(fast.owner(), &f.ocp);
+  EXPECT_THROW(g.ocp.prepare(fast, g.ocp.coldStart(stateAt(12.0))), std::invalid_argument);
+  RtiOcpSolver rti;
+  EXPECT_THROW(rti.prepare(g.ocp, fast, 0.0, g.ocp.coldStart(stateAt(12.0))),
+               std::invalid_argument);
 }
 
 TEST(Ocp, TimeCurvatureMatchesSecondDifferences) {
@@ -141,10 +160,10 @@ TEST(Ocp, StageWeightsOnLateralVelocityAndTorqueVectoringAreInCostAndGradient) {
   moved.x[5](kTv) = 0.8;
   moved.x[7](kVy) = -0.4;
   const double expected = 0.5 * 0.3 * 0.8 * 0.8 + 0.5 * settings.weights.lateral_velocity * 0.16;
-  EXPECT_NEAR(f.ocp.cost(20.0, moved) - f.ocp.cost(20.0, base), expected, 1e-12);
+  EXPECT_NEAR(f.ocp.cost(f.data, 20.0, moved) - f.ocp.cost(f.data, 20.0, base), expected, 1e-12);
   std::vector<StateVector> gx(moved.x.size());
   std::vector<InputVector> gu(moved.u.size());
-  f.ocp.costGradient(20.0, moved, gx, gu);
+  f.ocp.costGradient(f.data, 20.0, moved, gx, gu);
   EXPECT_NEAR(gx[5](kTv), 0.3 * 0.8, 1e-12);
   EXPECT_NEAR(gx[7](kVy), settings.weights.lateral_velocity * -0.4, 1e-12);
 }
@@ -199,7 +218,7 @@ TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
   const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
   ASSERT_EQ(result.status, SolveStatus::kSolved) << toString(result.status);
   EXPECT_LT(worstViolation(f, s0, x0, result.solution.primal), 1e-6);
-  EXPECT_NEAR(result.cost, f.ocp.cost(s0, result.solution.primal), 1e-9);
+  EXPECT_NEAR(result.cost, f.ocp.cost(f.data, s0, result.solution.primal), 1e-9);
   // It steers left into the turn.
   double most_left = 0.0;
   for (const StateVector& x : result.solution.primal.x) most_left = std::max(most_left, x(kSteer));
@@ -218,12 +237,12 @@ TEST(Ocp, PredictionFromTheMeasurementLandsOnThePlansNodes) {
   ASSERT_EQ(result.status, SolveStatus::kSolved);
   const OcpTrajectory& plan = result.solution.primal;
   for (const int j : {1, 2, 7, 20}) {
-    const StateVector predicted = f.ocp.predict(s0, x0, plan, plan.x[j](kTime));
+    const StateVector predicted = f.ocp.predict(f.data, s0, x0, plan, plan.x[j](kTime));
     EXPECT_NEAR(predicted(kTime), plan.x[j](kTime), 1e-7);  // Ipopt's constraint tolerance
     EXPECT_TRUE(test::compareMatrices(predicted, plan.x[j], 1e-5)) << "node " << j;
   }
   // 50 ms on: node 1 is 0.3 m (~33 ms) in, so the cut falls inside interval 1.
-  const StateVector at_period = f.ocp.predict(s0, x0, plan, 0.05);
+  const StateVector at_period = f.ocp.predict(f.data, s0, x0, plan, 0.05);
   ASSERT_GT(at_period(kTime), plan.x[1](kTime));
   ASSERT_LT(0.05, plan.x[2](kTime));
   EXPECT_NEAR(at_period(kTime), 0.05, 1e-8);  // the cut is linear in time over one 7.5 cm step
@@ -238,7 +257,8 @@ TEST(Ocp, PredictionFromTheMeasurementLandsOnThePlansNodes) {
       integrateRk4(f.dynamics, s0 + f.ocp.nodeOffset(1), length, 200, plan.x[1], plan.u[1]);
   EXPECT_TRUE(test::compareMatrices(at_period, fine, 1e-5));
   // Past the horizon: the last state.
-  EXPECT_TRUE(test::compareMatrices(f.ocp.predict(s0, x0, plan, 100.0), plan.x.back(), 1e-5));
+  EXPECT_TRUE(
+      test::compareMatrices(f.ocp.predict(f.data, s0, x0, plan, 100.0), plan.x.back(), 1e-5));
 }
 
 TEST(IpoptOcpSolver, WarmStartNeedsFewerIterationsThanCold) {

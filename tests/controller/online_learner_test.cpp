@@ -54,7 +54,7 @@ struct Drive {
 
 TEST(OnlineLearner, TheModelsLearnThePlantTheyDrive) {
   Drive drive;
-  GpIntervalModels models(drive.model, learningSettings(), 8);
+  GpIntervalModels models(drive.model, learningSettings());
   OnlineLearner learner(models, learningSettings().online);
   double first = 0.0, last = 0.0;
   const int steps = 1200;
@@ -76,7 +76,8 @@ TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   Drive drive;
   const int intervals = 8;
-  GpIntervalModels models(drive.model, learningSettings(), intervals);
+  GpIntervalModels models(drive.model, learningSettings());
+  const std::unique_ptr<GpIntervalModelsData> nodes = models.createNodes(intervals);
   OnlineLearner learner(models, learningSettings().online);
   // The drive first (the plant's model file allocates as it is evaluated), then the loop.
   std::vector<Observation> observations;
@@ -96,7 +97,7 @@ TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {
       for (int i = 0; i < 6; ++i) guess.x[j](kAccelerationInputStates[i]) = input(i);
       guess.x[j](kYawRate) += 0.02 * j;
     }
-    models.prepare(guess);
+    models.prepare(guess, *nodes);
     static_cast<void>(models.predict(input));
   };
   for (int k = 0; k < 10; ++k) stepOnce(k);

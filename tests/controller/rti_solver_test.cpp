@@ -117,7 +117,7 @@ TEST(RtiOcpSolver, ClosedLoopQpsMatchIpoptWithTheSameActiveSet) {
       EXPECT_EQ(disagreements, 0);
     }
     const OcpTrajectory& plan = result.solution.primal;
-    const StateVector next = f.ocp.predict(s, x, plan, 0.05);
+    const StateVector next = f.ocp.predict(f.data, s, x, plan, 0.05);
     // The distance along the centre line the model's kart covered in 50 ms, roughly.
     const double travelled = 0.05 * next(kVx);
     warm = shiftedSolution(f.ocp, result.solution, travelled);
@@ -186,8 +186,8 @@ TEST(RtiOcpSolver, InTwoPhasesItSolvesWhatOnePhaseSolves) {
   // Feedback: the first QP alone, the plan of a one-QP solve; after the command the second,
   // and the plan is the whole solve's, to the bit.
   RtiOcpSolver two_phase(every);
-  ASSERT_TRUE(two_phase.prepareSolve(f.ocp, 110.45, warm));
-  const SolveResult fed = two_phase.solvePrepared(f.ocp, 110.45, x, warm);
+  ASSERT_TRUE(two_phase.prepareSolve(f.ocp, f.data, 110.45, warm));
+  const SolveResult fed = two_phase.solvePrepared(f.ocp, f.data, 110.45, x, warm);
   EXPECT_EQ(fed.iterations, 1);
   RtiSolverSettings one_qp = every;
   one_qp.iterations = 1;
@@ -197,24 +197,24 @@ TEST(RtiOcpSolver, InTwoPhasesItSolvesWhatOnePhaseSolves) {
     EXPECT_EQ(fed.solution.primal.u[j], first_qp.solution.primal.u[j]) << j;
   }
   OcpSolution refined = fed.solution;
-  EXPECT_EQ(two_phase.refinePrepared(f.ocp, 110.45, refined), 1);
+  EXPECT_EQ(two_phase.refinePrepared(f.ocp, f.data, 110.45, refined), 1);
   for (int j = 0; j < f.ocp.intervals(); ++j) {
     EXPECT_EQ(refined.primal.u[j], whole.solution.primal.u[j]) << j;
     EXPECT_EQ(refined.primal.x[j + 1], whole.solution.primal.x[j + 1]) << j;
   }
-  EXPECT_EQ(two_phase.refinePrepared(f.ocp, 110.45, refined), 0);  // once only
+  EXPECT_EQ(two_phase.refinePrepared(f.ocp, f.data, 110.45, refined), 0);  // once only
 
   // With both QPs in the feedback it is the whole solve; a preparation for another warm
   // start (or none) makes solvePrepared() solve whole.
   RtiSolverSettings late = every;
   late.feedback_qps = 2;
   RtiOcpSolver both(late);
-  ASSERT_TRUE(both.prepareSolve(f.ocp, 110.45, warm));
-  const SolveResult all = both.solvePrepared(f.ocp, 110.45, x, warm);
+  ASSERT_TRUE(both.prepareSolve(f.ocp, f.data, 110.45, warm));
+  const SolveResult all = both.solvePrepared(f.ocp, f.data, 110.45, x, warm);
   EXPECT_EQ(all.iterations, 2);
   EXPECT_EQ(all.solution.primal.u[0], whole.solution.primal.u[0]);
   const OcpSolution other = warm;
-  const SolveResult unprepared = both.solvePrepared(f.ocp, 110.45, x, other);
+  const SolveResult unprepared = both.solvePrepared(f.ocp, f.data, 110.45, x, other);
   EXPECT_EQ(unprepared.iterations, 2);
   EXPECT_EQ(unprepared.solution.primal.u[0], whole.solution.primal.u[0]);
   RtiSolverSettings bad;
@@ -231,7 +231,7 @@ TEST(RtiOcpSolver, PreparationAndFeedbackAllocateNothing) {
   ASSERT_EQ(first.status, SolveStatus::kSolved);
   const OcpSolution warm = shiftedSolution(f.ocp, first.solution, 0.45);
   const long before = test::heapAllocations();
-  const bool prepared = rti.prepare(f.ocp, 110.45, warm.primal);
+  const bool prepared = rti.prepare(f.ocp, f.data, 110.45, warm.primal);
   const SolveResult& result = rti.feedback(x0);
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
@@ -245,9 +245,12 @@ struct GpOcpFixture {
   GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
   SodGpModel sod{model};
   SpatialDynamics dynamics{sod, f.track};
-  GpIntervalModels nodes{model, GpControllerSettings{}, f.ocp.intervals()};
+  GpIntervalModels nodes{model, GpControllerSettings{}};
   Ocp ocp{OcpSettings{}, dynamics, f.reference,
           f.params,      &nodes,   gpUncertaintyPenalty(model, GpControllerSettings{})};
+  OcpData data = ocp.createData();
+  /// The local GPs of `data`.
+  const GpIntervalModelsData& localGps() const { return GpIntervalModelsData::of(data); }
 };
 
 TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
@@ -255,48 +258,48 @@ TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   // RTI's preparation and feedback, with the shipped model.
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   GpOcpFixture g;
-  Ocp& ocp = g.ocp;
+  const Ocp& ocp = g.ocp;
   const StateVector x0 = stateAt(9.0);
-  ocp.prepare(ocp.coldStart(x0));
+  ocp.prepare(g.data, ocp.coldStart(x0));
   RtiOcpSolver rti;
-  const SolveResult first = rti.solve(ocp, 110.0, x0, nullptr);  // sizes everything
+  const SolveResult first = rti.solve(ocp, g.data, 110.0, x0, nullptr);  // sizes everything
   ASSERT_EQ(first.status, SolveStatus::kSolved);
   const OcpSolution warm = shiftedSolution(ocp, first.solution, 0.45);
   const long before = test::heapAllocations();
-  ocp.prepare(warm.primal);
-  const bool prepared = rti.prepare(ocp, 110.45, warm.primal);
+  ocp.prepare(g.data, warm.primal);
+  const bool prepared = rti.prepare(ocp, g.data, 110.45, warm.primal);
   const SolveResult& result = rti.feedback(x0);
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
-  EXPECT_GT(g.nodes.factorisations(), 0);
+  EXPECT_GT(g.localGps().factorisations(), 0);
 }
 
 TEST(RtiOcpSolver, ReservedEvenTheFirstGpStepAllocatesNothing) {
-  // A controller sizes everything before its loop (GpIntervalModels at construction, the
+  // A controller sizes everything before its loop (its OCP data at construction, the
   // RTI by reserve()): the run's first step, with every neighbour set new, allocates
   // nothing either.
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   GpOcpFixture g;
-  Ocp& ocp = g.ocp;
+  const Ocp& ocp = g.ocp;
   RtiOcpSolver rti;
   rti.reserve(ocp);
   const StateVector x0 = stateAt(9.0);
   const OcpTrajectory guess = ocp.coldStart(x0);
   const long before = test::heapAllocations();
-  ocp.prepare(guess);
-  const bool prepared = rti.prepare(ocp, 110.0, guess);
+  ocp.prepare(g.data, guess);
+  const bool prepared = rti.prepare(ocp, g.data, 110.0, guess);
   const SolveResult& result = rti.feedback(x0);
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_TRUE(prepared);
   EXPECT_EQ(result.status, SolveStatus::kSolved);
-  EXPECT_EQ(g.nodes.factorisations(), 2 * ocp.intervals());  // every set new
+  EXPECT_EQ(g.localGps().factorisations(), 2 * ocp.intervals());  // every set new
 }
 
 /// Allocations of the NMPC's two phases (NmpcController::step, then prepare) over a run
 /// down the fixture's bottom straight at 8 m/s, each measurement where the last plan said,
 /// after `warm_up` steps that size everything.
-long twoPhaseLoopAllocations(Ocp& ocp, const KartParams& params, int steps, int warm_up) {
+long twoPhaseLoopAllocations(const Ocp& ocp, const KartParams& params, int steps, int warm_up) {
   RtiOcpSolver rti;
   rti.reserve(ocp);
   NmpcSettings settings;
@@ -345,7 +348,9 @@ TEST(RtiOcpSolver, AStateItCannotLeaveInTimeIsAStatusNotAPlan) {
 class RecordingRescue final : public OcpSolver {
  public:
   explicit RecordingRescue(int* calls) : calls_(calls) {}
-  SolveResult solve(const Ocp& ocp, double, const StateVector& x0, const OcpSolution*) override {
+  using OcpSolver::solve;
+  SolveResult solve(const Ocp& ocp, const OcpData&, double, const StateVector& x0,
+                    const OcpSolution*) override {
     ++*calls_;
     SolveResult result;
     result.status = SolveStatus::kSolved;
