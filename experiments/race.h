@@ -54,6 +54,10 @@ struct LatencySettings {
   LatencyMode mode = LatencyMode::kZero;
   double seconds = 0.0;    ///< kFixed: the latency [s]
   double cpu_scale = 1.0;  ///< kMeasured: the wall time times this (a slower computer) [-]
+  /// kMeasured: a solve's deadline in control periods of charged time: Ipopt (the RTI's
+  /// rescue, or the solver) stops within it (ipopt.max_seconds capped at this many periods
+  /// over cpu_scale), as on the kart (kart_node's 0.1 s); 0: ipopt.max_seconds alone.
+  double deadline_periods = 2.0;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -62,6 +66,9 @@ struct LatencySettings {
       "fixed (seconds)");
     v("seconds", seconds, "the fixed latency [s]");
     v("cpu_scale", cpu_scale, "measured times multiplied by this (a slower computer) [-]");
+    v("deadline_periods", deadline_periods,
+      "measured: Ipopt stops within this many control periods of charged time; 0: no cap "
+      "beyond ipopt.max_seconds [-]");
   }
 };
 
@@ -86,6 +93,11 @@ struct RaceConfig : ControllerSettings {
 
 /// Throws InputError naming `source` and the field if the config makes no race.
 void validateRaceConfig(const RaceConfig& config, const std::string& source);
+
+/// The controller settings a race builds its controller with: `config`'s, with
+/// ipopt.max_seconds capped at the deadline of config.latency (LatencySettings::
+/// deadline_periods) when the race charges measured compute time.
+ControllerSettings raceControllerSettings(const RaceConfig& config);
 
 /// One control step of the race log.
 struct RaceLogRow {

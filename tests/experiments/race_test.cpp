@@ -126,6 +126,24 @@ TEST(RaceConfig, RejectsANegativeLatencyAndANonPositiveCpuScale) {
                          {"race.yaml", 0, "latency.cpu_scale", "must be positive"});
 }
 
+TEST(RaceConfig, UnderMeasuredLatencyIpoptStopsWithinTheDeadline) {
+  RaceConfig config;
+  config.ipopt.max_seconds = 5.0;
+  EXPECT_EQ(raceControllerSettings(config).ipopt.max_seconds, 5.0);  // zero: physics waits
+  config.latency.mode = LatencyMode::kMeasured;
+  EXPECT_DOUBLE_EQ(raceControllerSettings(config).ipopt.max_seconds, 0.1);  // 2 x 50 ms
+  config.latency.cpu_scale = 10.0;  // a computer 10 times slower: a tenth of the wall time
+  EXPECT_DOUBLE_EQ(raceControllerSettings(config).ipopt.max_seconds, 0.01);
+  config.latency.deadline_periods = 0.0;
+  EXPECT_EQ(raceControllerSettings(config).ipopt.max_seconds, 5.0);
+  config.latency.deadline_periods = -1.0;
+  test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
+                         {"race.yaml", 0, "latency.deadline_periods", "must be a number >= 0"});
+  config.latency.mode = LatencyMode::kFixed;  // a fixed latency charges no compute time
+  config.latency.deadline_periods = 2.0;
+  EXPECT_EQ(raceControllerSettings(config).ipopt.max_seconds, 5.0);
+}
+
 TEST(RaceConfig, RejectsAControlPeriodOffThePhysicsSteps) {
   RaceConfig config;
   config.nmpc.control_period_s = 0.0505;
