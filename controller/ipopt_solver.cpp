@@ -440,9 +440,6 @@ void validateIpoptSolverSettings(const IpoptSolverSettings& s, const std::string
   requirePositive(s.constraint_tolerance, source, "constraint_tolerance");
   if (s.max_iterations < 1) throw InputError(source, 0, "max_iterations", "must be at least 1");
   requirePositive(s.max_seconds, source, "max_seconds");
-  if (s.hessian != "gauss_newton" && s.hessian != "exact") {
-    throw InputError(source, 0, "hessian", "must be gauss_newton or exact");
-  }
   if (s.mu_strategy != "adaptive" && s.mu_strategy != "monotone") {
     throw InputError(source, 0, "mu_strategy", "must be adaptive or monotone");
   }
@@ -462,7 +459,7 @@ struct IpoptOcpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   /// One Ipopt run with the given Hessian and caps.
   SolveResult run(const Ocp& ocp, const OcpData& data, double s0, const StateVector& x0,
-                  const OcpSolution* warm_start, const std::string& hessian, int max_iterations,
+                  const OcpSolution* warm_start, IpoptHessian hessian, int max_iterations,
                   double max_seconds);
 };
 
@@ -489,14 +486,14 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, const OcpData& data, double s0
                                   settings.max_iterations, settings.max_seconds);
   // The rescue gets what is left of the time cap (a deployed controller's cap is its deadline).
   const double left = settings.max_seconds - result.solve_seconds;
-  if (result.status != SolveStatus::kSolved && settings.hessian != "exact" &&
+  if (result.status != SolveStatus::kSolved && settings.hessian != IpoptHessian::kExact &&
       settings.exact_rescue && left > 0.0 && result.status != SolveStatus::kTimeLimit) {
     // Gauss-Newton stalls where the multipliers times the dynamics' curvature matter: start
     // again from where it stopped with the exact Hessian.
     const bool resume = result.solution.has_duals && result.status != SolveStatus::kFailed;
     const OcpSolution from = resume ? result.solution : OcpSolution{};
-    SolveResult rescue = impl_->run(ocp, data, s0, x0, resume ? &from : warm_start, "exact",
-                                    settings.rescue_max_iterations, left);
+    SolveResult rescue = impl_->run(ocp, data, s0, x0, resume ? &from : warm_start,
+                                    IpoptHessian::kExact, settings.rescue_max_iterations, left);
     rescue.iterations += result.iterations;
     rescue.solve_seconds += result.solve_seconds;
     rescue.rescued = true;
@@ -509,7 +506,7 @@ SolveResult IpoptOcpSolver::solve(const Ocp& ocp, const OcpData& data, double s0
 
 SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, const OcpData& data, double s0,
                                       const StateVector& x0, const OcpSolution* warm_start,
-                                      const std::string& hessian, int max_iterations,
+                                      IpoptHessian hessian, int max_iterations,
                                       double max_seconds) {
   const Ipopt::SmartPtr<Ipopt::OptionsList> options = app->Options();
   const bool warm = warm_start != nullptr && warm_start->has_duals;
@@ -524,7 +521,7 @@ SolveResult IpoptOcpSolver::Impl::run(const Ocp& ocp, const OcpData& data, doubl
   } else {
     options->SetNumericValue("mu_init", 0.1);
   }
-  auto* nlp = new OcpNlp(ocp, data, s0, x0, warm_start, hessian == "exact",
+  auto* nlp = new OcpNlp(ocp, data, s0, x0, warm_start, hessian == IpoptHessian::kExact,
                          settings.gauss_newton_regularisation);
   const Ipopt::SmartPtr<Ipopt::TNLP> owner(nlp);  // Ipopt's intrusive count frees it
   const auto begin = std::chrono::steady_clock::now();

@@ -6,28 +6,41 @@
 #include <memory>
 #include <string>
 
+#include "common/enum_names.h"
 #include "controller/ocp_solver.h"
 
 namespace kart {
+
+/// The Hessian of Ipopt's Lagrangian.
+enum class IpoptHessian {
+  /// The cost's Hessian, plus the curvature of each interval's time h / s_dot times its
+  /// multiplier, plus a proximal term.
+  kGaussNewton,
+  /// Plus the multipliers times the shooting maps' second derivatives, by central
+  /// differences of their analytic Jacobians: robust and dear.
+  kExact,
+};
+
+template <>
+struct EnumNames<IpoptHessian> {
+  static constexpr std::pair<IpoptHessian, std::string_view> kValues[] = {
+      {IpoptHessian::kGaussNewton, "gauss_newton"}, {IpoptHessian::kExact, "exact"}};
+};
 
 /// Ipopt's settings for the OCP.
 struct IpoptSolverSettings {
   double tolerance = 1e-4;             ///< Ipopt `tol` (scaled; constraints have their own)
   double constraint_tolerance = 1e-7;  ///< `constr_viol_tol` (absolute, unscaled)
-  /// `max_iter`: the cap. A Gauss-Newton solve not done in 30 rarely converges; the exact
-  /// rescue then finishes it in a few (mean solve 72 ms instead of 120 ms at a cap of 100).
+  /// `max_iter`: the cap of a Gauss-Newton solve, after which the exact-Hessian rescue
+  /// takes over (docs/controller.md).
   int max_iterations = 30;
   /// `max_cpu_time` of a solve and its exact rescue together (CPU time in Ipopt 3.11). In
   /// simulation a guard that must not bind, or results would depend on the machine's load
   /// (deadline misses are counted); on the kart (kart_node) the deadline, below the period.
   double max_seconds = 5.0;
-  /// "gauss_newton" (the cost's Hessian, plus the curvature of each interval's time h/s_dot
-  /// times its multiplier, plus a proximal term) or "exact" (plus the multipliers times the
-  /// shooting maps' second derivatives, by central differences of their analytic
-  /// Jacobians: robust, ~25 ms an iteration). Tried and dropped: Ipopt's limited-memory
-  /// BFGS (over 500 iterations) and the dynamics' curvature at each interval's start times
-  /// its length (no better than Gauss-Newton).
-  std::string hessian = "gauss_newton";
+  /// The first attempt's Hessian; a Gauss-Newton solve that fails is resumed with the
+  /// exact one (the alternatives tried: docs/controller.md).
+  IpoptHessian hessian = IpoptHessian::kGaussNewton;
   /// A proximal term added to the Gauss-Newton Hessian's diagonal on every variable.
   double gauss_newton_regularisation = 1e-3;
   /// When a Gauss-Newton solve fails, solve again from its last iterate with the exact

@@ -26,15 +26,13 @@ struct OcpWeights {
   double d_tv = 5e-2;
   double d_steer = 1e-2;
   double slack = 5e1;
-  /// On vy^2 at every stage node: not in the paper (0 there). With the published tyres the
-  /// nominal model lets the OCP plan power slides (countersteer, vy ~ -1 to -5 m/s) that
-  /// the plant, whose unloaded inner rear wheel spins up, does not survive.
+  /// On vy^2 at every stage node: not in the paper (0 there). It keeps the plan out of the
+  /// power slides the nominal model believes in and the plant does not survive
+  /// (docs/controller.md).
   double lateral_velocity = 0.5;
-  /// On tv^2 at every stage node: not in the paper (0 there). Torque vectoring and steering
-  /// both turn the kart, and with only its rate penalised tv is a direction the cost barely
-  /// sees: the nominal NMPC let it drift to its bound (-1.7 m/s^2) over three laps,
-  /// steering against it on the straights, and data collected so are collinear in tv and
-  /// steer.
+  /// On tv^2 at every stage node: not in the paper (0 there). With only its rate penalised,
+  /// torque vectoring is a direction the cost barely sees beside the steering
+  /// (docs/controller.md).
   double torque_vectoring = 0.0;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;
@@ -108,9 +106,8 @@ struct OcpSettings {
   /// > 0 (and rk4_steps_per_interval 0): before each solve (Ocp::prepare) every interval's
   /// step grows to this times the square of the initial guess's slowest speed on it [m per
   /// (m/s)^2], never below rk4_step_m. The stiff modes scale as 1 / vx^2, so 1/185 = 0.0054
-  /// keeps h |lambda| <= 1, where RK4 damps them within 2 % of the exact decay; at racing
-  /// speed that is 4-6 times fewer steps. The studies gave the same laps with it as with
-  /// rk4_step_m everywhere (docs/controller.md). 0: rk4_step_m everywhere.
+  /// keeps h |lambda| <= 1, where RK4 damps them within 2 % of the exact decay (the laps
+  /// raced with it: docs/controller.md). 0: rk4_step_m everywhere.
   double rk4_step_per_speed_squared = 1.0 / 185.0;
   OcpWeights weights;
   OcpBounds bounds;

@@ -16,9 +16,9 @@
 namespace kart {
 
 /// The Cholesky factor L (A = L L') of a small symmetric positive definite matrix of a size
-/// known at compile time, and solves with it in loops the compiler unrolls. Eigen's LLT sends
-/// a matrix right-hand side (the Riccati recursion's 4 x 9 feedback solve) through its
-/// blocked, packing triangular solver: 7 % of an RTI step's instructions (callgrind).
+/// known at compile time, and solves with it in loops the compiler unrolls, where Eigen's LLT
+/// sends a matrix right-hand side (the Riccati recursion's 4 x 9 feedback solve) through its
+/// blocked, packing triangular solver (docs/benchmarks.md).
 template <int N>
 class SmallCholesky {
  public:

@@ -26,18 +26,12 @@ namespace kart {
 
 /// Settings of the RTI SQP.
 struct RtiSolverSettings {
-  /// SQP iterations (one QP each) per solve from a warm start: 1 is the textbook real-time
-  /// iteration. Under the large mismatch (configs/mismatch_large.yaml) one QP a step lets
-  /// the nominal controller slide off at the first hairpin, where Ipopt races three laps;
-  /// two race them as Ipopt does (lap times within 0.1 %, the same track violation), so two
-  /// is the default (measured; docs/controller.md), the second skipped where the first
-  /// leaves no defect (defect_tolerance). Under the default mismatch one and two give the
-  /// same laps.
+  /// SQP iterations (one QP each) per solve from a warm start at most: 1 is the textbook
+  /// real-time iteration; the second is skipped where the first leaves no defect
+  /// (defect_tolerance). Why two: docs/controller.md.
   int iterations = 2;
-  /// The same when the OCP has per-interval models (the LbNMPC's local GPs). Their
-  /// neighbour sets are re-selected before every solve, and the model jumps that brings
-  /// need more than one Newton step: on indoor180 one or two iterations a step spin the
-  /// kart within a lap, three race (measured; docs/controller.md).
+  /// The same when the OCP has per-interval models (the LbNMPC's local GPs), whose
+  /// neighbour sets change the model before every solve (why three: docs/controller.md).
   int interval_model_iterations = 3;
   /// SQP iterations per solve without a warm start (the first of a run), with line search.
   int cold_iterations = 30;
@@ -52,14 +46,9 @@ struct RtiSolverSettings {
   double step_tolerance = 1e-6;
   /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting
   /// defect above this (the linearisation held over the step; the test is one shooting
-  /// pass without sensitivities); 0: never skipped. At 5e-3 the nominal controller skips
-  /// 36 % of its second QPs on indoor180 and races the same laps as with all of them,
-  /// under the default and the large mismatch; at 3e-2 it safe-stops under the large one
-  /// (measured; docs/controller.md).
+  /// pass without sensitivities); 0: never skipped (the choice: docs/controller.md).
   double defect_tolerance = 5e-3;
-  /// The same with per-interval models. Off: the LbNMPC skipped 5 % of its second QPs at
-  /// 5e-3, and its costly shooting made the test dearer than what it saved (4.31 vs 4.06 ms
-  /// mean over a lap, side by side).
+  /// The same with per-interval models; off, as their shooting makes the test dear.
   double interval_model_defect_tolerance = 0.0;
   /// Added to the Gauss-Newton Hessian's diagonal on every variable (as Ipopt's).
   double regularisation = 1e-3;

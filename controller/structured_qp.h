@@ -44,11 +44,7 @@ struct StructuredQpSettings {
   double tolerance = 1e-9;  ///< on every residual (inf norm) and the mean complementarity
   double fraction_to_boundary = 0.995;
   /// The start: each bound's slack its distance from the start point, but at least this,
-  /// and its multiplier initial_complementarity / slack. On the RTI's QPs of a lap of
-  /// indoor180 (the start point the linearisation point, within its bounds), 1 and 1 took
-  /// 7.35 interior-point iterations a QP (nominal) and 7.68 (GP); 0.1 and 0.1 take 6.15
-  /// and 6.39 with the same laps; slack floors of 0.03 or 0.01 let a GP QP fail
-  /// (measured; docs/controller.md).
+  /// and its multiplier initial_complementarity / slack (the choice: docs/controller.md).
   double initial_slack_floor = 0.1;
   double initial_complementarity = 0.1;  ///< see initial_slack_floor
   /// After convergence, re-solve with the active constraints pinned by this quadratic

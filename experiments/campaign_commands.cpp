@@ -19,11 +19,29 @@
 #include "experiments/experiment.h"
 
 namespace kart::cli {
+
+/// Where a campaign's runs run.
+enum class CampaignBackend {
+  kLocal,  ///< a pool of worker processes here
+  kSlurm,  ///< an array job on a Slurm cluster (docs/slurm.md)
+};
+
+}  // namespace kart::cli
+
+namespace kart {
+template <>
+struct EnumNames<cli::CampaignBackend> {
+  static constexpr std::pair<cli::CampaignBackend, std::string_view> kValues[] = {
+      {cli::CampaignBackend::kLocal, "local"}, {cli::CampaignBackend::kSlurm, "slurm"}};
+};
+}  // namespace kart
+
+namespace kart::cli {
 namespace {
 
 struct CampaignOptions {
   std::string config, out;
-  std::string backend = "local";
+  CampaignBackend backend = CampaignBackend::kLocal;
   int jobs = 0;
   double timeout_s = 0.0;
   bool retry_failed = false;
@@ -147,7 +165,7 @@ void runCampaign(const CampaignOptions& options) {
     throw InputError("kart campaign", 0, "", "--config and --out are required (or --status DIR)");
   }
   const experiments::Campaign campaign = experiments::loadCampaign(options.config);
-  if (options.backend == "slurm") {
+  if (options.backend == CampaignBackend::kSlurm) {
     submitToSlurm(campaign, options);
     return;
   }
@@ -186,9 +204,8 @@ void registerCampaignCommands(CLI::App& app) {
       "table.csv, figures/");
   command->add_option("--config", campaign->config, "campaign YAML (docs/campaigns.md)");
   command->add_option("--out", campaign->out, "campaign directory (started again: resumes)");
-  command
-      ->add_option("--backend", campaign->backend, "local (a pool here) or slurm (docs/slurm.md)")
-      ->check(CLI::IsMember({"local", "slurm"}));
+  addEnumOption(*command, "--backend", campaign->backend,
+                "local (a pool here) or slurm (docs/slurm.md)");
   command->add_option("--status", campaign->status_dir,
                       "show where the runs of campaign directory DIR stand, and exit");
   command->add_option("--finish", campaign->finish_dir,

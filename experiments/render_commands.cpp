@@ -63,8 +63,8 @@ void runRender(const RenderOptions& options) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   std::cout << "render: " << frames << " frames (" << options.settings.width << 'x'
-            << options.settings.height << ", " << options.settings.camera << ") in " << wall
-            << " s, " << frames / std::max(wall, 1e-9) << " fps";
+            << options.settings.height << ", " << enumName(options.settings.camera) << ") in "
+            << wall << " s, " << frames / std::max(wall, 1e-9) << " fps";
   if (!options.out.empty()) std::cout << " -> " << options.out;
   if (!options.frames.empty()) std::cout << " -> " << options.frames << "/";
   std::cout << "\n";
@@ -79,8 +79,7 @@ void registerRenderCommands(CLI::App& app) {
   command->add_option("--run", options->run, "race run directory (kart race --out)")->required();
   command->add_option("--out", options->out, "video file (H.264 MP4, via ffmpeg)");
   command->add_option("--frames", options->frames, "directory for PNG frames");
-  command->add_option("--camera", options->settings.camera, "chase (behind the kart) or top")
-      ->check(CLI::IsMember({"chase", "top"}));
+  addEnumOption(*command, "--camera", options->settings.camera, "chase (behind the kart) or top");
   command->add_option("--width", options->settings.width, "frame width [pixels, even]");
   command->add_option("--height", options->settings.height, "frame height [pixels, even]");
   command->add_option("--fps", options->settings.fps, "frames per second");

@@ -94,8 +94,9 @@ double GaussianProcess::variance(const Eigen::VectorXd& x, Eigen::VectorXd* grad
     // with t_a = w_a k_a, 2 (sum_a t_a z - Z^T t) / l as in mean().
     const Eigen::VectorXd terms = cholesky_.matrixU().solve(v).cwiseProduct(k);
     const Eigen::VectorXd z = x.cwiseProduct(inverse_lengthscales_);
-    *gradient = 2.0 * (terms.sum() * z - scaled_inputs_.transpose() * terms)
-                          .cwiseProduct(inverse_lengthscales_);
+    *gradient =
+        2.0 *
+        (terms.sum() * z - scaled_inputs_.transpose() * terms).cwiseProduct(inverse_lengthscales_);
     if (variance <= 0.0) gradient->setZero();
   }
   return std::max(0.0, variance);
@@ -198,9 +199,6 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
   if (inputs.rows() != targets.size() || inputs.rows() < 2) {
     throw std::invalid_argument("GP training: one target per input row, at least two rows");
   }
-  if (settings.optimiser != "lbfgsb" && settings.optimiser != "minibatch") {
-    throw std::invalid_argument("GP training: optimiser must be lbfgsb or minibatch");
-  }
   const Eigen::Index d = inputs.cols();
   // Normalise: inputs to unit standard deviation (the SE kernel ignores shifts), targets
   // centred and scaled.
@@ -245,7 +243,7 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
   theta = theta.cwiseMax(lower).cwiseMin(upper);
 
   GpTrainingResult result;
-  if (settings.optimiser == "minibatch") {
+  if (settings.optimiser == GpOptimiser::kMinibatch) {
     // Adam on the mean log likelihood of mini-batches of every point (the paper's way).
     Eigen::MatrixXd all(inputs.rows(), d);
     Eigen::VectorXd all_targets(inputs.rows());

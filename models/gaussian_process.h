@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
+
 namespace kart {
 
 /// SE-ARD hyperparameters: one lengthscale per input, the signal and the noise standard
@@ -75,6 +77,18 @@ SeArdHyperparameters hyperparametersOf(const Eigen::VectorXd& theta);
 double logMarginalLikelihood(const Eigen::MatrixXd& inputs, const Eigen::VectorXd& targets,
                              const Eigen::VectorXd& theta, Eigen::VectorXd* gradient = nullptr);
 
+/// How the marginal likelihood is maximised.
+enum class GpOptimiser {
+  kLbfgsb,     ///< the likelihood of max_points points, L-BFGS-B with bounds
+  kMinibatch,  ///< the paper's: Adam on the likelihood of mini-batches of all the points
+};
+
+template <>
+struct EnumNames<GpOptimiser> {
+  static constexpr std::pair<GpOptimiser, std::string_view> kValues[] = {
+      {GpOptimiser::kLbfgsb, "lbfgsb"}, {GpOptimiser::kMinibatch, "minibatch"}};
+};
+
 /// How hyperparameters are trained.
 struct GpTrainingSettings {
   double min_noise_std = 0.15;    ///< sigma_n >= this, in the output's physical unit
@@ -85,9 +99,7 @@ struct GpTrainingSettings {
   int max_points = 1000;     ///< the likelihood is fitted on at most this many points
   int max_iterations = 200;  ///< L-BFGS-B iterations at most
   int seed = 1;              ///< for choosing the points when there are more
-  /// "lbfgsb" (the likelihood of max_points points, L-BFGS-B with bounds) or "minibatch"
-  /// (the paper's: Adam on the likelihood of mini-batches of all the points).
-  std::string optimiser = "lbfgsb";
+  GpOptimiser optimiser = GpOptimiser::kLbfgsb;
   int batch_size = 100;         ///< mini-batch: points per batch (paper: 100)
   int epochs = 400;             ///< mini-batch: passes over the data (paper: 400)
   double learning_rate = 1e-3;  ///< mini-batch: Adam's step (paper: 0.001)

@@ -18,9 +18,6 @@ void validateRenderSettings(const RenderSettings& s) {
     throw InputError(source, 0, "height", "must be even, 16..4320 pixels");
   }
   if (!(s.fps > 0.0 && s.fps <= 240.0)) throw InputError(source, 0, "fps", "must be in (0, 240]");
-  if (s.camera != "chase" && s.camera != "top") {
-    throw InputError(source, 0, "camera", "must be chase or top, not '" + s.camera + "'");
-  }
   if (s.samples < 1 || s.samples > 16) throw InputError(source, 0, "samples", "must be 1..16");
   if (!(s.start_s >= 0.0)) throw InputError(source, 0, "start", "must be >= 0");
 }
@@ -88,7 +85,8 @@ int renderRun(const RunData& run, const RenderSettings& settings,
   for (int i = 0; i < frames; ++i) {
     const double t = settings.start_s + i * dt;
     const KartPose pose = kartPoseAt(run, t);
-    const Camera camera = settings.camera == "top" ? top : chase.update(pose, i == 0 ? 0.0 : dt);
+    const Camera camera =
+        settings.camera == CameraView::kTop ? top : chase.update(pose, i == 0 ? 0.0 : dt);
     context.bind();
     scene.draw(camera, pose, planAt(run, t), settings.width, settings.height);
     context.readRgb(rgb);

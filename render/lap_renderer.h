@@ -7,9 +7,28 @@
 #include <string>
 #include <vector>
 
+#include "common/enum_names.h"
 #include "render/hud.h"
 #include "render/run_data.h"
 #include "render/scene.h"
+
+namespace kart::render {
+
+/// Where a run is seen from.
+enum class CameraView {
+  kChase,  ///< behind the kart, its heading smoothed (ChaseCamera)
+  kTop,    ///< the whole track from above, north up (topCamera)
+};
+
+}  // namespace kart::render
+
+namespace kart {
+template <>
+struct EnumNames<render::CameraView> {
+  static constexpr std::pair<render::CameraView, std::string_view> kValues[] = {
+      {render::CameraView::kChase, "chase"}, {render::CameraView::kTop, "top"}};
+};
+}  // namespace kart
 
 namespace kart::render {
 
@@ -17,8 +36,8 @@ namespace kart::render {
 struct RenderSettings {
   int width = 1280, height = 720;  ///< [pixels]
   double fps = 30.0;               ///< frames per second of simulated time
-  std::string camera = "chase";    ///< "chase" (behind the kart) or "top" (the whole track)
-  int samples = 4;                 ///< multisampling (1: none)
+  CameraView camera = CameraView::kChase;
+  int samples = 4;  ///< multisampling (1: none)
   std::string font = kDefaultFontPath;
   bool hud = true;
   double start_s = 0.0;      ///< first frame's time [s]

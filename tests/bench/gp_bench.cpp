@@ -48,7 +48,7 @@ BENCHMARK(BM_TrainLbfgsb5000)->Unit(benchmark::kSecond)->Iterations(1);
 void BM_TrainMiniBatch5000(benchmark::State& state) {
   const Data d = kartLikeData();
   kart::GpTrainingSettings settings;
-  settings.optimiser = "minibatch";
+  settings.optimiser = kart::GpOptimiser::kMinibatch;
   for (auto _ : state) {
     benchmark::DoNotOptimize(kart::trainGaussianProcess(d.x, d.y, settings).hyper);
   }

@@ -25,7 +25,8 @@ const kart::render::RunData& run() {
   return data;
 }
 
-kart::render::RenderSettings settings(double duration_s, const char* camera = "chase") {
+kart::render::RenderSettings settings(
+    double duration_s, kart::render::CameraView camera = kart::render::CameraView::kChase) {
   kart::render::RenderSettings s;
   s.start_s = 5.0;
   s.duration_s = duration_s;
@@ -34,7 +35,7 @@ kart::render::RenderSettings settings(double duration_s, const char* camera = "c
 }
 
 /// Frames of 1280x720 rendered and read back, HUD included (counter: fps).
-void renderFrames(benchmark::State& state, const char* camera) {
+void renderFrames(benchmark::State& state, kart::render::CameraView camera) {
   const kart::render::RunData& r = run();
   int frames = 0;
   for (auto _ : state) {
@@ -44,8 +45,12 @@ void renderFrames(benchmark::State& state, const char* camera) {
   }
   state.counters["fps"] = benchmark::Counter(frames, benchmark::Counter::kIsRate);
 }
-void BM_RenderChase1280x720(benchmark::State& state) { renderFrames(state, "chase"); }
-void BM_RenderTop1280x720(benchmark::State& state) { renderFrames(state, "top"); }
+void BM_RenderChase1280x720(benchmark::State& state) {
+  renderFrames(state, kart::render::CameraView::kChase);
+}
+void BM_RenderTop1280x720(benchmark::State& state) {
+  renderFrames(state, kart::render::CameraView::kTop);
+}
 BENCHMARK(BM_RenderChase1280x720)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
 BENCHMARK(BM_RenderTop1280x720)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
 

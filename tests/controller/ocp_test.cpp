@@ -293,7 +293,7 @@ TEST(IpoptOcpSolver, ExactHessianReachesTheGaussNewtonSolution) {
   const SolveResult reference = gauss_newton.solve(f.ocp, s0, x0, nullptr);
   ASSERT_EQ(reference.status, SolveStatus::kSolved);
   IpoptSolverSettings settings = tight;
-  settings.hessian = "exact";
+  settings.hessian = IpoptHessian::kExact;
   IpoptOcpSolver solver(settings);
   const SolveResult result = solver.solve(f.ocp, s0, x0, nullptr);
   ASSERT_EQ(result.status, SolveStatus::kSolved);

@@ -127,7 +127,7 @@ TEST(TrainGaussianProcess, PapersMiniBatchOptimiserGetsCloseToo) {
   const KnownGp data = knownGp();
   GpTrainingSettings settings;
   settings.min_noise_std = 0.01;
-  settings.optimiser = "minibatch";
+  settings.optimiser = GpOptimiser::kMinibatch;
   settings.epochs = 150;
   settings.learning_rate = 0.02;  // fewer epochs than the paper's 400 at 0.001
   const GpTrainingResult result = trainGaussianProcess(data.x, data.y, settings);
