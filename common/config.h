@@ -28,6 +28,17 @@
 
 namespace kart {
 
+/// The text of a mapping's key `key` (in the mapping at `path` of `source`); InputError for
+/// a key that is a mapping or a list (`{a: 1}: 2`, `? [1, 2]`), which no config has.
+inline std::string yamlKey(const YAML::Node& key, const std::string& source,
+                           const std::string& path) {
+  if (!key.IsScalar()) {
+    throw InputError(source, key.Mark().line + 1, path,
+                     "a key must be a word, not a mapping or a list");
+  }
+  return key.Scalar();
+}
+
 namespace config_detail {
 
 /// Reads one YAML mapping into a visitable struct, remembering which keys it used.
@@ -47,7 +58,7 @@ class YamlReader {
   /// Refuses any key of the mapping that no field used.
   void rejectUnknownKeys() const {
     for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
+      const std::string key = yamlKey(entry.first, source_, path_);
       if (used_.count(key) == 0) {
         std::string known;
         for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;

@@ -12,7 +12,7 @@ nlohmann::json readJsonFile(const std::string& path) {
   if (!in) throw InputError(path, 0, "", "cannot open file");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, a number out of range
     throw InputError(path, 0, "", std::string("not valid JSON: ") + e.what());
   }
 }

@@ -67,9 +67,6 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       reference_(reference),
       interval_models_(interval_models),
       penalty_(penalty),
-      penalises_uncertainty_(penalty.weight > 0.0 &&
-                             (interval_models != nullptr ? interval_models->hasUncertainty()
-                                                         : dynamics.model().hasUncertainty())),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
   if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
@@ -188,6 +185,12 @@ const AccelerationModel& Ocp::intervalModel(const OcpData& data, int j) const {
   return interval_models_ != nullptr
              ? interval_models_->intervalModel(*data.intervalModelsData(), j)
              : dynamics_.model();
+}
+
+bool Ocp::penalisesUncertainty() const {
+  return penalty_.weight > 0.0 &&
+         (interval_models_ != nullptr ? interval_models_->hasUncertainty()
+                                      : dynamics_.model().hasUncertainty());
 }
 
 Eigen::Vector2d Ocp::uncertaintyResidual(const OcpData& data, int j, const StateVector& x,

@@ -236,7 +236,7 @@ class Ocp {
   const UncertaintyPenalty& uncertaintyPenalty() const { return penalty_; }
   /// Whether the cost has the uncertainty penalty: a weight, and models that have an
   /// uncertainty.
-  bool penalisesUncertainty() const { return penalises_uncertainty_; }
+  bool penalisesUncertainty() const;
 
   /// Data for this OCP's solves, unprepared: steps of at most rk4_step_m everywhere, and
   /// interval models that need a prepare() before they are evaluated. Allocates; prepare()
@@ -344,7 +344,6 @@ class Ocp {
   const ReferenceLine& reference_;
   const IntervalModels* interval_models_;
   UncertaintyPenalty penalty_;
-  bool penalises_uncertainty_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;

@@ -107,10 +107,11 @@ class FileChecker {
   std::set<std::string> tracks_, karts_, models_;
 };
 
-std::vector<Setting> readSettings(const YAML::Node& map, const std::set<std::string>& reserved) {
+std::vector<Setting> readSettings(const YAML::Node& map, const std::set<std::string>& reserved,
+                                  const std::string& source) {
   std::vector<Setting> settings;
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = yamlKey(entry.first, source, "cases");
     if (reserved.count(key) == 0) settings.push_back({key, entry.second, lineOf(entry.first)});
   }
   return settings;
@@ -135,7 +136,7 @@ Campaign loadCampaign(const std::string& path) {
   const std::set<std::string> known = {"name", "description", "timeout_s", "jobs",
                                        "base", "sweep",       "cases",     "slurm"};
   for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
+    const std::string key = yamlKey(entry.first, path, "");
     if (known.count(key) == 0) {
       throw InputError(path, lineOf(entry.first), key,
                        "unknown key (known here: base, cases, description, jobs, name, slurm, "
@@ -199,7 +200,7 @@ Campaign loadCampaign(const std::string& path) {
         throw InputError(path, lineOf(item), "cases[" + std::to_string(i) + "].name",
                          "'" + name + "' names two cases");
       }
-      cases.emplace_back(name, readSettings(item, {"name"}));
+      cases.emplace_back(name, readSettings(item, {"name"}, path));
     }
   } else {
     cases.emplace_back("", std::vector<Setting>{});
@@ -211,7 +212,7 @@ Campaign loadCampaign(const std::string& path) {
       throw InputError(path, lineOf(sweep), "sweep", "expected a mapping of lists");
     }
     for (const auto& entry : sweep) {
-      const Setting key{entry.first.as<std::string>(), {}, lineOf(entry.first)};
+      const Setting key{yamlKey(entry.first, path, "sweep"), {}, lineOf(entry.first)};
       if (!entry.second.IsSequence() || entry.second.size() == 0) {
         throw InputError(path, key.line, "sweep." + key.key, "expected a non-empty list of values");
       }

@@ -45,11 +45,47 @@ GpOutputModel readOutput(const JsonFieldReader& r, const nlohmann::json& node,
   out.t_nn = t_nn.get<int>();
   out.data_std = node.contains("data_std") ? r.number(node.at("data_std"), field("data_std"), true)
                                            : out.hyper.noise_std;
-  // The stored alpha must be the SoD set's: recompute and compare.
-  const GaussianProcess gp(out.sod_inputs, out.sod_targets, out.hyper, out.output_mean);
-  const double scale = std::max(1.0, gp.alpha().cwiseAbs().maxCoeff());
-  if ((gp.alpha() - out.alpha).cwiseAbs().maxCoeff() > 1e-6 * scale) {
+  // Physical bounds: inputs and accelerations of a kart, hyperparameters a GP of them can
+  // have. Beyond them the kernel's arithmetic overflows (1/l^2, s^2) or underflows.
+  const auto within = [&](const Eigen::Ref<const Eigen::MatrixXd>& values, double low, double high,
+                          const std::string& key) {
+    if (!(values.array() >= low).all() || !(values.array() <= high).all()) {
+      std::ostringstream reason;
+      reason << "must be within [" << low << ", " << high << "]";
+      r.fail(field(key), reason.str());
+    }
+  };
+  within(out.hyper.lengthscales, kGpFileMinScale, kGpFileMaxScale, "lengthscales");
+  within(Eigen::Matrix<double, 1, 1>(out.hyper.signal_std), kGpFileMinScale, kGpFileMaxScale,
+         "signal_std");
+  within(Eigen::Matrix<double, 1, 1>(out.hyper.noise_std), kGpFileMinScale, kGpFileMaxScale,
+         "noise_std");
+  within(Eigen::Matrix<double, 1, 1>(out.output_mean), -kGpFileMaxValue, kGpFileMaxValue,
+         "output_mean");
+  within(out.sod_inputs, -kGpFileMaxValue, kGpFileMaxValue, "sod_inputs");
+  within(out.sod_targets, -kGpFileMaxValue, kGpFileMaxValue, "sod_targets");
+  // The model must be evaluated, not only parsed: the stored alpha must be the SoD set's
+  // (recomputed by a Cholesky factorisation that must succeed), and the posterior at the
+  // SoD inputs finite.
+  std::optional<GaussianProcess> gp;
+  try {
+    gp.emplace(out.sod_inputs, out.sod_targets, out.hyper, out.output_mean);
+  } catch (const std::invalid_argument&) {
+    r.fail(field("alpha"),
+           "the kernel matrix K + noise_std^2 I at sod_inputs is not positive "
+           "definite (lengthscales, signal_std, noise_std)");
+  }
+  const double scale = std::max(1.0, gp->alpha().cwiseAbs().maxCoeff());
+  if (!gp->alpha().allFinite() ||
+      !((gp->alpha() - out.alpha).cwiseAbs().maxCoeff() <= 1e-6 * scale)) {
     r.fail(field("alpha"), "does not match (K + noise_std^2 I)^-1 (sod_targets - output_mean)");
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const Eigen::VectorXd x = out.sod_inputs.row(i).transpose();
+    if (!std::isfinite(gp->mean(x)) || !std::isfinite(gp->variance(x))) {
+      r.fail(field("sod_inputs") + "[" + std::to_string(i) + "]",
+             "the model's posterior there is not finite");
+    }
   }
   return out;
 }
@@ -94,7 +130,7 @@ AccelerationOutput stackGpStandardDeviations(
     const Eigen::Ref<const Eigen::VectorXd>& dvy_variance_gradient,
     const Eigen::Ref<const Eigen::VectorXd>& dyaw_rate_variance_gradient,
     AccelerationJacobian* jacobian) {
-  const AccelerationOutput deviation(std::sqrt(dvy_variance), std::sqrt(dyaw_rate_variance));
+  AccelerationOutput deviation(std::sqrt(dvy_variance), std::sqrt(dyaw_rate_variance));
   if (jacobian != nullptr) {
     jacobian->setZero();
     if (deviation(0) > 0.0) jacobian->row(0) = dvy_variance_gradient / (2.0 * deviation(0));

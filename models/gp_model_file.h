@@ -50,6 +50,13 @@ struct EnumNames<GpPrior> {
       {GpPrior::kZero, "zero"}, {GpPrior::kNominal, "nominal"}};
 };
 
+/// The bounds loadGpModel() accepts: lengthscales, signal_std and noise_std within
+/// [kGpFileMinScale, kGpFileMaxScale] (in the units of their input or output), output_mean,
+/// inputs and targets within +-kGpFileMaxValue.
+inline constexpr double kGpFileMinScale = 1e-6;
+inline constexpr double kGpFileMaxScale = 1e6;
+inline constexpr double kGpFileMaxValue = 1e6;
+
 /// The whole model file.
 struct GpModelFile {
   GpOutputModel dvy;               ///< dvy/dt [m/s^2] (or its residual)
@@ -94,8 +101,9 @@ GpOutputModel fitGpOutputModel(const Eigen::MatrixXd& inputs, const Eigen::Vecto
 
 /// Reads a model file. Throws InputError naming the file and the field at fault (e.g.
 /// "outputs.dvy.lengthscales[2]: must be positive"): wrong format tag, missing keys, wrong
-/// sizes, non-finite numbers, non-positive lengthscales or standard deviations, an alpha
-/// that does not belong to the SoD set.
+/// sizes, non-finite numbers, numbers outside the bounds above, an alpha that does not
+/// belong to the SoD set, a kernel matrix there that is not positive definite, a posterior
+/// that is not finite at an SoD input.
 GpModelFile loadGpModel(const std::string& path);
 
 /// The model as JSON text.

@@ -33,6 +33,7 @@ bool segmentsIntersect(Point2 a, Point2 b, Point2 c, Point2 d) {
 std::optional<std::pair<std::size_t, std::size_t>> findSelfCrossing(
     const std::vector<Point2>& points) {
   const std::size_t n = points.size();
+  if (n < 4) return std::nullopt;  // a triangle cannot cross itself
   std::vector<std::size_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = i;
   auto min_x = [&](std::size_t i) { return std::min(points[i].x, points[(i + 1) % n].x); };
@@ -116,10 +117,16 @@ std::vector<TrackPoint> parseTrackPoints(std::istream& in, const std::string& so
   points.reserve(table.rows.size());
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
-    for (std::size_t c = 2; c < 4; ++c) {
-      if (!(row[c] > 0.0)) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      if (!(std::abs(row[c]) <= kMaxTrackCoordinate)) {
         throw InputError(source, table.lines[r], table.columns[c],
-                         "width must be positive, found " + std::to_string(row[c]));
+                         "coordinate must be within +-1e6 m, found " + std::to_string(row[c]));
+      }
+    }
+    for (std::size_t c = 2; c < 4; ++c) {
+      if (!(row[c] > 0.0 && row[c] <= kMaxTrackWidth)) {
+        throw InputError(source, table.lines[r], table.columns[c],
+                         "width must be in (0, 1000] m, found " + std::to_string(row[c]));
       }
     }
     points.push_back({row[0], row[1], row[2], row[3]});
@@ -142,7 +149,12 @@ Track loadTrack(const std::string& path, const TrackLoadOptions& options) {
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open track file");
   const auto points = parseTrackPoints(in, path, options);
-  return Track(std::filesystem::path(path).stem().string(), points, options.spacing_m);
+  try {
+    return Track(std::filesystem::path(path).stem().string(), points, options.spacing_m);
+  } catch (const std::invalid_argument& e) {
+    // A centre line the checks above let through but whose curve cannot be built.
+    throw InputError(path, 0, "", std::string("not a usable centre line: ") + e.what());
+  }
 }
 
 std::vector<Point2> loadPath(const std::string& path) {

@@ -89,15 +89,22 @@ class Track {
   std::vector<double> width_right_;  // at the centre line's knots
 };
 
+/// The largest |x|, |y| of a track point [m] and the largest width on either side [m] a
+/// track file may have.
+inline constexpr double kMaxTrackCoordinate = 1e6;
+inline constexpr double kMaxTrackWidth = 1e3;
+
 /// Reads a track in the racetrack-database CSV format `# x_m,y_m,w_tr_right_m,w_tr_left_m`
 /// (closed loop implied). Throws InputError naming `source`, the line and the field for:
-/// a wrong header or column count, non-numeric or non-finite values, widths that are not
-/// positive, fewer than 4 points, a point repeating the one before (or the last repeating
-/// the first), and a self-crossing centre line (unless allowed).
+/// a wrong header or column count, non-numeric or non-finite values, coordinates beyond
+/// kMaxTrackCoordinate, widths not in (0, kMaxTrackWidth], fewer than 4 points, a point
+/// repeating the one before (or the last repeating the first), and a self-crossing centre
+/// line (unless allowed).
 std::vector<TrackPoint> parseTrackPoints(std::istream& in, const std::string& source,
                                          const TrackLoadOptions& options = {});
 
-/// Loads a track file; the track is named after the file's stem.
+/// Loads a track file; the track is named after the file's stem. Throws InputError for what
+/// parseTrackPoints() refuses and for a centre line whose curve cannot be built.
 Track loadTrack(const std::string& path, const TrackLoadOptions& options = {});
 
 /// Writes `track` in the format parseTrackPoints reads: its knot points (uniform arc

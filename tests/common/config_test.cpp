@@ -100,6 +100,9 @@ TEST(Config, RefusesBadValues) {
   expectError("limits: 3\n", 1, "limits", "expected a mapping");
   expectError("gain: 1\nshape: oval\n", 2, "shape", "must be round or square, not 'oval'");
   expectError("shape: [round]\n", 1, "shape", "expected a word");
+  // Found by race_yaml_fuzz: a key that is a mapping threw yaml-cpp's own exception (exit 1).
+  expectError("gain: 1\n{a: 1}: 2\n", 2, "", "a key must be a word");
+  expectError("limits:\n  ? [1, 2]\n  : 3\n", 2, "limits", "a key must be a word");
 }
 
 TEST(EnumNames, NameParseAndList) {

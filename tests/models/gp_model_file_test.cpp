@@ -110,10 +110,35 @@ TEST(GpModelFile, EachMalformedFileSaysWhichFieldIsWrong) {
                "outputs.dvy.kernel", "se-ard");
 }
 
+TEST(GpModelFile, AModelOutsideItsBoundsOrNotFiniteWhereItHasDataIsRefused) {
+  // Numbers that parse but make the kernel's arithmetic overflow: 1/l^2 and s^2 are infinite.
+  expectBroken([](nlohmann::json& d) { d["outputs"]["dvy"]["lengthscales"][1] = 1e-300; },
+               "outputs.dvy.lengthscales", "within [1e-06, 1e+06]");
+  expectBroken([](nlohmann::json& d) { d["outputs"]["dyaw_rate"]["signal_std"] = 1e200; },
+               "outputs.dyaw_rate.signal_std", "within");
+  expectBroken([](nlohmann::json& d) { d["outputs"]["dvy"]["sod_targets"][3] = 1e200; },
+               "outputs.dvy.sod_targets", "within");
+  expectBroken([](nlohmann::json& d) { d["outputs"]["dvy"]["output_mean"] = -1e9; },
+               "outputs.dvy.output_mean", "within");
+  // Two equal SoD inputs and almost no noise: K + noise is singular to the working precision.
+  expectBroken(
+      [](nlohmann::json& d) {
+        nlohmann::json& o = d["outputs"]["dvy"];
+        o["sod_inputs"][1] = o["sod_inputs"][0];
+        o["noise_std"] = 1e-6;
+        o["signal_std"] = 1e6;
+      },
+      "outputs.dvy.alpha", "");
+}
+
 TEST(GpModelFile, NotJsonOrMissingFileIsAClearError) {
   const std::string path = temporaryPath("kart_gp_text.json");
   std::ofstream(path) << "{\"format\": ";
   test::expectInputError([&] { loadGpModel(path); }, {path, 0, "", "not valid JSON"});
+  // Found by gp_model_fuzz: a number beyond a double's range was nlohmann's out_of_range,
+  // not its parse_error, and ended `kart` with exit 1.
+  std::ofstream(path) << "{\"format\": 0.315106E6525765383}";
+  test::expectInputError([&] { loadGpModel(path); }, {path, 0, "", "number overflow"});
   std::filesystem::remove(path);
   test::expectInputError([&] { loadGpModel(temporaryPath("kart_gp_none.json")); },
                          {temporaryPath("kart_gp_none.json"), 0, "", "cannot open"});

@@ -55,7 +55,16 @@ TEST(TrackFile, RefusesNonFiniteValue) {
 
 TEST(TrackFile, RefusesNegativeWidth) {
   expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,-0.5\n10,10,1,1\n0,10,1,1\n", 3,
-                "width must be positive", "w_tr_left_m");
+                "width must be in (0, 1000] m", "w_tr_left_m");
+  expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,1e4\n10,10,1,1\n0,10,1,1\n", 3,
+                "width must be in (0, 1000] m", "w_tr_left_m");
+}
+
+TEST(TrackFile, RefusesCoordinatesBeyondAMillionMetres) {
+  // Found by track_csv_fuzz: a point at 6.7e46 m made the curve's knots equal in floating
+  // point, and the spline's std::invalid_argument ended `kart` with exit 1.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,1\n6.7e46,10,1,1\n0,10,1,1\n", 4,
+                "coordinate must be within +-1e6 m", "x_m");
 }
 
 TEST(TrackFile, RefusesTooFewPoints) {
