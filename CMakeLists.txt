@@ -17,6 +17,7 @@ option(KART_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KART_BUILD_BENCHMARKS "Build the Google Benchmark programs in tests/bench" ON)
 option(KART_BUILD_CLI "Build the kart command line (experiments/)" ON)
 option(KART_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(KART_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang: the fuzz preset)" OFF)
 
 # Eigen evaluates fixed-size products of at least this many rows or columns through its
 # runtime-sized GEMV/GEMM kernels (default 8). The OCP's are 9 x 9 (states), and every
@@ -53,6 +54,10 @@ endif()
 if(KART_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(KART_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 message(STATUS "kart: tests=${KART_BUILD_TESTS} benchmarks=${KART_BUILD_BENCHMARKS} "

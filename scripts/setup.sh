@@ -13,7 +13,7 @@ packages=(
   python3 python3-matplotlib python3-numpy python3-yaml file
   ros-core-dev libnav-msgs-dev libsensor-msgs-dev libstd-msgs-dev
   slurm-wlm munge
-  clang-format clang-tidy
+  clang-format clang-tidy clang libclang-rt-14-dev
 )
 
 missing=()
