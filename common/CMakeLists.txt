@@ -1,5 +1,5 @@
 # kart_common: input errors, CSV reading, YAML configs, JSON files, atomic file writing, finite differences, and the
 # one place that creates Ipopt applications.
 kart_add_library(kart_common
-  SOURCES input_error.cpp csv.cpp json_file.cpp atomic_file.cpp ipopt_application.cpp
+  SOURCES input_error.cpp config.cpp csv.cpp json_file.cpp atomic_file.cpp ipopt_application.cpp
   DEPS Eigen3::Eigen PkgConfig::IPOPT yaml-cpp nlohmann_json::nlohmann_json)

@@ -6,9 +6,13 @@
 //   struct SteeringParams {
 //     double rate_limit = 2.0;  // column rate limit [rad/s]
 //     template <class Visitor> void visit(Visitor& v) {
-//       v("rate_limit", rate_limit, "column rate limit [rad/s]");
+//       v("rate_limit", rate_limit, "column rate limit [rad/s]", Range::above(0, 100));
 //     }
 //   };
+//
+// A numeric field (or a list of numbers) may declare its valid values, a Range
+// (common/range.h): the reader refuses a value outside with its line, checkRanges() refuses
+// one in a config built in code, and the writer prints the range beside the doc.
 //
 // Supported field types: double, int, bool, std::string, std::vector of any of these, an
 // enum with names (common/enum_names.h; its word), any struct with its own `visit` (a nested
@@ -18,13 +22,17 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <map>
+#include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "common/enum_names.h"
 #include "common/input_error.h"
+#include "common/range.h"
 
 namespace kart {
 
@@ -48,17 +56,36 @@ class YamlReader {
       : node_(node), source_(std::move(source)), path_(std::move(path)) {}
 
   template <typename T>
-  void operator()(const char* key, T& field, const char* /*doc*/) {
+  void operator()(const char* key, T& field, const char* /*doc*/,
+                  std::optional<Range> range = std::nullopt) {
     used_.insert(key);
     const YAML::Node value = node_[key];
     if (!value) return;
     read(value, qualified(key), field);
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (range && !range->contains(static_cast<double>(field))) {
+        fail(value, qualified(key), range->refusal(field));
+      }
+    } else if constexpr (requires { requires std::is_arithmetic_v<typename T::value_type>; }) {
+      for (std::size_t i = 0; range && i < field.size(); ++i) {
+        if (!range->contains(static_cast<double>(field[i]))) {
+          fail(value[i], qualified(key) + "[" + std::to_string(i) + "]", range->refusal(field[i]));
+        }
+      }
+    }
   }
 
-  /// Refuses any key of the mapping that no field used.
+  /// Refuses any key of the mapping that no field used, and a key given twice (YAML keeps
+  /// one of them silently).
   void rejectUnknownKeys() const {
+    std::map<std::string, int> lines;  // key -> the line it was first given on
     for (const auto& entry : node_) {
       const std::string key = yamlKey(entry.first, source_, path_);
+      const int line = entry.first.Mark().line + 1;
+      if (const auto [first, fresh] = lines.emplace(key, line); !fresh) {
+        throw InputError(source_, line, qualified(key.c_str()),
+                         "given twice (first on line " + std::to_string(first->second) + ")");
+      }
       if (used_.count(key) == 0) {
         std::string known;
         for (const auto& k : used_) known += (known.empty() ? "" : ", ") + k;
@@ -145,10 +172,13 @@ class YamlWriter {
   explicit YamlWriter(YAML::Emitter& out) : out_(out) {}
 
   template <typename T>
-  void operator()(const char* key, const T& field, const char* doc) {
+  void operator()(const char* key, const T& field, const char* doc,
+                  std::optional<Range> range = std::nullopt) {
     out_ << YAML::Key << key << YAML::Value;
     write(field);
-    if (doc != nullptr && *doc != '\0') out_ << YAML::Comment(doc);
+    std::string comment = doc != nullptr ? doc : "";
+    if (range) comment += (comment.empty() ? "in " : "; in ") + range->text();
+    if (!comment.empty()) out_ << YAML::Comment(comment);
   }
 
  private:
@@ -181,7 +211,95 @@ class YamlWriter {
   YAML::Emitter& out_;
 };
 
+/// Checks a visitable struct's declared ranges, nested structs included.
+class RangeChecker {
+ public:
+  RangeChecker(std::string source, std::string path)
+      : source_(std::move(source)), path_(std::move(path)) {}
+
+  template <typename T>
+  void operator()(const char* key, T& field, const char* /*doc*/,
+                  std::optional<Range> range = std::nullopt) {
+    const std::string name = path_.empty() ? std::string(key) : path_ + "." + key;
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (range && !range->contains(static_cast<double>(field))) {
+        throw InputError(source_, 0, name, range->refusal(field));
+      }
+    } else if constexpr (requires(T t, RangeChecker c) { t.visit(c); }) {
+      RangeChecker nested(source_, name);
+      field.visit(nested);
+    } else if constexpr (requires { typename T::value_type; }) {
+      using Element = typename T::value_type;
+      for (std::size_t i = 0; i < field.size(); ++i) {
+        const std::string element = name + "[" + std::to_string(i) + "]";
+        if constexpr (std::is_arithmetic_v<Element>) {
+          if (range && !range->contains(static_cast<double>(field[i]))) {
+            throw InputError(source_, 0, element, range->refusal(field[i]));
+          }
+        } else if constexpr (requires(Element e, RangeChecker c) { e.visit(c); }) {
+          RangeChecker nested(source_, element);
+          field[i].visit(nested);
+        }
+      }
+    }
+  }
+
+ private:
+  std::string source_;
+  std::string path_;
+};
+
+/// Finds the range a struct declares for one of its fields.
+struct RangeFinder {
+  std::string key;
+  std::optional<Range> found;
+  template <typename T>
+  void operator()(const char* k, T& field, const char* /*doc*/,
+                  std::optional<Range> range = std::nullopt) {
+    if (key == k) found = range;
+    if constexpr (requires(T t, RangeFinder f) { t.visit(f); }) {
+      const std::string prefix = std::string(k) + ".";
+      if (key.compare(0, prefix.size(), prefix) == 0) {
+        RangeFinder nested{key.substr(prefix.size()), std::nullopt};
+        field.visit(nested);
+        if (nested.found) found = nested.found;
+      }
+    }
+  }
+};
+
 }  // namespace config_detail
+
+/// The Range that Config's visit list declares for its field `key` (dotted for a nested
+/// struct's field: "limits.low"; a command-line option
+/// that sets the field takes the same); std::logic_error if it declares none.
+template <typename Config>
+Range declaredRange(const std::string& key) {
+  Config config;
+  config_detail::RangeFinder finder{key, std::nullopt};
+  config.visit(finder);
+  if (!finder.found) throw std::logic_error("no declared range for the config key " + key);
+  return *finder.found;
+}
+
+/// Throws InputError(source, 0, key, ...) for the first field of `config` (nested structs
+/// and lists included) outside its declared Range: for configs built or changed in code,
+/// which the reader did not see.
+template <typename Config>
+void checkRanges(const Config& config, const std::string& source) {
+  Config copy = config;  // visit() is not const: it also serves the reader
+  config_detail::RangeChecker checker(source, "");
+  copy.visit(checker);
+}
+
+/// The 1-based line of the dotted key `field` ("a.b[2].c") in the YAML file `path`, or 0 if
+/// the file cannot be read or has no such key.
+int yamlKeyLine(const std::string& path, const std::string& field);
+
+/// `error` with the line of its field in its source when it has none and its source is a
+/// YAML file that has the key (a check of a whole config, run after reading, knows the key
+/// but not the line); otherwise `error` itself.
+InputError withYamlLine(const InputError& error);
 
 /// Reads `config` from the YAML mapping `node` (fields absent keep their defaults). `source`
 /// names the file in errors. Throws InputError for unknown keys and bad values.
@@ -207,6 +325,7 @@ void readConfigText(const std::string& text, const std::string& source, Config& 
 
 /// Parses the YAML file at `path`. Throws InputError if it cannot be opened or parsed.
 inline YAML::Node loadYamlFile(const std::string& path) {
+  requireReadableFile(path);
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {

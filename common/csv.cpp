@@ -1,5 +1,6 @@
 #include "common/csv.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -63,8 +64,13 @@ CsvTable readCsv(std::istream& in, const std::string& source,
     if (!have_header) {
       const std::string header = text[0] == '#' ? trim(text.substr(1)) : text;
       table.columns = splitCsvLine(header);
-      for (const auto& name : table.columns) {
+      for (std::size_t i = 0; i < table.columns.size(); ++i) {
+        const std::string& name = table.columns[i];
         if (name.empty()) throw InputError(source, line_number, "", "empty column name in header");
+        if (std::find(table.columns.begin(), table.columns.begin() + static_cast<std::ptrdiff_t>(i),
+                      name) != table.columns.begin() + static_cast<std::ptrdiff_t>(i)) {
+          throw InputError(source, line_number, name, "column given twice in the header");
+        }
       }
       header_size = table.columns.size();
       for (std::size_t i = 0; i < header_size; ++i) wanted.push_back(i);
@@ -107,6 +113,7 @@ CsvTable readCsv(std::istream& in, const std::string& source,
 }
 
 CsvTable readCsvFile(const std::string& path, const std::vector<std::string>& only) {
+  requireReadableFile(path);
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open file");
   return readCsv(in, path, only);

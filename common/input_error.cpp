@@ -1,7 +1,9 @@
 #include "common/input_error.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
+#include <system_error>
 
 namespace kart {
 
@@ -14,6 +16,18 @@ std::string InputError::format(const std::string& source, int line, const std::s
   if (!field.empty()) text << field << ": ";
   text << reason;
   return text.str();
+}
+
+void requireReadableFile(const std::string& path, const std::string& what) {
+  if (path.empty()) throw InputError("<command line>", 0, "", "an empty " + what + " path");
+  std::error_code error;
+  const auto status = std::filesystem::status(path, error);
+  if (!std::filesystem::exists(status)) {
+    throw InputError(path, 0, "", "cannot open " + what + ": no such file");
+  }
+  if (std::filesystem::is_directory(status)) {
+    throw InputError(path, 0, "", "cannot open " + what + ": is a directory, not a file");
+  }
 }
 
 void requirePositive(double value, const std::string& source, const std::string& field) {

@@ -39,6 +39,23 @@ class InputError : public std::runtime_error {
   std::string reason_;
 };
 
+/// Runs `check` (a nested config's check) and rethrows its InputError with the field under
+/// `key`, the nested config's key in its parent ("ocp" + "grid": "ocp.grid").
+template <typename Check>
+void withKeyPrefix(const std::string& key, Check&& check) {
+  try {
+    check();
+  } catch (const InputError& e) {
+    throw InputError(e.source(), e.line(), e.field().empty() ? key : key + "." + e.field(),
+                     e.reason());
+  }
+}
+
+/// Throws InputError(path, 0, "", reason) unless `path` names an existing regular file (or a
+/// link to one, or a device such as /dev/stdin): "no such file", "is a directory, not a file".
+/// `what` names the file's role in the message ("track file").
+void requireReadableFile(const std::string& path, const std::string& what = "file");
+
 /// Throws InputError(source, 0, field, ...) unless `value` is finite and > 0.
 void requirePositive(double value, const std::string& source, const std::string& field);
 

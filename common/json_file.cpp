@@ -1,18 +1,26 @@
 #include "common/json_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include "common/input_error.h"
 
 namespace kart {
 
 nlohmann::json readJsonFile(const std::string& path) {
+  requireReadableFile(path);
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {  // a syntax error, a number out of range
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {  // a syntax error: its byte gives the line
+    const auto end = text.begin() + static_cast<std::ptrdiff_t>(std::min(e.byte, text.size()));
+    const int line = 1 + static_cast<int>(std::count(text.begin(), end, '\n'));
+    throw InputError(path, line, "", std::string("not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {  // a number out of range
     throw InputError(path, 0, "", std::string("not valid JSON: ") + e.what());
   }
 }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
@@ -17,6 +18,7 @@ KartParams believedParams(KartParams params, double grip_scale) {
 
 ReferenceLine shiftedLine(const Track& track, const ReferenceLine& line, double offset) {
   if (offset == 0.0) return line;
+  checkLineOffset(track, line, offset, "controller settings");
   std::vector<double> offsets;
   for (const double s : line.arcLengths()) offsets.push_back(line.lateralOffset(s) + offset);
   return ReferenceLine(track, line.arcLengths(), offsets);
@@ -35,17 +37,24 @@ const ControllerSettings& checked(const ControllerSettings& settings, const GpMo
 }  // namespace
 
 void validateControllerSettings(const ControllerSettings& settings, const std::string& source) {
-  validateNmpcSettings(settings.nmpc, source + " (nmpc)");
-  validateOcpSettings(settings.ocp, source + " (ocp)");
-  validateIpoptSolverSettings(settings.ipopt, source + " (ipopt)");
-  validateRtiSolverSettings(settings.rti, source + " (rti)");
-  validateGpControllerSettings(settings.gp, source + " (gp)");
+  checkRanges(settings, source);
+  withKeyPrefix("ocp", [&] { validateOcpSettings(settings.ocp, source); });
+  withKeyPrefix("gp", [&] { validateGpControllerSettings(settings.gp, source); });
   if (settings.controller == ControllerKind::kGp && settings.gp_model.empty()) {
     throw InputError(source, 0, "gp_model", "the gp controller needs a GP model file (--gp)");
   }
-  requirePositive(settings.model_grip_scale, source, "model_grip_scale");
-  if (!std::isfinite(settings.line_offset_m)) {
-    throw InputError(source, 0, "line_offset_m", "must be finite");
+}
+
+void checkLineOffset(const Track& track, const ReferenceLine& line, double offset_m,
+                     const std::string& source) {
+  for (const double s : line.arcLengths()) {
+    const double e_y = line.lateralOffset(s) + offset_m;
+    if (e_y > track.widthLeft(s) || -e_y > track.widthRight(s)) {
+      throw InputError(source, 0, "line_offset_m",
+                       Range::number(offset_m) +
+                           " m moves the reference line off the track at s = " +
+                           Range::number(std::round(s)) + " m");
+    }
   }
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
 #include "controller/nmpc.h"
@@ -84,15 +85,22 @@ struct ControllerSettings {
     v("nmpc", nmpc, "");
     v("ocp", ocp, "");
     v("gp", gp, "how the gp controller uses the model");
-    v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]");
-    v("model_grip_scale", model_grip_scale,
-      "scales the tyre peaks D the nominal model believes in");
+    v("line_offset_m", line_offset_m, "constant lateral shift of the reference line [m]",
+      Range{-100, 100});
+    v("model_grip_scale", model_grip_scale, "scales the tyre peaks D the nominal model believes in",
+      Range{0.1, 10});
   }
 };
 
 /// Throws InputError naming `source` and the field if the settings make no controller (the
 /// gp controller without a model file among them).
 void validateControllerSettings(const ControllerSettings& settings, const std::string& source);
+
+/// Throws InputError(source, 0, "line_offset_m", ...) if `line` shifted sideways by
+/// `offset_m` (left positive) leaves `track` anywhere (the offset is wider than the room the
+/// line has).
+void checkLineOffset(const Track& track, const ReferenceLine& line, double offset_m,
+                     const std::string& source);
 
 /// The model file the settings' controller plans with: settings.gp_model loaded for the gp
 /// controller (InputError naming the file if it is missing or bad), none for the others.

@@ -3,19 +3,13 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
 
 void validateGpControllerSettings(const GpControllerSettings& s, const std::string& source) {
-  requireNonNegative(s.cautious.weight, source, "cautious.weight");
-  requireNonNegative(s.speed_margin_m_per_s, source, "speed_margin_m_per_s");
-  requireNonNegative(s.cautious.noise_multiple, source, "cautious.noise_multiple");
-  if (s.t_nn_dvy < 0) throw InputError(source, 0, "t_nn_dvy", "must be >= 0 (0: the file's)");
-  if (s.t_nn_dyaw_rate < 0) {
-    throw InputError(source, 0, "t_nn_dyaw_rate", "must be >= 0 (0: the file's)");
-  }
-  validateOnlineGpSettings(s.online, source + " (online)");
+  checkRanges(s, source);
   if (s.online.enabled && s.mode != GpMode::kNearestNeighbour) {
     throw InputError(source, 0, "online.enabled", "online learning needs mode nn");
   }

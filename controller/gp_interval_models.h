@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "controller/ocp.h"
 #include "models/causal_targets.h"
 #include "models/gp_model_file.h"
@@ -37,9 +38,9 @@ struct CautiousSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("weight", weight,
-      "cost per metre of a std sigma_n above its bound [1/m]; 0: off (the paper's)");
+      "cost per metre of a std sigma_n above its bound [1/m]; 0: off (the paper's)", Range{0, 1e6});
     v("noise_multiple", noise_multiple,
-      "the bound: the data's std plus this many sigma_n of the model [-]");
+      "the bound: the data's std plus this many sigma_n of the model [-]", Range{0, 100});
   }
 };
 
@@ -75,12 +76,13 @@ struct GpControllerSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("mode", mode, "nn (local GPs per shooting node, the paper's) or sod (the SoD GP)");
-    v("t_nn_dvy", t_nn_dvy, "T_NN of dvy/dt; 0: the model file's");
-    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "T_NN of d yaw_rate/dt; 0: the model file's");
+    v("t_nn_dvy", t_nn_dvy, "T_NN of dvy/dt; 0: the model file's", Range{0, 1000});
+    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "T_NN of d yaw_rate/dt; 0: the model file's",
+      Range{0, 1000});
     v("speed_within_data", speed_within_data,
       "cap the OCP's vx_max at the fastest vx of the model's data (ours; false: the paper's)");
     v("speed_margin_m_per_s", speed_margin_m_per_s,
-      "that cap this far above the data's fastest vx (exploration) [m/s]");
+      "that cap this far above the data's fastest vx (exploration) [m/s]", Range{0, 50});
     v("nominal_backup", nominal_backup,
       "plan a step whose solve fails with the nominal model (ours; false: the paper's)");
     v("cautious", cautious, "the plan kept where the GP's std is low (ours)");

@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/config.h"
 #include "common/input_error.h"
 #include "common/ipopt_application.h"
 
@@ -436,19 +437,7 @@ SolveStatus statusOf(Ipopt::SolverReturn status) {
 }  // namespace
 
 void validateIpoptSolverSettings(const IpoptSolverSettings& s, const std::string& source) {
-  requirePositive(s.tolerance, source, "tolerance");
-  requirePositive(s.constraint_tolerance, source, "constraint_tolerance");
-  if (s.max_iterations < 1) throw InputError(source, 0, "max_iterations", "must be at least 1");
-  requirePositive(s.max_seconds, source, "max_seconds");
-  if (s.mu_strategy != "adaptive" && s.mu_strategy != "monotone") {
-    throw InputError(source, 0, "mu_strategy", "must be adaptive or monotone");
-  }
-  requirePositive(s.warm_mu_init, source, "warm_mu_init");
-  if (s.mumps_mem_percent < 1) throw InputError(source, 0, "mumps_mem_percent", "must be >= 1");
-  if (s.rescue_max_iterations < 1) {
-    throw InputError(source, 0, "rescue_max_iterations", "must be at least 1");
-  }
-  requireNonNegative(s.gauss_newton_regularisation, source, "gauss_newton_regularisation");
+  checkRanges(s, source);
 }
 
 struct IpoptOcpSolver::Impl {
@@ -471,7 +460,7 @@ IpoptOcpSolver::IpoptOcpSolver(const IpoptSolverSettings& settings)
   options->SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
   options->SetIntegerValue("max_iter", settings.max_iterations);
   options->SetNumericValue("max_cpu_time", settings.max_seconds);
-  options->SetStringValue("mu_strategy", settings.mu_strategy);
+  options->SetStringValue("mu_strategy", std::string(enumName(settings.mu_strategy)));
   options->SetStringValue("mehrotra_algorithm", settings.mehrotra ? "yes" : "no");
   options->SetIntegerValue("mumps_mem_percent", settings.mumps_mem_percent);
   options->SetStringValue("hessian_approximation", "exact");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "controller/ocp_solver.h"
 
 namespace kart {
@@ -25,6 +26,18 @@ template <>
 struct EnumNames<IpoptHessian> {
   static constexpr std::pair<IpoptHessian, std::string_view> kValues[] = {
       {IpoptHessian::kGaussNewton, "gauss_newton"}, {IpoptHessian::kExact, "exact"}};
+};
+
+/// Ipopt's barrier-parameter update (`mu_strategy`).
+enum class IpoptMuStrategy {
+  kAdaptive,  ///< Ipopt's adaptive rule
+  kMonotone,  ///< Fiacco-McCormick: decreased once a barrier problem is solved
+};
+
+template <>
+struct EnumNames<IpoptMuStrategy> {
+  static constexpr std::pair<IpoptMuStrategy, std::string_view> kValues[] = {
+      {IpoptMuStrategy::kAdaptive, "adaptive"}, {IpoptMuStrategy::kMonotone, "monotone"}};
 };
 
 /// Ipopt's settings for the OCP.
@@ -47,26 +60,28 @@ struct IpoptSolverSettings {
   /// Hessian (at most rescue_max_iterations more iterations).
   bool exact_rescue = true;
   int rescue_max_iterations = 60;
-  std::string mu_strategy = "adaptive";  ///< `mu_strategy`
-  double warm_mu_init = 1e-4;            ///< `mu_init` when warm-started (cold: Ipopt's 0.1)
-  bool mehrotra = false;                 ///< `mehrotra_algorithm`
-  int mumps_mem_percent = 1000;          ///< `mumps_mem_percent`
+  IpoptMuStrategy mu_strategy = IpoptMuStrategy::kAdaptive;  ///< `mu_strategy`
+  double warm_mu_init = 1e-4;    ///< `mu_init` when warm-started (cold: Ipopt's 0.1)
+  bool mehrotra = false;         ///< `mehrotra_algorithm`
+  int mumps_mem_percent = 1000;  ///< `mumps_mem_percent`
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("tolerance", tolerance, "Ipopt tol");
-    v("constraint_tolerance", constraint_tolerance, "Ipopt constr_viol_tol");
-    v("max_iterations", max_iterations, "iteration cap (max_iter)");
-    v("max_seconds", max_seconds, "time cap per solve [s] (max_cpu_time)");
+    v("tolerance", tolerance, "Ipopt tol", Range::above(0, 1e3));
+    v("constraint_tolerance", constraint_tolerance, "Ipopt constr_viol_tol", Range::above(0, 1e3));
+    v("max_iterations", max_iterations, "iteration cap (max_iter)", Range{1, 10000});
+    v("max_seconds", max_seconds, "time cap per solve [s] (max_cpu_time)", Range::above(0, 3600));
     v("hessian", hessian, "gauss_newton | exact");
     v("gauss_newton_regularisation", gauss_newton_regularisation,
-      "added to the Gauss-Newton Hessian's diagonal on every variable");
+      "added to the Gauss-Newton Hessian's diagonal on every variable", Range{0, 1e6});
     v("exact_rescue", exact_rescue, "retry a failed Gauss-Newton solve with the exact Hessian");
-    v("rescue_max_iterations", rescue_max_iterations, "iteration cap of that retry");
-    v("mu_strategy", mu_strategy, "adaptive | monotone");
-    v("warm_mu_init", warm_mu_init, "initial barrier parameter of a warm start");
+    v("rescue_max_iterations", rescue_max_iterations, "iteration cap of that retry",
+      Range{1, 10000});
+    v("mu_strategy", mu_strategy, "barrier update: adaptive or monotone");
+    v("warm_mu_init", warm_mu_init, "initial barrier parameter of a warm start",
+      Range::above(0, 1e3));
     v("mehrotra", mehrotra, "Mehrotra's predictor-corrector (mehrotra_algorithm)");
-    v("mumps_mem_percent", mumps_mem_percent, "MUMPS workspace growth [%]");
+    v("mumps_mem_percent", mumps_mem_percent, "MUMPS workspace growth [%]", Range{1, 100000});
   }
 };
 

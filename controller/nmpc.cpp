@@ -5,22 +5,13 @@
 #include <cmath>
 #include <utility>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
 
 void validateNmpcSettings(const NmpcSettings& s, const std::string& source) {
-  requirePositive(s.control_period_s, source, "control_period_s");
-  if (s.max_consecutive_failures < 0) {
-    throw InputError(source, 0, "max_consecutive_failures", "must be >= 0");
-  }
-  requireNonNegative(s.launch_speed_m_per_s, source, "launch_speed_m_per_s");
-  requirePositive(s.launch_acceleration_mps2, source, "launch_acceleration_mps2");
-  requireNonNegative(s.launch_offset_gain, source, "launch_offset_gain");
-  requireNonNegative(s.launch_heading_gain, source, "launch_heading_gain");
-  requirePositive(s.safe_stop_deceleration_mps2, source, "safe_stop_deceleration_mps2");
-  requireNonNegative(s.unconverged_violation_max, source, "unconverged_violation_max");
-  requireNonNegative(s.prepared_distance_tolerance_m, source, "prepared_distance_tolerance_m");
+  checkRanges(s, source);
 }
 
 std::string_view toString(CommandSource source) {

@@ -12,6 +12,7 @@
 #include <optional>
 #include <string_view>
 
+#include "common/range.h"
 #include "controller/ocp_solver.h"
 #include "controller/online_learner.h"
 #include "controller/vehicle_interface.h"
@@ -43,21 +44,26 @@ struct NmpcSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("control_period_s", control_period_s, "control period [s] (paper: 0.05)");
+    v("control_period_s", control_period_s, "control period [s] (paper: 0.05)", Range{0.001, 1});
     v("max_consecutive_failures", max_consecutive_failures,
-      "failed solves in a row before a safe stop");
+      "failed solves in a row before a safe stop", Range{0, 1000});
     v("launch_speed_m_per_s", launch_speed_m_per_s,
-      "below this the launch rule drives (the OCP needs vx >= vx_min) [m/s]");
-    v("launch_acceleration_mps2", launch_acceleration_mps2, "launch acceleration [m/s^2]");
-    v("launch_offset_gain", launch_offset_gain, "launch steering per metre of e_y [rad/m]");
-    v("launch_heading_gain", launch_heading_gain, "launch steering per radian of e_psi [-]");
-    v("safe_stop_deceleration_mps2", safe_stop_deceleration_mps2, "safe-stop braking [m/s^2]");
+      "below this the launch rule drives (the OCP needs vx >= vx_min) [m/s]", Range{0, 50});
+    v("launch_acceleration_mps2", launch_acceleration_mps2, "launch acceleration [m/s^2]",
+      Range::above(0, 50));
+    v("launch_offset_gain", launch_offset_gain, "launch steering per metre of e_y [rad/m]",
+      Range{0, 100});
+    v("launch_heading_gain", launch_heading_gain, "launch steering per radian of e_psi [-]",
+      Range{0, 100});
+    v("safe_stop_deceleration_mps2", safe_stop_deceleration_mps2, "safe-stop braking [m/s^2]",
+      Range::above(0, 50));
     v("launch_warm_up", launch_warm_up,
       "solve the OCP during the launch too (not applied), each tick warm-started");
     v("unconverged_violation_max", unconverged_violation_max,
-      "an iteration-capped solve this feasible is still used");
+      "an iteration-capped solve this feasible is still used", Range{0, 100});
     v("prepared_distance_tolerance_m", prepared_distance_tolerance_m,
-      "a prepared solve is used if the measurement is this close to its arc length [m]");
+      "a prepared solve is used if the measurement is this close to its arc length [m]",
+      Range{0, 100});
   }
 };
 

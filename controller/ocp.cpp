@@ -4,24 +4,20 @@
 #include <cmath>
 #include <utility>
 
+#include "common/config.h"
 #include "common/input_error.h"
 #include "controller/rk4.h"
 
 namespace kart {
 
 void validateOcpSettings(const OcpSettings& s, const std::string& source) {
-  requirePositive(s.base_step_m, source, "base_step_m");
-  if (s.rk4_steps_per_interval < 0) {
-    throw InputError(source, 0, "rk4_steps_per_interval", "must be >= 0");
-  }
-  requirePositive(s.rk4_step_m, source, "rk4_step_m");
-  requireNonNegative(s.rk4_step_per_speed_squared, source, "rk4_step_per_speed_squared");
-  if (s.uniform_intervals > 0) {
-    if (s.horizon_base_steps < 1) {
-      throw InputError(source, 0, "horizon_base_steps", "must be at least 1");
-    }
-  } else {
+  checkRanges(s, source);
+  if (s.uniform_intervals == 0) {
     if (s.grid.empty()) throw InputError(source, 0, "grid", "needs at least one node");
+    if (s.grid.size() > static_cast<std::size_t>(kMaxOcpIntervals)) {
+      throw InputError(source, 0, "grid",
+                       "has more than " + std::to_string(kMaxOcpIntervals) + " nodes");
+    }
     double previous = 0.0;
     for (const double g : s.grid) {
       if (g != std::round(g) || !(g > previous)) {
@@ -30,32 +26,11 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
       previous = g;
     }
   }
-  const OcpBounds& b = s.bounds;
-  if (!(b.vx_min > 0.0 && b.vx_max > b.vx_min)) {
-    throw InputError(source, 0, "bounds.vx_min", "need 0 < vx_min < vx_max");
+  if (!(s.bounds.vx_max > s.bounds.vx_min)) {
+    throw InputError(source, 0, "bounds.vx_max", "must be above vx_min");
   }
-  if (!(b.acc_min < 0.0 && b.acc_max > 0.0)) {
+  if (!(s.bounds.acc_min < 0.0 && s.bounds.acc_max > 0.0)) {
     throw InputError(source, 0, "bounds.acc_min", "need acc_min < 0 < acc_max");
-  }
-  requirePositive(b.vy_max, source, "bounds.vy_max");
-  requirePositive(b.heading_max, source, "bounds.heading_max");
-  requirePositive(b.steer_max, source, "bounds.steer_max");
-  requirePositive(b.tv_max, source, "bounds.tv_max");
-  requirePositive(b.d_acc_max, source, "bounds.d_acc_max");
-  requirePositive(b.d_tv_max, source, "bounds.d_tv_max");
-  requirePositive(b.d_steer_max, source, "bounds.d_steer_max");
-  requireNonNegative(b.slack_max, source, "bounds.slack_max");
-  requireNonNegative(b.track_margin_m, source, "bounds.track_margin_m");
-  const OcpWeights& w = s.weights;
-  for (const auto& [name, value] :
-       {std::pair{"weights.d_acc", w.d_acc}, std::pair{"weights.d_tv", w.d_tv},
-        std::pair{"weights.d_steer", w.d_steer}, std::pair{"weights.slack", w.slack},
-        std::pair{"weights.lateral_velocity", w.lateral_velocity},
-        std::pair{"weights.torque_vectoring", w.torque_vectoring},
-        std::pair{"weights.terminal_time", w.terminal_time},
-        std::pair{"weights.terminal_heading", w.terminal_heading},
-        std::pair{"weights.terminal_offset", w.terminal_offset}}) {
-    requireNonNegative(value, source, name);
   }
 }
 

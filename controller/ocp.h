@@ -13,6 +13,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/range.h"
 #include "models/kart_params.h"
 #include "models/spatial_dynamics.h"
 #include "tracks/reference_line.h"
@@ -40,15 +41,15 @@ struct OcpWeights {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("d_acc", d_acc, "W on d acc_cmd / dt");
-    v("d_tv", d_tv, "W on d tv / dt");
-    v("d_steer", d_steer, "W on d steer / dt");
-    v("slack", slack, "W on eta");
-    v("lateral_velocity", lateral_velocity, "W on vy (ours; 0 is the paper's cost)");
-    v("torque_vectoring", torque_vectoring, "W on tv (ours; 0 is the paper's cost)");
-    v("terminal_time", terminal_time, "W_N on t");
-    v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref");
-    v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref");
+    v("d_acc", d_acc, "W on d acc_cmd / dt", Range{0, 1e8});
+    v("d_tv", d_tv, "W on d tv / dt", Range{0, 1e8});
+    v("d_steer", d_steer, "W on d steer / dt", Range{0, 1e8});
+    v("slack", slack, "W on eta", Range{0, 1e8});
+    v("lateral_velocity", lateral_velocity, "W on vy (ours; 0 is the paper's cost)", Range{0, 1e8});
+    v("torque_vectoring", torque_vectoring, "W on tv (ours; 0 is the paper's cost)", Range{0, 1e8});
+    v("terminal_time", terminal_time, "W_N on t", Range{0, 1e8});
+    v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref", Range{0, 1e8});
+    v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref", Range{0, 1e8});
   }
 };
 
@@ -71,21 +72,28 @@ struct OcpBounds {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("vx_min", vx_min, "[m/s]");
-    v("vx_max", vx_max, "[m/s]");
-    v("vy_max", vy_max, "|vy| [m/s] (ours: keeps plans out of slides the model cannot judge)");
-    v("heading_max", heading_max, "|e_psi| [rad]");
-    v("acc_min", acc_min, "[m/s^2]");
-    v("acc_max", acc_max, "[m/s^2]");
-    v("steer_max", steer_max, "|beta| [rad]: the kart's column range (paper: pi/2)");
-    v("tv_max", tv_max, "|tv| [m/s^2]");
-    v("d_acc_max", d_acc_max, "|d acc_cmd / dt| [m/s^3]");
-    v("d_tv_max", d_tv_max, "|d tv / dt| [m/s^3]");
-    v("d_steer_max", d_steer_max, "|d steer / dt| [rad/s]");
-    v("slack_max", slack_max, "|eta| [m]");
-    v("track_margin_m", track_margin_m, "track bounds shrunk by this beyond the half width [m]");
+    v("vx_min", vx_min, "[m/s]", Range::above(0, 50));
+    v("vx_max", vx_max, "[m/s]", Range::above(0, 50));
+    v("vy_max", vy_max, "|vy| [m/s] (ours: keeps plans out of slides the model cannot judge)",
+      Range::above(0, 20));
+    v("heading_max", heading_max, "|e_psi| [rad]", Range::above(0, 3.15));
+    v("acc_min", acc_min, "[m/s^2]", Range{-50, 0});
+    v("acc_max", acc_max, "[m/s^2]", Range{0, 50});
+    v("steer_max", steer_max, "|beta| [rad]: the kart's column range (paper: pi/2)",
+      Range::above(0, 1.6));
+    v("tv_max", tv_max, "|tv| [m/s^2]", Range::above(0, 50));
+    v("d_acc_max", d_acc_max, "|d acc_cmd / dt| [m/s^3]", Range::above(0, 1e4));
+    v("d_tv_max", d_tv_max, "|d tv / dt| [m/s^3]", Range::above(0, 1e4));
+    v("d_steer_max", d_steer_max, "|d steer / dt| [rad/s]", Range::above(0, 1e4));
+    v("slack_max", slack_max, "|eta| [m]", Range{0, 100});
+    v("track_margin_m", track_margin_m, "track bounds shrunk by this beyond the half width [m]",
+      Range{0, 100});
   }
 };
+
+/// The most shooting intervals an OCP may have (a grid's nodes, uniform_intervals), which
+/// bounds a solve's time and memory.
+inline constexpr int kMaxOcpIntervals = 500;
 
 /// The horizon, its grid, the integrator and the cost and bounds.
 struct OcpSettings {
@@ -114,15 +122,21 @@ struct OcpSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("base_step_m", base_step_m, "one base step [m]");
-    v("grid", grid, "shooting nodes as increasing base-step indices (the paper's G)");
-    v("uniform_intervals", uniform_intervals, "> 0: equal intervals instead of the grid");
-    v("horizon_base_steps", horizon_base_steps, "horizon in base steps for uniform grids");
+    v("base_step_m", base_step_m, "one base step [m]", Range{0.01, 10});
+    v("grid", grid, "shooting nodes as increasing base-step indices (the paper's G)",
+      Range{1, 2000});
+    v("uniform_intervals", uniform_intervals, "> 0: equal intervals instead of the grid",
+      Range{0, kMaxOcpIntervals});
+    v("horizon_base_steps", horizon_base_steps, "horizon in base steps for uniform grids",
+      Range{1, 2000});
     v("rk4_steps_per_interval", rk4_steps_per_interval,
-      "RK4 steps per shooting interval (the paper: 1); 0: steps of at most rk4_step_m");
-    v("rk4_step_m", rk4_step_m, "longest RK4 step when rk4_steps_per_interval is 0 [m]");
+      "RK4 steps per shooting interval (the paper: 1); 0: steps of at most rk4_step_m",
+      Range{0, 100});
+    v("rk4_step_m", rk4_step_m, "longest RK4 step when rk4_steps_per_interval is 0 [m]",
+      Range{0.01, 10});
     v("rk4_step_per_speed_squared", rk4_step_per_speed_squared,
-      "> 0: steps grow with the guess's speed^2 times this before each solve [m s^2/m^2]");
+      "> 0: steps grow with the guess's speed^2 times this before each solve [m s^2/m^2]",
+      Range{0, 1});
     v("weights", weights, "");
     v("bounds", bounds, "");
   }

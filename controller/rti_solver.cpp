@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
@@ -42,23 +43,7 @@ Eigen::Matrix4d positivePart(const Eigen::Matrix4d& m) {
 }  // namespace
 
 void validateRtiSolverSettings(const RtiSolverSettings& s, const std::string& source) {
-  if (s.iterations < 1) throw InputError(source, 0, "iterations", "must be at least 1");
-  if (s.interval_model_iterations < 1) {
-    throw InputError(source, 0, "interval_model_iterations", "must be at least 1");
-  }
-  if (s.cold_iterations < 1) throw InputError(source, 0, "cold_iterations", "must be at least 1");
-  if (s.feedback_qps < 1) throw InputError(source, 0, "feedback_qps", "must be at least 1");
-  if (s.interval_model_feedback_qps < 1) {
-    throw InputError(source, 0, "interval_model_feedback_qps", "must be at least 1");
-  }
-  requireNonNegative(s.step_tolerance, source, "step_tolerance");
-  requireNonNegative(s.defect_tolerance, source, "defect_tolerance");
-  requireNonNegative(s.interval_model_defect_tolerance, source, "interval_model_defect_tolerance");
-  requireNonNegative(s.regularisation, source, "regularisation");
-  if (s.qp_max_iterations < 1) {
-    throw InputError(source, 0, "qp_max_iterations", "must be at least 1");
-  }
-  requirePositive(s.qp_tolerance, source, "qp_tolerance");
+  checkRanges(s, source);
 }
 
 struct RtiOcpSolver::Impl {

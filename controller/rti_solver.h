@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 
+#include "common/range.h"
 #include "controller/ocp_solver.h"
 #include "controller/structured_qp.h"
 
@@ -66,23 +67,26 @@ struct RtiSolverSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("iterations", iterations, "SQP iterations per warm-started solve (1: RTI)");
+    v("iterations", iterations, "SQP iterations per warm-started solve (1: RTI)", Range{1, 100});
     v("interval_model_iterations", interval_model_iterations,
-      "the same with per-interval models (the local GPs)");
-    v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)");
+      "the same with per-interval models (the local GPs)", Range{1, 100});
+    v("cold_iterations", cold_iterations, "SQP iterations of a cold solve (line search)",
+      Range{1, 1000});
     v("feedback_qps", feedback_qps,
-      "QPs of a prepared solve after the measurement (the rest after the command)");
+      "QPs of a prepared solve after the measurement (the rest after the command)", Range{1, 100});
     v("interval_model_feedback_qps", interval_model_feedback_qps,
-      "the same with per-interval models (the local GPs)");
-    v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]");
+      "the same with per-interval models (the local GPs)", Range{1, 100});
+    v("step_tolerance", step_tolerance, "extra iterations stop below this step [inf norm]",
+      Range{0, 1e3});
     v("defect_tolerance", defect_tolerance,
-      "> 0: skip a warm solve's second QP if its first leaves no defect above this");
+      "> 0: skip a warm solve's second QP if its first leaves no defect above this", Range{0, 1e3});
     v("interval_model_defect_tolerance", interval_model_defect_tolerance,
-      "the same with per-interval models (the local GPs)");
-    v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian");
+      "the same with per-interval models (the local GPs)", Range{0, 1e3});
+    v("regularisation", regularisation, "proximal term on the Gauss-Newton Hessian", Range{0, 1e6});
     v("rescue", rescue, "a failed solve is solved again by the rescue solver (Ipopt)");
-    v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most");
-    v("qp_tolerance", qp_tolerance, "QP residual / complementarity tolerance");
+    v("qp_max_iterations", qp_max_iterations, "interior-point iterations per QP at most",
+      Range{1, 1000});
+    v("qp_tolerance", qp_tolerance, "QP residual / complementarity tolerance", Range::above(0, 1));
     v("qp_polish", qp_polish, "polish each QP's interior point to its active set's solution");
   }
 };

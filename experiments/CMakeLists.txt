@@ -3,7 +3,7 @@
 # kart_experiments: what the commands run (races, experiments, campaigns), shared with the
 # tests.
 kart_add_library(kart_compare SOURCES compare.cpp DEPS kart_common nlohmann_json::nlohmann_json)
-add_executable(kart main.cpp track_commands.cpp compare_commands.cpp report_commands.cpp)
+add_executable(kart main.cpp command_line.cpp track_commands.cpp compare_commands.cpp report_commands.cpp)
 target_compile_definitions(kart PRIVATE
   KART_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/experiments/report/report.py")
 target_link_libraries(kart PRIVATE kart_compare kart_tracks kart_common CLI11::CLI11 nlohmann_json::nlohmann_json)

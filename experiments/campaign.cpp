@@ -154,10 +154,13 @@ Campaign loadCampaign(const std::string& path) {
     throw InputError(path, e.mark.line + 1, "",
                      "expected name: text, timeout_s: number, jobs: integer");
   }
-  if (!(campaign.timeout_s > 0.0)) {
-    throw InputError(path, lineOf(root["timeout_s"]), "timeout_s", "must be positive");
+  if (!kCampaignTimeoutRange.contains(campaign.timeout_s)) {
+    throw InputError(path, lineOf(root["timeout_s"]), "timeout_s",
+                     kCampaignTimeoutRange.refusal(campaign.timeout_s));
   }
-  if (campaign.jobs < 1) throw InputError(path, lineOf(root["jobs"]), "jobs", "must be at least 1");
+  if (!kCampaignJobsRange.contains(campaign.jobs)) {
+    throw InputError(path, lineOf(root["jobs"]), "jobs", kCampaignJobsRange.refusal(campaign.jobs));
+  }
   if (const YAML::Node slurm = root["slurm"]; slurm && !slurm.IsNull()) {
     try {
       readConfig(slurm, path, campaign.slurm);
@@ -237,7 +240,13 @@ Campaign loadCampaign(const std::string& path) {
   }
 
   std::size_t combinations = 1;
-  for (const auto& values : sweep_values) combinations *= values.size();
+  for (std::size_t k = 0; k < sweep_values.size(); ++k) {
+    combinations *= sweep_values[k].size();
+    if (cases.size() * combinations > kMaxCampaignRuns) {
+      throw InputError(path, sweep_keys[k].line, "sweep." + sweep_keys[k].key,
+                       "makes more than " + std::to_string(kMaxCampaignRuns) + " runs");
+    }
+  }
   const std::size_t total = cases.size() * combinations;
   const int digits = std::max<int>(3, static_cast<int>(std::to_string(total - 1).size()));
   FileChecker files;
@@ -291,14 +300,10 @@ Campaign loadCampaign(const std::string& path) {
 }
 
 void validateSlurmSettings(const SlurmSettings& slurm, const std::string& source, int line) {
-  if (slurm.time_limit_min < 0) {
-    throw InputError(source, line, "slurm.time_limit_min", "must be 0 (from timeout_s) or more");
-  }
-  if (slurm.cpus_per_task < 1) {
-    throw InputError(source, line, "slurm.cpus_per_task", "must be at least 1");
-  }
-  if (slurm.max_parallel < 0) {
-    throw InputError(source, line, "slurm.max_parallel", "must be 0 (no limit) or more");
+  try {
+    checkRanges(slurm, source);
+  } catch (const InputError& e) {
+    throw InputError(source, line, "slurm." + e.field(), e.reason());
   }
   for (const std::string& option : slurm.sbatch_options) {
     if (option.rfind("--", 0) != 0 || option.find('\n') != std::string::npos) {

@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/range.h"
+
 namespace kart::experiments {
 
 class DirectoryLock;
@@ -48,16 +50,24 @@ struct SlurmSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("partition", partition, "partition of the tasks; empty: the cluster's default");
-    v("time_limit_min", time_limit_min, "wall-time limit per task [min]; 0: from timeout_s");
-    v("cpus_per_task", cpus_per_task, "CPUs per task");
+    v("time_limit_min", time_limit_min, "wall-time limit per task [min]; 0: from timeout_s",
+      Range{0, 1e6});
+    v("cpus_per_task", cpus_per_task, "CPUs per task", Range{1, 1024});
     v("memory", memory, "memory per task (sbatch --mem, e.g. 4G); empty: the default");
-    v("max_parallel", max_parallel, "> 0: at most this many tasks at once");
+    v("max_parallel", max_parallel, "> 0: at most this many tasks at once", Range{0, 1e6});
     v("sbatch_options", sbatch_options, "more sbatch options, verbatim");
   }
 };
 
 /// Throws InputError (at `source`:`line`) for settings Slurm cannot take.
 void validateSlurmSettings(const SlurmSettings& slurm, const std::string& source, int line);
+
+/// The most runs a campaign may have (cases times the sweep's combinations).
+inline constexpr std::size_t kMaxCampaignRuns = 100000;
+/// A campaign's timeout_s (and `--timeout`) [s]: up to a week.
+inline constexpr Range kCampaignTimeoutRange = Range::above(0, 604800);
+/// A campaign's jobs (and `--jobs`): local workers.
+inline constexpr Range kCampaignJobsRange = Range{1, 256};
 
 /// A campaign as planned from its config file.
 struct Campaign {

@@ -212,24 +212,19 @@ void registerCampaignCommands(CLI::App& app) {
                       "record DIR's Slurm tasks that ended without a result, write its table "
                       "(the last job of a Slurm submission runs this)");
   command->add_option("--partition", campaign->partition, "slurm: partition of the tasks");
-  command
-      ->add_option("--time-limit", campaign->time_limit_min,
-                   "slurm: minutes per task (default: from the timeout)")
-      ->check(CLI::PositiveNumber);
-  command->add_option("--cpus", campaign->cpus_per_task, "slurm: CPUs per task (default 1)")
-      ->check(CLI::PositiveNumber);
+  addNumberOption(*command, "--time-limit", campaign->time_limit_min,
+                  "slurm: minutes per task (default: from the timeout)", Range{1, 1e6});
+  addNumberOption(*command, "--cpus", campaign->cpus_per_task, "slurm: CPUs per task (default 1)",
+                  Range{1, 1024});
   command->add_option("--mem", campaign->memory, "slurm: memory per task, e.g. 4G");
-  command
-      ->add_option("--max-parallel", campaign->max_parallel,
-                   "slurm: at most this many tasks at once (0: no limit)")
-      ->check(CLI::NonNegativeNumber);
+  addNumberOption(*command, "--max-parallel", campaign->max_parallel,
+                  "slurm: at most this many tasks at once (0: no limit)", Range{0, 1e6});
   command->add_flag("--wait", campaign->wait, "slurm: wait until the table is written");
-  command->add_option("--jobs", campaign->jobs, "runs at once (default: the config's jobs, 1)")
-      ->check(CLI::PositiveNumber);
-  command
-      ->add_option("--timeout", campaign->timeout_s,
-                   "seconds a run may take (default: the config's timeout_s)")
-      ->check(CLI::PositiveNumber);
+  addNumberOption(*command, "--jobs", campaign->jobs,
+                  "runs at once (default: the config's jobs, 1)", experiments::kCampaignJobsRange);
+  addNumberOption(*command, "--timeout", campaign->timeout_s,
+                  "seconds a run may take (default: the config's timeout_s)",
+                  experiments::kCampaignTimeoutRange);
   command->add_flag("--retry-failed", campaign->retry_failed, "run the failed runs again");
   command->add_flag("!--no-figures", campaign->figures, "write the table only");
   command->callback([campaign]() { runCampaign(*campaign); });

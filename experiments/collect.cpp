@@ -7,6 +7,7 @@
 #include <random>
 
 #include "common/atomic_file.h"
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart::experiments {
@@ -31,6 +32,14 @@ CollectConfig::CollectConfig() {
   // A collecting driver rides out more failed solves on its last plan than a racing one:
   // a ten-lap run with randomised settings safe-stopped (and slid off) after five.
   race.nmpc.max_consecutive_failures = 10;
+}
+
+void validateCollectConfig(const CollectConfig& config, const std::string& source) {
+  checkRanges(config, source);
+  if (config.randomisation.grip_scale_min > config.randomisation.grip_scale_max) {
+    throw InputError(source, 0, "randomisation.grip_scale_min", "must not be above grip_scale_max");
+  }
+  withKeyPrefix("race", [&] { validateRaceConfig(config.race, source); });
 }
 
 CollectOutcome collectData(const Track& track, const KartParams& params,

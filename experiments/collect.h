@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "experiments/race.h"
 #include "models/dataset.h"
 
@@ -22,10 +23,11 @@ struct PerturbationConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("acc_std", acc_std, "std of the acceleration perturbation [m/s^2]");
-    v("steer_std", steer_std, "std of the steering perturbation [rad]");
-    v("tv_std", tv_std, "std of the torque-vectoring perturbation [m/s^2]");
-    v("correlation_s", correlation_s, "correlation time of the perturbations [s]");
+    v("acc_std", acc_std, "std of the acceleration perturbation [m/s^2]", Range{0, 10});
+    v("steer_std", steer_std, "std of the steering perturbation [rad]", Range{0, 1});
+    v("tv_std", tv_std, "std of the torque-vectoring perturbation [m/s^2]", Range{0, 10});
+    v("correlation_s", correlation_s, "correlation time of the perturbations [s]",
+      Range::above(0, 100));
   }
 };
 
@@ -37,10 +39,13 @@ struct LapRandomisation {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("grip_scale_min", grip_scale_min, "lowest scale of the model's believed grip");
-    v("grip_scale_max", grip_scale_max, "highest scale of the model's believed grip");
-    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]");
-    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)");
+    v("grip_scale_min", grip_scale_min, "lowest scale of the model's believed grip",
+      Range{0.1, 10});
+    v("grip_scale_max", grip_scale_max, "highest scale of the model's believed grip",
+      Range{0.1, 10});
+    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]",
+      Range{0, 100});
+    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)", Range{0, 6});
   }
 };
 
@@ -78,6 +83,10 @@ struct CollectOutcome {
   double rmse_dvy = 0.0, rmse_dyaw_rate = 0.0;  ///< smoothed targets vs truth, sensors as set
   double rmse_dvy_noise_free = 0.0, rmse_dyaw_rate_noise_free = 0.0;  ///< same pipeline on truth
 };
+
+/// Throws InputError naming the field for a config out of its ranges or contradicting
+/// itself (grip_scale_min above grip_scale_max), its race included (under "race.").
+void validateCollectConfig(const CollectConfig& config, const std::string& source);
 
 /// Drives `laps` laps and builds the data set; with `out_dir` not empty writes
 /// DIR/dataset.csv, DIR/summary.json and the race files (a restart's in DIR/restart_K/).

@@ -28,8 +28,8 @@ void runCollect(const CollectOptions& options) {
   experiments::CollectConfig config;
   if (!options.config.empty()) loadConfigFile(options.config, config);
   if (!options.mismatch.empty()) loadConfigFile(options.mismatch, config.race.sim.mismatch);
-  experiments::validateRaceConfig(config.race,
-                                  options.config.empty() ? "collect options" : options.config);
+  experiments::validateCollectConfig(config,
+                                     options.config.empty() ? "collect options" : options.config);
   std::filesystem::create_directories(options.out);
   const experiments::CollectOutcome outcome =
       experiments::collectData(track, params, config, options.laps, options.seed, options.out);
@@ -49,10 +49,9 @@ void registerCollectCommands(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "collect", "GP training data from randomised NMPC laps: DIR/dataset.csv, DIR/summary.json");
   command->add_option("--track", options->track, "track file")->required();
-  command->add_option("--laps", options->laps, "laps to drive (default 10)")
-      ->check(CLI::PositiveNumber);
-  command->add_option("--seed", options->seed, "seed of noise, perturbations and lap settings")
-      ->check(CLI::NonNegativeNumber);
+  addNumberOption(*command, "--laps", options->laps, "laps to drive (default 10)", kLapsRange);
+  addNumberOption(*command, "--seed", options->seed,
+                  "seed of noise, perturbations and lap settings", kSeedRange);
   command->add_option("--out", options->out, "output directory")->required();
   command->add_option("--config", options->config,
                       "collect config YAML: race, perturbation, randomisation, smoothers");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 
 namespace kart::cli {
 
@@ -32,6 +33,38 @@ CLI::Option* addEnumOption(CLI::App& command, const std::string& name, E& value,
       "{" + list + "}");
   return command.add_option(name, value, doc)->transform(word);
 }
+
+/// `--laps` of race and collect: a race ends after laps x max_seconds_per_lap of sim time.
+inline constexpr Range kLapsRange{1, 100};
+/// `--seed`: a noise generator's seed.
+inline constexpr Range kSeedRange{0, 2147483647};
+
+/// Adds the numeric option `name` into `value`, refusing any number outside `range` (NaN
+/// included) as "NAME: must be in RANGE, not VALUE"; `--help` shows the range.
+template <typename T>
+CLI::Option* addNumberOption(CLI::App& command, const std::string& name, T& value,
+                             const std::string& doc, const Range& range) {
+  static_assert(std::is_arithmetic_v<T>);
+  CLI::Validator bounded(
+      [range](const std::string& input) -> std::string {
+        T number{};
+        if (!CLI::detail::lexical_cast(input, number)) {
+          return std::string("expected ") + (std::is_integral_v<T> ? "an integer" : "a number") +
+                 ", not '" + input + "'";
+        }
+        return range.contains(static_cast<double>(number)) ? "" : range.refusal(number);
+      },
+      range.text());
+  return command.add_option(name, value, doc)->check(bounded);
+}
+
+/// The one line `kart: error: ` is followed by for a command-line error of CLI11: "OPTION:
+/// reason" where the option is known.
+std::string commandLineErrorLine(const CLI::ParseError& error);
+
+/// `text` with control characters (a NUL byte, a newline) written as \xNN, so that an error
+/// stays one whole line.
+std::string printable(const std::string& text);
 
 /// `kart track info` and `kart track raceline`.
 void registerTrackCommands(CLI::App& app);

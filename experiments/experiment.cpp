@@ -30,12 +30,8 @@ ExperimentConfig withPlant(ExperimentConfig config) {
 }
 
 void validateExperimentConfig(const ExperimentConfig& config, const std::string& source) {
+  checkRanges(config, source);
   if (config.track.empty()) throw InputError(source, 0, "track", "must name a track file");
-  requirePositive(config.laps, source, "laps");
-  requireNonNegative(config.collect_laps, source, "collect_laps");
-  requireNonNegative(config.validation_laps, source, "validation_laps");
-  requireNonNegative(config.collect_seed, source, "collect_seed");
-  requireNonNegative(config.validation_seed, source, "validation_seed");
   const sim::MismatchConfig stage_default;
   for (const auto& [field, stage] :
        {std::pair{"race.sim.mismatch", &config.race.sim.mismatch},
@@ -56,8 +52,6 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
                        "must be empty when collect_laps > 0: the race uses the model trained here");
     }
     const LearningSettings& l = config.learning;
-    requireNonNegative(l.rounds, source, "learning.rounds");
-    if (l.round_laps < 1) throw InputError(source, 0, "learning.round_laps", "must be at least 1");
     const int laps = learningDataLaps(config);
     if (laps > l.data_lap_budget) {
       throw InputError(source, 0, "learning.data_lap_budget",
@@ -65,26 +59,15 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
                            std::to_string(laps) + " laps of data, more than the budget of " +
                            std::to_string(l.data_lap_budget));
     }
-    const ExplorationSettings& e = l.explore;
-    if (!(e.perturbation.correlation_s > 0.0)) {
-      throw InputError(source, 0, "learning.explore.perturbation.correlation_s",
-                       "must be positive");
-    }
-    requireNonNegative(e.line_offset_max_m, source, "learning.explore.line_offset_max_m");
-    requireNonNegative(e.weight_decades, source, "learning.explore.weight_decades");
-    requireNonNegative(e.cautious.weight, source, "learning.explore.cautious.weight");
-    requireNonNegative(e.cautious.noise_multiple, source,
-                       "learning.explore.cautious.noise_multiple");
-    requireNonNegative(e.speed_margin_m_per_s, source, "learning.explore.speed_margin_m_per_s");
-    validateRaceConfig(staged.collect.race, source + " (collect.race)");
+    withKeyPrefix("collect", [&] { validateCollectConfig(staged.collect, source); });
     RaceConfig race = staged.race;
     race.gp_model = "(trained)";
-    validateRaceConfig(race, source + " (race)");
+    withKeyPrefix("race", [&] { validateRaceConfig(race, source); });
   } else {
     if (config.validation_laps > 0) {
       throw InputError(source, 0, "validation_laps", "needs collect_laps > 0");
     }
-    validateRaceConfig(staged.race, source + " (race)");
+    withKeyPrefix("race", [&] { validateRaceConfig(staged.race, source); });
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "common/range.h"
 #include "experiments/collect.h"
 #include "experiments/race.h"
 #include "experiments/train.h"
@@ -29,11 +30,12 @@ struct ExplorationSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("perturbation", perturbation, "perturbations of the exploring LbNMPC's commands");
-    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]");
-    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)");
+    v("line_offset_max_m", line_offset_max_m, "largest |shift| of the reference line [m]",
+      Range{0, 100});
+    v("weight_decades", weight_decades, "terminal weights scaled by 10^U(-w, w)", Range{0, 6});
     v("cautious", cautious, "the exploring LbNMPC's caution");
     v("speed_margin_m_per_s", speed_margin_m_per_s,
-      "speed cap this far past the data's fastest vx [m/s]");
+      "speed cap this far past the data's fastest vx [m/s]", Range{0, 50});
   }
 };
 
@@ -51,10 +53,11 @@ struct LearningSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("rounds", rounds, "rounds after round 0, each collecting with the last LbNMPC");
-    v("round_laps", round_laps, "laps each of those rounds collects");
+    v("rounds", rounds, "rounds after round 0, each collecting with the last LbNMPC",
+      Range{0, 100});
+    v("round_laps", round_laps, "laps each of those rounds collects", Range{1, 100});
     v("data_lap_budget", data_lap_budget,
-      "the most laps driven for data (rounds and validation together)");
+      "the most laps driven for data (rounds and validation together)", Range{0, 10000});
     v("refit_hyperparameters", refit_hyperparameters,
       "later rounds fit the hyperparameters again (false: keep round 0's)");
     v("explore", explore, "how the LbNMPC drives while collecting");
@@ -85,14 +88,15 @@ struct ExperimentConfig {
     v("kart", kart, "kart parameter YAML; empty: the built-in parameters");
     v("allow_self_crossing", allow_self_crossing, "accept a self-crossing centre line");
     v("mismatch", mismatch, "the plant of every stage (not race.sim.mismatch)");
-    v("collect_laps", collect_laps, "> 0: collect, train and race the trained GP");
-    v("collect_seed", collect_seed, "seed of the training data");
-    v("validation_laps", validation_laps, "> 0: laps of validation data (else: training data)");
-    v("validation_seed", validation_seed, "seed of the validation data");
+    v("collect_laps", collect_laps, "> 0: collect, train and race the trained GP", Range{0, 1000});
+    v("collect_seed", collect_seed, "seed of the training data", Range{0, 2147483647});
+    v("validation_laps", validation_laps, "> 0: laps of validation data (else: training data)",
+      Range{0, 1000});
+    v("validation_seed", validation_seed, "seed of the validation data", Range{0, 2147483647});
     v("collect", collect, "the data-collecting driver");
     v("train", train, "GP training");
     v("learning", learning, "the learning rounds after round 0 (with collect_laps > 0)");
-    v("laps", laps, "laps to race");
+    v("laps", laps, "laps to race", Range{1, 100});
     v("race", race, "the race");
   }
 };

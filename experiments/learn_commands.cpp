@@ -72,15 +72,15 @@ void registerLearnCommands(CLI::App& app) {
   command->add_option("--track", options->track, "track file")->required();
   command->add_option("--out", options->out, "output directory (started again: resumes)")
       ->required();
-  options->rounds_option =
-      command->add_option("--rounds", options->rounds, "rounds after round 0 (default 2)");
+  options->rounds_option = addNumberOption(*command, "--rounds", options->rounds,
+                                           "rounds after round 0 (default 2)", Range{0, 100});
   command->add_option("--config", options->config,
                       "experiment YAML (docs/campaigns.md): collect_laps, learning, collect, "
                       "train, race, ...");
   command->add_option("--mismatch", options->mismatch,
                       "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");
-  command->add_option("--seed", options->seed, "seed of round 0's data (later rounds: + 1000 k)")
-      ->check(CLI::NonNegativeNumber);
+  addNumberOption(*command, "--seed", options->seed,
+                  "seed of round 0's data (later rounds: + 1000 k)", kSeedRange);
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
   command->add_flag("!--no-figure", options->figure, "write the tables only");
   command->callback([options]() { runLearn(*options); });

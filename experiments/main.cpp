@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 
+#include "common/config.h"
 #include "common/input_error.h"
 #include "experiments/commands.h"
 
@@ -32,15 +33,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "kart: error: " << e.what() << " (see --help)\n";
+    std::cerr << "kart: error: " << kart::cli::printable(kart::cli::commandLineErrorLine(e))
+              << "\n";
     return 2;
   } catch (const kart::cli::ExitCode& e) {
     return e.code;
   } catch (const kart::InputError& e) {
-    std::cerr << "kart: error: " << e.what() << "\n";
+    std::cerr << "kart: error: " << kart::cli::printable(kart::withYamlLine(e).what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "kart: failed: " << e.what() << "\n";
+    std::cerr << "kart: failed: " << kart::cli::printable(e.what()) << "\n";
     return 1;
   }
   return 0;

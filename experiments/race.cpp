@@ -182,12 +182,9 @@ SolveTimeStatistics solveTimeStatistics(const std::vector<RaceLogRow>& log,
 }
 
 void validateRaceConfig(const RaceConfig& config, const std::string& source) {
+  checkRanges(config, source);
   validateControllerSettings(config, source);
-  sim::validateSimConfig(config.sim, source + " (sim)");
-  requirePositive(config.max_seconds_per_lap, source, "max_seconds_per_lap");
-  requireNonNegative(config.latency.seconds, source, "latency.seconds");
-  requirePositive(config.latency.cpu_scale, source, "latency.cpu_scale");
-  requireNonNegative(config.latency.deadline_periods, source, "latency.deadline_periods");
+  withKeyPrefix("sim", [&] { sim::validateSimConfig(config.sim, source); });
   // The NMPC's period must fall on physics steps.
   const double steps = config.nmpc.control_period_s * config.sim.physics_rate_hz;
   if (std::abs(steps - std::round(steps)) > 1e-9) {
@@ -223,13 +220,15 @@ double footprintViolation(const Track& track, const KartParams& params, const Po
 }
 
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
-                    int laps, const std::string& out_dir, const RaceHooks& hooks) {
-  validateRaceConfig(config, "race config");
+                    int laps, const std::string& out_dir, const RaceHooks& hooks,
+                    const std::string& source) {
+  validateRaceConfig(config, source);
   if (laps < 1) throw InputError("--laps", 0, "", "must be at least 1");
   const auto begin = std::chrono::steady_clock::now();
 
   const std::optional<GpModelFile> gp = loadControllerModel(config);
   const MinCurvatureResult raceline = computeMinCurvatureLine(track, config.raceline);
+  checkLineOffset(track, raceline.line, config.line_offset_m, source);
   // The footprint is the plant's: a CoG shifted by the mismatch moves it against the CoG.
   const KartParams plant = sim::plantParams(params, config.sim.mismatch);
   // The informed controller is the nominal one on the plant's own parameters (those of the

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "controller/controller_stack.h"
 #include "controller/gp_interval_models.h"
 #include "controller/ipopt_solver.h"
@@ -64,11 +65,13 @@ struct LatencySettings {
     v("mode", mode,
       "zero (physics waits for the controller), measured (its wall time from read to send) or "
       "fixed (seconds)");
-    v("seconds", seconds, "the fixed latency [s]");
-    v("cpu_scale", cpu_scale, "measured times multiplied by this (a slower computer) [-]");
+    v("seconds", seconds, "the fixed latency [s]", Range{0, 10});
+    v("cpu_scale", cpu_scale, "measured times multiplied by this (a slower computer) [-]",
+      Range::above(0, 1000));
     v("deadline_periods", deadline_periods,
       "measured: Ipopt stops within this many control periods of charged time; 0: no cap "
-      "beyond ipopt.max_seconds [-]");
+      "beyond ipopt.max_seconds [-]",
+      Range{0, 100});
   }
 };
 
@@ -86,7 +89,8 @@ struct RaceConfig : ControllerSettings {
     ControllerSettings::visit(v);
     v("sim", sim, "");
     v("raceline", raceline, "minimum-curvature reference line");
-    v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]");
+    v("max_seconds_per_lap", max_seconds_per_lap, "the run ends after laps times this [s]",
+      Range::above(0, 600));
     v("latency", latency, "when a command reaches the plant after its measurement");
   }
 };
@@ -225,8 +229,9 @@ struct RaceHooks {
 
 /// Races `laps` laps on `track` with the NMPC of config.controller and config.solver, writing
 /// DIR/log.csv, DIR/horizon.csv, DIR/sim_log.csv and DIR/summary.json into `out_dir` (if not
-/// empty).
+/// empty). A bad config throws InputError naming `source`, the config's file or name.
 RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConfig& config,
-                    int laps, const std::string& out_dir, const RaceHooks& hooks = {});
+                    int laps, const std::string& out_dir, const RaceHooks& hooks = {},
+                    const std::string& source = "race config");
 
 }  // namespace kart::experiments

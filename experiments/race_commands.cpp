@@ -74,9 +74,10 @@ void runRaceCommand(const RaceOptions& options) {
     }
   }
   if (options.cpu_scale > 0.0) config.latency.cpu_scale = options.cpu_scale;
-  experiments::validateRaceConfig(config, options.config.empty() ? "race options" : options.config);
+  const std::string source = options.config.empty() ? "race options" : options.config;
+  experiments::validateRaceConfig(config, source);
   const experiments::RaceOutcome outcome =
-      experiments::runRace(track, params, config, options.laps, options.out);
+      experiments::runRace(track, params, config, options.laps, options.out, {}, source);
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
             << enumName(config.controller) << ", " << enumName(config.solver) << ", "
             << outcome.lap_times_s.size() << "/" << options.laps << " laps";
@@ -116,7 +117,7 @@ void registerRaceCommands(CLI::App& app) {
   options->solver_option =
       addEnumOption(*command, "--solver", options->solver,
                     "rti (real-time iteration on the structured QP solver; the default) or ipopt");
-  command->add_option("--laps", options->laps, "laps to race")->check(CLI::PositiveNumber);
+  addNumberOption(*command, "--laps", options->laps, "laps to race", kLapsRange);
   command->add_option("--out", options->out, "output directory")->required();
   command->add_option("--config", options->config,
                       "race config YAML: nmpc, ocp, solver, ipopt, rti, sim, raceline "
@@ -124,18 +125,18 @@ void registerRaceCommands(CLI::App& app) {
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
   command->add_option("--mismatch", options->mismatch,
                       "YAML of how the plant differs from the model (configs/mismatch_*.yaml)");
-  command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
+  addNumberOption(*command, "--seed", options->seed, "sensor noise seed (overrides the config)",
+                  kSeedRange);
   command->add_flag("--adapt", options->adapt,
                     "the LbNMPC's GPs learn while it drives (gp.online.enabled)");
   command->add_option("--latency", options->latency,
                       "when a command reaches the plant: zero (physics waits for the "
                       "controller; the default), measured (its wall time from read to send) or "
                       "SECONDS after its measurement");
-  command
-      ->add_option("--cpu-scale", options->cpu_scale,
-                   "with --latency measured: the measured times multiplied by this (a slower "
-                   "computer)")
-      ->check(CLI::PositiveNumber);
+  addNumberOption(*command, "--cpu-scale", options->cpu_scale,
+                  "with --latency measured: the measured times multiplied by this (a slower "
+                  "computer)",
+                  Range::above(0, 1000));
   command->add_flag("--allow-self-crossing", options->allow_self_crossing,
                     "accept a track centre line that crosses itself");
   command->callback([options]() { runRaceCommand(*options); });

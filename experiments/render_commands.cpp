@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "common/config.h"
 #include "common/input_error.h"
 #include "experiments/commands.h"
 #include "experiments/progress_bar.h"
@@ -80,13 +81,20 @@ void registerRenderCommands(CLI::App& app) {
   command->add_option("--out", options->out, "video file (H.264 MP4, via ffmpeg)");
   command->add_option("--frames", options->frames, "directory for PNG frames");
   addEnumOption(*command, "--camera", options->settings.camera, "chase (behind the kart) or top");
-  command->add_option("--width", options->settings.width, "frame width [pixels, even]");
-  command->add_option("--height", options->settings.height, "frame height [pixels, even]");
-  command->add_option("--fps", options->settings.fps, "frames per second");
-  command->add_option("--samples", options->settings.samples, "multisampling (1: none)");
-  command->add_option("--start", options->settings.start_s, "first frame's time [s]");
-  command->add_option("--duration", options->settings.duration_s,
-                      "seconds to render (default: the whole run)");
+  using render::RenderSettings;
+  addNumberOption(*command, "--width", options->settings.width, "frame width [pixels, even]",
+                  declaredRange<RenderSettings>("width"));
+  addNumberOption(*command, "--height", options->settings.height, "frame height [pixels, even]",
+                  declaredRange<RenderSettings>("height"));
+  addNumberOption(*command, "--fps", options->settings.fps, "frames per second",
+                  declaredRange<RenderSettings>("fps"));
+  addNumberOption(*command, "--samples", options->settings.samples, "multisampling (1: none)",
+                  declaredRange<RenderSettings>("samples"));
+  addNumberOption(*command, "--start", options->settings.start_s, "first frame's time [s]",
+                  declaredRange<RenderSettings>("start_s"));
+  addNumberOption(*command, "--duration", options->settings.duration_s,
+                  "seconds to render (0, the default: the whole run)",
+                  declaredRange<RenderSettings>("duration_s"));
   command->add_option("--font", options->settings.font, "TrueType font of the HUD");
   command->add_flag("!--no-hud", options->settings.hud, "no head-up display");
   command->callback([options]() { runRender(*options); });

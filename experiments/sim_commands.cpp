@@ -119,8 +119,10 @@ void registerSimCommands(CLI::App& app) {
                       "flat ground, start at the origin heading +x)");
   command->add_option("--config", options->config, "sim config YAML (see docs/formats.md)");
   command->add_option("--kart", options->kart, "kart parameter YAML (default models/kart.yaml)");
-  command->add_option("--seed", options->seed, "sensor noise seed (overrides the config)");
-  command->add_option("--start-speed", options->start_speed, "initial forward speed [m/s]");
+  addNumberOption(*command, "--seed", options->seed, "sensor noise seed (overrides the config)",
+                  kSeedRange);
+  addNumberOption(*command, "--start-speed", options->start_speed, "initial forward speed [m/s]",
+                  Range{0, 30});
   command->add_flag("--allow-self-crossing", options->allow_self_crossing,
                     "accept a track centre line that crosses itself");
   command->callback([options]() { runSim(*options); });

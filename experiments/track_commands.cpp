@@ -108,11 +108,12 @@ void registerTrackCommands(CLI::App& app) {
   raceline->add_option("--config", options->config,
                        "YAML file of min-curvature settings (step_m, margin_m, max_iterations, "
                        "tolerance_m); flags given here override it");
-  raceline->add_option("--margin", options->flags.margin_m, "distance kept from each edge [m]")
-      ->check(CLI::NonNegativeNumber)
+  addNumberOption(*raceline, "--margin", options->flags.margin_m,
+                  "distance kept from each edge [m]",
+                  declaredRange<MinCurvatureSettings>("margin_m"))
       ->capture_default_str();
-  raceline->add_option("--step", options->flags.step_m, "spacing of the line's points [m]")
-      ->check(CLI::PositiveNumber)
+  addNumberOption(*raceline, "--step", options->flags.step_m, "spacing of the line's points [m]",
+                  declaredRange<MinCurvatureSettings>("step_m"))
       ->capture_default_str();
   raceline->add_option("--compare", options->compare,
                        "another race line (# x_m,y_m) to compare with (curvature, distance)");
@@ -121,10 +122,7 @@ void registerTrackCommands(CLI::App& app) {
     if (!options->config.empty()) loadConfigFile(options->config, settings);
     if (raceline->count("--margin") > 0) settings.margin_m = options->flags.margin_m;
     if (raceline->count("--step") > 0) settings.step_m = options->flags.step_m;
-    if (!(settings.step_m > 0.0) || settings.margin_m < 0.0 || settings.max_iterations < 1) {
-      throw InputError(options->config, 0, "",
-                       "step_m must be positive, margin_m not negative, max_iterations >= 1");
-    }
+    checkRanges(settings, options->config.empty() ? "raceline options" : options->config);
     const Track track = load(options->track);
     const MinCurvatureResult result = computeMinCurvatureLine(track, settings);
     writeFileAtomically(options->out, [&](std::ostream& out) {

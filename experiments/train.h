@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "models/gaussian_process.h"
 #include "models/gp_model_file.h"
 #include "models/kart_params.h"
@@ -31,9 +32,11 @@ struct TrainConfig {
     v("training", training, "marginal-likelihood fit");
     v("prior", prior, "zero (black box, the paper's) or nominal (GP of the nominal's residual)");
     v("mirror", mirror, "train on every sample mirrored left-right too (ours; false: the paper's)");
-    v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2");
-    v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP");
-    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP");
+    v("sod_threshold", sod_threshold, "SoD: keep points whose variance exceeds this sigma_n^2",
+      Range{0, 1e6});
+    v("t_nn_dvy", t_nn_dvy, "nearest neighbours of the dvy/dt local GP", Range{1, 1000});
+    v("t_nn_dyaw_rate", t_nn_dyaw_rate, "nearest neighbours of the d yaw_rate/dt local GP",
+      Range{1, 1000});
   }
 };
 

@@ -8,27 +8,7 @@
 namespace kart {
 
 void validateKartParams(const KartParams& p, const std::string& source) {
-  requirePositive(p.chassis.mass_kg, source, "chassis.mass_kg");
-  requirePositive(p.chassis.yaw_inertia_kgm2, source, "chassis.yaw_inertia_kgm2");
-  requirePositive(p.chassis.cog_to_front_m, source, "chassis.cog_to_front_m");
-  requirePositive(p.chassis.cog_to_rear_m, source, "chassis.cog_to_rear_m");
-  requirePositive(p.chassis.half_track_front_m, source, "chassis.half_track_front_m");
-  requirePositive(p.chassis.half_track_rear_m, source, "chassis.half_track_rear_m");
-  requirePositive(p.chassis.cog_height_m, source, "chassis.cog_height_m");
-  requirePositive(p.chassis.footprint_front_m, source, "chassis.footprint_front_m");
-  requirePositive(p.chassis.footprint_rear_m, source, "chassis.footprint_rear_m");
-  requirePositive(p.chassis.half_width_m, source, "chassis.half_width_m");
-  requirePositive(p.wheels.radius_front_m, source, "wheels.radius_front_m");
-  requirePositive(p.wheels.radius_rear_m, source, "wheels.radius_rear_m");
-  for (const auto& [name, tyre] :
-       {std::pair{"tyre_front", p.tyre_front}, std::pair{"tyre_rear", p.tyre_rear}}) {
-    requirePositive(tyre.b, source, std::string(name) + ".b");
-    requirePositive(tyre.c, source, std::string(name) + ".c");
-    requirePositive(tyre.d, source, std::string(name) + ".d");
-    if (tyre.e > 1.0) throw InputError(source, 0, std::string(name) + ".e", "must be <= 1");
-  }
-  requirePositive(p.steering.column_max_rad, source, "steering.column_max_rad");
-  requirePositive(p.steering.wheel_max_rad, source, "steering.wheel_max_rad");
+  checkRanges(p, source);
   // The steering map must rise over the column's range (d delta / d beta > 0).
   const double slope_at_max = p.steering.map_linear + 3.0 * p.steering.map_cubic *
                                                           p.steering.column_max_rad *
@@ -40,14 +20,6 @@ void validateKartParams(const KartParams& p, const std::string& source) {
   if (p.drive.max_acceleration_coefficients.size() != 4) {
     throw InputError(source, 0, "drive.max_acceleration_coefficients",
                      "expected 4 coefficients c0..c3");
-  }
-  requirePositive(p.drive.motor_power_w, source, "drive.motor_power_w");
-  requirePositive(p.drive.motor_torque_nm, source, "drive.motor_torque_nm");
-  requirePositive(p.drive.max_braking_mps2, source, "drive.max_braking_mps2");
-  requirePositive(p.drive.max_acceleration_cmd_mps2, source, "drive.max_acceleration_cmd_mps2");
-  requirePositive(p.drive.max_torque_vectoring_mps2, source, "drive.max_torque_vectoring_mps2");
-  if (!(p.drive.brake_front_share >= 0.0 && p.drive.brake_front_share <= 1.0)) {
-    throw InputError(source, 0, "drive.brake_front_share", "must lie in [0, 1]");
   }
 }
 

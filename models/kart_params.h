@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
+
 namespace kart {
 
 /// Rigid body and geometry.
@@ -24,16 +26,21 @@ struct ChassisParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("mass_kg", mass_kg, "kart + driver + computer [kg] (RimoSinusIonModel.java)");
-    v("yaw_inertia_kgm2", yaw_inertia_kgm2, "yaw inertia Iz [kg m^2] (RimoSinusIonModel.java)");
-    v("cog_to_front_m", cog_to_front_m, "l_f [m] (ChassisGeometry.java)");
-    v("cog_to_rear_m", cog_to_rear_m, "l_r [m] (ChassisGeometry.java)");
-    v("half_track_front_m", half_track_front_m, "[m] (RimoAxleConstants.java)");
-    v("half_track_rear_m", half_track_rear_m, "w_r [m] (RimoAxleConstants.java)");
-    v("cog_height_m", cog_height_m, "h [m]");
-    v("footprint_front_m", footprint_front_m, "CoG to the front of the footprint [m] (estimate)");
-    v("footprint_rear_m", footprint_rear_m, "CoG to the rear of the footprint [m] (estimate)");
-    v("half_width_m", half_width_m, "half the kart's width [m] (estimate)");
+    v("mass_kg", mass_kg, "kart + driver + computer [kg] (RimoSinusIonModel.java)",
+      Range{10, 2000});
+    v("yaw_inertia_kgm2", yaw_inertia_kgm2, "yaw inertia Iz [kg m^2] (RimoSinusIonModel.java)",
+      Range::above(0, 1e4));
+    v("cog_to_front_m", cog_to_front_m, "l_f [m] (ChassisGeometry.java)", Range::above(0, 10));
+    v("cog_to_rear_m", cog_to_rear_m, "l_r [m] (ChassisGeometry.java)", Range::above(0, 10));
+    v("half_track_front_m", half_track_front_m, "[m] (RimoAxleConstants.java)", Range::above(0, 5));
+    v("half_track_rear_m", half_track_rear_m, "w_r [m] (RimoAxleConstants.java)",
+      Range::above(0, 5));
+    v("cog_height_m", cog_height_m, "h [m]", Range::above(0, 5));
+    v("footprint_front_m", footprint_front_m, "CoG to the front of the footprint [m] (estimate)",
+      Range::above(0, 10));
+    v("footprint_rear_m", footprint_rear_m, "CoG to the rear of the footprint [m] (estimate)",
+      Range::above(0, 10));
+    v("half_width_m", half_width_m, "half the kart's width [m] (estimate)", Range::above(0, 5));
   }
 };
 
@@ -47,10 +54,10 @@ struct PacejkaParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("b", b, "stiffness factor B [-]");
-    v("c", c, "shape factor C [-]");
-    v("d", d, "peak D [m/s^2], mass-normalised");
-    v("e", e, "curvature factor E [-]");
+    v("b", b, "stiffness factor B [-]", Range::above(0, 100));
+    v("c", c, "shape factor C [-]", Range::above(0, 10));
+    v("d", d, "peak D [m/s^2], mass-normalised", Range::above(0, 100));
+    v("e", e, "curvature factor E [-]", Range{-10, 1});
   }
 };
 
@@ -63,10 +70,12 @@ struct SteeringParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("map_linear", map_linear, "delta = map_linear beta + map_cubic beta^3 (MPC config)");
-    v("map_cubic", map_cubic, "[1/rad^2]");
-    v("column_max_rad", column_max_rad, "|beta| at most [rad] (MPC config)");
-    v("wheel_max_rad", wheel_max_rad, "front wheel angle cap [rad], 25 deg (Java model)");
+    v("map_linear", map_linear, "delta = map_linear beta + map_cubic beta^3 (MPC config)",
+      Range::above(0, 10));
+    v("map_cubic", map_cubic, "[1/rad^2]", Range{-10, 10});
+    v("column_max_rad", column_max_rad, "|beta| at most [rad] (MPC config)", Range::above(0, 1.6));
+    v("wheel_max_rad", wheel_max_rad, "front wheel angle cap [rad], 25 deg (Java model)",
+      Range::above(0, 1.6));
   }
 };
 
@@ -84,13 +93,19 @@ struct DriveParams {
   template <class Visitor>
   void visit(Visitor& v) {
     v("max_acceleration_coefficients", max_acceleration_coefficients,
-      "a_max(v) = c0 + c1 v + c2 v^2 + c3 v^3 [m/s^2] (casadiGetMaxAcc.m)");
-    v("motor_power_w", motor_power_w, "per rear motor [W] (doc/gokart_hardware.md)");
-    v("motor_torque_nm", motor_torque_nm, "per rear wheel [N m] (doc/gokart_hardware.md)");
-    v("max_braking_mps2", max_braking_mps2, "strongest commanded deceleration [m/s^2]");
-    v("max_acceleration_cmd_mps2", max_acceleration_cmd_mps2, "largest acc_cmd [m/s^2]");
-    v("max_torque_vectoring_mps2", max_torque_vectoring_mps2, "|tv| at most [m/s^2]");
-    v("brake_front_share", brake_front_share, "front share of the friction-brake force [-]");
+      "a_max(v) = c0 + c1 v + c2 v^2 + c3 v^3 [m/s^2] (casadiGetMaxAcc.m)", Range{-1e3, 1e3});
+    v("motor_power_w", motor_power_w, "per rear motor [W] (doc/gokart_hardware.md)",
+      Range::above(0, 1e6));
+    v("motor_torque_nm", motor_torque_nm, "per rear wheel [N m] (doc/gokart_hardware.md)",
+      Range::above(0, 1e4));
+    v("max_braking_mps2", max_braking_mps2, "strongest commanded deceleration [m/s^2]",
+      Range::above(0, 50));
+    v("max_acceleration_cmd_mps2", max_acceleration_cmd_mps2, "largest acc_cmd [m/s^2]",
+      Range::above(0, 50));
+    v("max_torque_vectoring_mps2", max_torque_vectoring_mps2, "|tv| at most [m/s^2]",
+      Range::above(0, 50));
+    v("brake_front_share", brake_front_share, "front share of the friction-brake force [-]",
+      Range{0, 1});
   }
 };
 
@@ -101,8 +116,8 @@ struct WheelParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("radius_front_m", radius_front_m, "[m]");
-    v("radius_rear_m", radius_rear_m, "[m]");
+    v("radius_front_m", radius_front_m, "[m]", Range::above(0, 2));
+    v("radius_rear_m", radius_rear_m, "[m]", Range::above(0, 2));
   }
 };
 

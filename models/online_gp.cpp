@@ -4,20 +4,13 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
 
 void validateOnlineGpSettings(const OnlineGpSettings& s, const std::string& source) {
-  if (s.max_points < 1) throw InputError(source, 0, "max_points", "must be >= 1");
-  requireNonNegative(s.sod_threshold, source, "sod_threshold");
-  requirePositive(s.contradiction_sigmas, source, "contradiction_sigmas");
-  requireNonNegative(s.forget_radius, source, "forget_radius");
-  if (s.max_forgotten < 0) throw InputError(source, 0, "max_forgotten", "must be >= 0");
-  if (s.lag_steps < 0) throw InputError(source, 0, "lag_steps", "must be >= 0");
-  requireNonNegative(s.min_speed_m_per_s, source, "min_speed_m_per_s");
-  requireNonNegative(s.max_step_ms, source, "max_step_ms");
-  if (s.queue_length < 1) throw InputError(source, 0, "queue_length", "must be >= 1");
+  checkRanges(s, source);
 }
 
 OnlineGp::OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings)

@@ -4,14 +4,15 @@
 // sample's T_NN nearest points (which bounds the variance given all points from above, and
 // is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
 // plant that changed) makes the dictionary forget those points; a full dictionary forgets
-// the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of the whole
-// set is kept: docs/gp.md). The hyperparameters stay the offline training's.
+// the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of
+// the whole set is kept: docs/gp.md). The hyperparameters stay the offline training's.
 
 #include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "models/local_gp.h"
 
 namespace kart {
@@ -46,16 +47,22 @@ struct OnlineGpSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     v("enabled", enabled, "learn while driving");
-    v("max_points", max_points, "points per output at most (memory reserved)");
-    v("sod_threshold", sod_threshold, "keep a sample whose variance exceeds this many sigma_n^2");
+    v("max_points", max_points, "points per output at most (memory reserved)", Range{1, 100000});
+    v("sod_threshold", sod_threshold, "keep a sample whose variance exceeds this many sigma_n^2",
+      Range{0, 1e6});
     v("contradiction_sigmas", contradiction_sigmas,
-      "a sample this many predictive stds off the mean contradicts its neighbours");
-    v("forget_radius", forget_radius, "contradicted points within this distance [lengthscales]");
-    v("max_forgotten", max_forgotten, "points one sample makes the model forget at most");
-    v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]");
-    v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]");
-    v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any");
-    v("queue_length", queue_length, "samples waiting for update time at most");
+      "a sample this many predictive stds off the mean contradicts its neighbours",
+      Range::above(0, 100));
+    v("forget_radius", forget_radius, "contradicted points within this distance [lengthscales]",
+      Range{0, 100});
+    v("max_forgotten", max_forgotten, "points one sample makes the model forget at most",
+      Range{0, 1000});
+    v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]", Range{0, 100});
+    v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]",
+      Range{0, 50});
+    v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any",
+      Range{0, 1e4});
+    v("queue_length", queue_length, "samples waiting for update time at most", Range{1, 1000});
   }
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "common/config.h"
 #include "common/input_error.h"
 #include "render/offscreen_context.h"
 
@@ -11,15 +12,9 @@ namespace kart::render {
 
 void validateRenderSettings(const RenderSettings& s) {
   const std::string source = "render settings";
-  if (s.width < 16 || s.width > 7680 || s.width % 2 != 0) {
-    throw InputError(source, 0, "width", "must be even, 16..7680 pixels");
-  }
-  if (s.height < 16 || s.height > 4320 || s.height % 2 != 0) {
-    throw InputError(source, 0, "height", "must be even, 16..4320 pixels");
-  }
-  if (!(s.fps > 0.0 && s.fps <= 240.0)) throw InputError(source, 0, "fps", "must be in (0, 240]");
-  if (s.samples < 1 || s.samples > 16) throw InputError(source, 0, "samples", "must be 1..16");
-  if (!(s.start_s >= 0.0)) throw InputError(source, 0, "start", "must be >= 0");
+  checkRanges(s, source);
+  if (s.width % 2 != 0) throw InputError(source, 0, "width", "must be even (the video's chroma)");
+  if (s.height % 2 != 0) throw InputError(source, 0, "height", "must be even (the video's chroma)");
 }
 
 ChaseCamera::ChaseCamera(double distance_m, double height_m, double time_constant_s)
@@ -62,7 +57,7 @@ Camera topCamera(const Track& track, double aspect) {
 }
 
 int frameCount(const RunData& run, const RenderSettings& settings) {
-  const double end = settings.duration_s < 0.0
+  const double end = settings.duration_s == 0.0
                          ? run.duration()
                          : std::min(run.duration(), settings.start_s + settings.duration_s);
   return std::max(0, static_cast<int>(std::floor((end - settings.start_s) * settings.fps)) + 1);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "render/hud.h"
 #include "render/run_data.h"
 #include "render/scene.h"
@@ -40,8 +41,21 @@ struct RenderSettings {
   int samples = 4;  ///< multisampling (1: none)
   std::string font = kDefaultFontPath;
   bool hud = true;
-  double start_s = 0.0;      ///< first frame's time [s]
-  double duration_s = -1.0;  ///< seconds to render (< 0: to the end of the run)
+  double start_s = 0.0;     ///< first frame's time [s]
+  double duration_s = 0.0;  ///< seconds to render (0: to the end of the run)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("width", width, "frame width [pixels, even]", Range{16, 7680});
+    v("height", height, "frame height [pixels, even]", Range{16, 4320});
+    v("fps", fps, "frames per second of simulated time", Range::above(0, 240));
+    v("camera", camera, "chase (behind the kart) or top");
+    v("samples", samples, "multisampling (1: none)", Range{1, 16});
+    v("font", font, "TrueType font of the HUD");
+    v("hud", hud, "head-up display");
+    v("start_s", start_s, "first frame's time [s]", Range{0, 1e6});
+    v("duration_s", duration_s, "seconds to render (0: to the end of the run)", Range{0, 1e6});
+  }
 };
 
 /// Throws InputError naming the field for settings that render nothing.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "models/kart_params.h"
 
 namespace kart::sim {
@@ -21,11 +22,13 @@ struct ChassisBodyConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("roll_inertia_kgm2", roll_inertia_kgm2, "about body x through the CoG [kg m^2] (estimate)");
-    v("pitch_inertia_kgm2", pitch_inertia_kgm2, "about body y through the CoG [kg m^2] (estimate)");
-    v("half_length_m", half_length_m, "collision box half length [m]");
-    v("half_width_m", half_width_m, "collision box half width [m]");
-    v("half_height_m", half_height_m, "collision box half height [m]");
+    v("roll_inertia_kgm2", roll_inertia_kgm2, "about body x through the CoG [kg m^2] (estimate)",
+      Range::above(0, 1e3));
+    v("pitch_inertia_kgm2", pitch_inertia_kgm2, "about body y through the CoG [kg m^2] (estimate)",
+      Range::above(0, 1e3));
+    v("half_length_m", half_length_m, "collision box half length [m]", Range::above(0, 5));
+    v("half_width_m", half_width_m, "collision box half width [m]", Range::above(0, 5));
+    v("half_height_m", half_height_m, "collision box half height [m]", Range::above(0, 5));
   }
 };
 
@@ -42,12 +45,16 @@ struct SuspensionConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("stiffness_front_n_per_m", stiffness_front_n_per_m, "front spring [N/m]");
-    v("stiffness_rear_n_per_m", stiffness_rear_n_per_m, "each rear spring [N/m]");
-    v("damping_front_ns_per_m", damping_front_ns_per_m, "front damper [N s/m]");
-    v("damping_rear_ns_per_m", damping_rear_ns_per_m, "each rear damper [N s/m]");
-    v("travel_m", travel_m, "compression past the static one before the bump stop [m]");
-    v("bump_stop_factor", bump_stop_factor, "bump-stop stiffness / spring stiffness [-]");
+    v("stiffness_front_n_per_m", stiffness_front_n_per_m, "front spring [N/m]",
+      Range::above(0, 1e7));
+    v("stiffness_rear_n_per_m", stiffness_rear_n_per_m, "each rear spring [N/m]",
+      Range::above(0, 1e7));
+    v("damping_front_ns_per_m", damping_front_ns_per_m, "front damper [N s/m]", Range{0, 1e6});
+    v("damping_rear_ns_per_m", damping_rear_ns_per_m, "each rear damper [N s/m]", Range{0, 1e6});
+    v("travel_m", travel_m, "compression past the static one before the bump stop [m]",
+      Range::above(0, 1));
+    v("bump_stop_factor", bump_stop_factor, "bump-stop stiffness / spring stiffness [-]",
+      Range{0, 1e3});
   }
 };
 
@@ -76,20 +83,31 @@ struct TyreConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("longitudinal_b", longitudinal_b, "longitudinal MF stiffness factor [-] (Pacejka 2012)");
-    v("longitudinal_c", longitudinal_c, "longitudinal MF shape factor [-]");
-    v("longitudinal_e", longitudinal_e, "longitudinal MF curvature factor [-]");
-    v("combined_rbx1", combined_rbx1, "combined slip G_xa: B at zero slip ratio [-]");
-    v("combined_rbx2", combined_rbx2, "combined slip G_xa: fall of B with slip ratio [-]");
-    v("combined_rby1", combined_rby1, "combined slip G_yk: B at zero slip angle [-]");
-    v("combined_rby2", combined_rby2, "combined slip G_yk: fall of B with slip angle [-]");
-    v("relaxation_lateral_m", relaxation_lateral_m, "lateral relaxation length [m]");
-    v("relaxation_longitudinal_m", relaxation_longitudinal_m, "longitudinal relaxation [m]");
-    v("low_speed_damping_ns_per_m", low_speed_damping_ns_per_m, "contact damping near 0 [N s/m]");
-    v("low_speed_m_per_s", low_speed_m_per_s, "speed where that damping has faded [m/s]");
-    v("rolling_resistance", rolling_resistance, "C_rr [-]");
-    v("wheel_inertia_front_kgm2", wheel_inertia_front_kgm2, "front wheel spin inertia [kg m^2]");
-    v("wheel_inertia_rear_kgm2", wheel_inertia_rear_kgm2, "rear wheel + rotor [kg m^2]");
+    v("longitudinal_b", longitudinal_b, "longitudinal MF stiffness factor [-] (Pacejka 2012)",
+      Range::above(0, 100));
+    v("longitudinal_c", longitudinal_c, "longitudinal MF shape factor [-]", Range::above(0, 10));
+    v("longitudinal_e", longitudinal_e, "longitudinal MF curvature factor [-]", Range{-10, 1});
+    v("combined_rbx1", combined_rbx1, "combined slip G_xa: B at zero slip ratio [-]",
+      Range{0, 100});
+    v("combined_rbx2", combined_rbx2, "combined slip G_xa: fall of B with slip ratio [-]",
+      Range{0, 100});
+    v("combined_rby1", combined_rby1, "combined slip G_yk: B at zero slip angle [-]",
+      Range{0, 100});
+    v("combined_rby2", combined_rby2, "combined slip G_yk: fall of B with slip angle [-]",
+      Range{0, 100});
+    v("relaxation_lateral_m", relaxation_lateral_m, "lateral relaxation length [m]",
+      Range::above(0, 10));
+    v("relaxation_longitudinal_m", relaxation_longitudinal_m, "longitudinal relaxation [m]",
+      Range::above(0, 10));
+    v("low_speed_damping_ns_per_m", low_speed_damping_ns_per_m, "contact damping near 0 [N s/m]",
+      Range{0, 1e5});
+    v("low_speed_m_per_s", low_speed_m_per_s, "speed where that damping has faded [m/s]",
+      Range::above(0, 10));
+    v("rolling_resistance", rolling_resistance, "C_rr [-]", Range{0, 1});
+    v("wheel_inertia_front_kgm2", wheel_inertia_front_kgm2, "front wheel spin inertia [kg m^2]",
+      Range::above(0, 10));
+    v("wheel_inertia_rear_kgm2", wheel_inertia_rear_kgm2, "rear wheel + rotor [kg m^2]",
+      Range::above(0, 10));
   }
 };
 
@@ -100,8 +118,8 @@ struct AeroConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("drag_area_m2", drag_area_m2, "Cd A [m^2] (estimate)");
-    v("air_density_kg_per_m3", air_density_kg_per_m3, "[kg/m^3]");
+    v("drag_area_m2", drag_area_m2, "Cd A [m^2] (estimate)", Range{0, 10});
+    v("air_density_kg_per_m3", air_density_kg_per_m3, "[kg/m^3]", Range{0, 10});
   }
 };
 
@@ -119,16 +137,20 @@ struct ActuatorConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("motor_lag_s", motor_lag_s, "first-order lag of the motor torque [s]");
+    v("motor_lag_s", motor_lag_s, "first-order lag of the motor torque [s]", Range{0, 10});
     v("acceleration_tracking", acceleration_tracking,
       "motor controller compensates inertia and resistance and closes a PI loop on acc_cmd; "
       "false: torque = m acc_cmd r / 2 only");
-    v("tracking_kp", tracking_kp, "PI proportional gain on the acceleration error [-]");
-    v("tracking_ki_per_s", tracking_ki_per_s, "PI integral gain [1/s]");
-    v("tracking_filter_s", tracking_filter_s, "low-pass of the measured acceleration [s]");
-    v("regen_fade_m_per_s", regen_fade_m_per_s, "negative motor torque fades below [m/s]");
-    v("steering_lag_s", steering_lag_s, "first-order lag of the column angle [s]");
-    v("steering_rate_max_rad_per_s", steering_rate_max_rad_per_s, "column slew limit [rad/s]");
+    v("tracking_kp", tracking_kp, "PI proportional gain on the acceleration error [-]",
+      Range{0, 100});
+    v("tracking_ki_per_s", tracking_ki_per_s, "PI integral gain [1/s]", Range::above(0, 1e3));
+    v("tracking_filter_s", tracking_filter_s, "low-pass of the measured acceleration [s]",
+      Range{0, 10});
+    v("regen_fade_m_per_s", regen_fade_m_per_s, "negative motor torque fades below [m/s]",
+      Range::above(0, 50));
+    v("steering_lag_s", steering_lag_s, "first-order lag of the column angle [s]", Range{0, 10});
+    v("steering_rate_max_rad_per_s", steering_rate_max_rad_per_s, "column slew limit [rad/s]",
+      Range::above(0, 100));
   }
 };
 
@@ -144,12 +166,14 @@ struct SensorChannelConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("rate_hz", rate_hz, "sample rate [Hz]; a divisor of the physics rate");
-    v("latency_s", latency_s, "delay from sampling to delivery [s]");
-    v("noise_std", noise_std, "noise std of position [m] / velocity [m/s] / accel [m/s^2]");
-    v("angle_noise_std", angle_noise_std, "noise std of yaw [rad] / yaw rate [rad/s]");
-    v("bias", bias, "constant bias of the main fields");
-    v("angle_bias", angle_bias, "constant bias of yaw / yaw rate");
+    v("rate_hz", rate_hz, "sample rate [Hz]; a divisor of the physics rate", Range::above(0, 1e4));
+    v("latency_s", latency_s, "delay from sampling to delivery [s]", Range{0, 10});
+    v("noise_std", noise_std, "noise std of position [m] / velocity [m/s] / accel [m/s^2]",
+      Range{0, 100});
+    v("angle_noise_std", angle_noise_std, "noise std of yaw [rad] / yaw rate [rad/s]",
+      Range{0, 10});
+    v("bias", bias, "constant bias of the main fields", Range{-100, 100});
+    v("angle_bias", angle_bias, "constant bias of yaw / yaw rate", Range{-10, 10});
   }
 };
 
@@ -165,7 +189,7 @@ struct SensorConfig {
     v("pose", pose, "x, y [m], yaw [rad] (lidar localisation)");
     v("velocity", velocity, "vx, vy [m/s], yaw rate [rad/s] (state estimator, gyro)");
     v("imu", imu, "ax, ay [m/s^2] at the CoG, chassis frame");
-    v("seed", seed, "seed of the noise generator");
+    v("seed", seed, "seed of the noise generator", Range{0, 2147483647});
   }
 };
 
@@ -184,13 +208,18 @@ struct MismatchConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("mass_scale", mass_scale, "plant mass / nominal mass [-]");
-    v("yaw_inertia_scale", yaw_inertia_scale, "plant Iz / nominal Iz [-]");
-    v("tyre_front_peak_scale", tyre_front_peak_scale, "plant D / nominal D, front [-]");
-    v("tyre_rear_peak_scale", tyre_rear_peak_scale, "plant D / nominal D, rear [-]");
-    v("tyre_stiffness_scale", tyre_stiffness_scale, "plant B / nominal B, both axles [-]");
-    v("tyre_curvature_e", tyre_curvature_e, "the plant's curvature factor E, both axles [-]");
-    v("cog_forward_shift_m", cog_forward_shift_m, "plant CoG ahead of the nominal one [m]");
+    v("mass_scale", mass_scale, "plant mass / nominal mass [-]", Range{0.1, 10});
+    v("yaw_inertia_scale", yaw_inertia_scale, "plant Iz / nominal Iz [-]", Range{0.1, 10});
+    v("tyre_front_peak_scale", tyre_front_peak_scale, "plant D / nominal D, front [-]",
+      Range{0.1, 10});
+    v("tyre_rear_peak_scale", tyre_rear_peak_scale, "plant D / nominal D, rear [-]",
+      Range{0.1, 10});
+    v("tyre_stiffness_scale", tyre_stiffness_scale, "plant B / nominal B, both axles [-]",
+      Range{0.1, 10});
+    v("tyre_curvature_e", tyre_curvature_e, "the plant's curvature factor E, both axles [-]",
+      Range{-10, 1});
+    v("cog_forward_shift_m", cog_forward_shift_m, "plant CoG ahead of the nominal one [m]",
+      Range{-0.39, 0.39});
   }
 };
 
@@ -204,8 +233,9 @@ struct MismatchPhase {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("from_s", from_s, "simulated time this plant takes over [s]");
-    v("ramp_s", ramp_s, "blended in from the plant before over this long [s] (0: at once)");
+    v("from_s", from_s, "simulated time this plant takes over [s]", Range{0, 1e5});
+    v("ramp_s", ramp_s, "blended in from the plant before over this long [s] (0: at once)",
+      Range{0, 1e5});
     v("mismatch", mismatch, "the plant from then on (keys absent: the defaults)");
   }
 };
@@ -219,10 +249,14 @@ struct TerminationConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("max_tilt_rad", max_tilt_rad, "tilt of the chassis that counts as a roll-over [rad]");
-    v("max_speed_m_per_s", max_speed_m_per_s, "speed that counts as a diverged physics [m/s]");
-    v("max_height_m", max_height_m, "CoG height that counts as a diverged physics [m]");
-    v("off_track_margin_m", off_track_margin_m, "CoG this far past an edge ends the run [m]");
+    v("max_tilt_rad", max_tilt_rad, "tilt of the chassis that counts as a roll-over [rad]",
+      Range::above(0, 3.15));
+    v("max_speed_m_per_s", max_speed_m_per_s, "speed that counts as a diverged physics [m/s]",
+      Range::above(0, 200));
+    v("max_height_m", max_height_m, "CoG height that counts as a diverged physics [m]",
+      Range::above(0, 100));
+    v("off_track_margin_m", off_track_margin_m, "CoG this far past an edge ends the run [m]",
+      Range{0, 100});
   }
 };
 
@@ -243,8 +277,9 @@ struct SimConfig {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("physics_rate_hz", physics_rate_hz, "fixed physics rate [Hz]");
-    v("log_rate_hz", log_rate_hz, "sim log rows per second [Hz]; a divisor of the physics rate");
+    v("physics_rate_hz", physics_rate_hz, "fixed physics rate [Hz]", Range{100, 1e4});
+    v("log_rate_hz", log_rate_hz, "sim log rows per second [Hz]; a divisor of the physics rate",
+      Range{0, 1e4});
     v("body", body, "");
     v("suspension", suspension, "");
     v("tyre", tyre, "");

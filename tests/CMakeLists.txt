@@ -91,6 +91,7 @@ endfunction()
 
 if(KART_BUILD_CLI)
   kart_add_cli_test(cli_track_commands track_commands_test.sh)
+  kart_add_cli_test(cli_bad_input bad_input_test.sh)
   if(KART_HAVE_BULLET)
     kart_add_cli_test(cli_sim_command sim_command_test.sh)
     kart_add_cli_test(cli_race_command race_command_test.sh)

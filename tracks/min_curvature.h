@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "tracks/reference_line.h"
 
 namespace kart {
@@ -28,10 +29,12 @@ struct MinCurvatureSettings {
   /// Lists the fields for reading and writing configs (common/config.h).
   template <class Visitor>
   void visit(Visitor& v) {
-    v("step_m", step_m, "spacing of the optimised offsets along the centre line [m]");
-    v("margin_m", margin_m, "distance kept from either track edge [m]");
-    v("max_iterations", max_iterations, "Gauss-Newton iterations at most");
-    v("tolerance_m", tolerance_m, "stop once no offset moves more than this [m]");
+    v("step_m", step_m, "spacing of the optimised offsets along the centre line [m]",
+      Range{0.2, 50});
+    v("margin_m", margin_m, "distance kept from either track edge [m]", Range{0, 50});
+    v("max_iterations", max_iterations, "Gauss-Newton iterations at most", Range{1, 1000});
+    v("tolerance_m", tolerance_m, "stop once no offset moves more than this [m]",
+      Range::above(0, 1));
   }
 };
 

@@ -146,6 +146,7 @@ std::vector<TrackPoint> parseTrackPoints(std::istream& in, const std::string& so
 }
 
 Track loadTrack(const std::string& path, const TrackLoadOptions& options) {
+  requireReadableFile(path, "track file");
   std::ifstream in(path);
   if (!in) throw InputError(path, 0, "", "cannot open track file");
   const auto points = parseTrackPoints(in, path, options);

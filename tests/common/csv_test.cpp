@@ -51,6 +51,10 @@ TEST(Csv, NonFiniteNamesLineAndColumn) {
   expectError("# a,b\n1,inf\n", 2, "b", "not a finite number");
 }
 
+TEST(Csv, AColumnGivenTwiceIsRefused) {
+  expectError("# a,b,a\n1,2,3\n", 1, "a", "column given twice");
+}
+
 TEST(Csv, EmptyFileIsAnError) { expectError("\n\n", 0, "", "empty file"); }
 
 TEST(Csv, MissingColumnIsNamed) {

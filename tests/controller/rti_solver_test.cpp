@@ -158,7 +158,7 @@ TEST(RtiOcpSolver, ASecondQpIsSkippedOnlyWhenTheFirstLeavesNoDefect) {
     return rti.solve(f.ocp, 110.45, x, &warm);
   };
   const SolveResult every = solveWith(0.0, 2);
-  const SolveResult lenient = solveWith(1e9, 2);
+  const SolveResult lenient = solveWith(1e3, 2);
   const SolveResult one_qp = solveWith(0.0, 1);
   EXPECT_EQ(every.iterations, 2);
   EXPECT_EQ(lenient.iterations, 1);

@@ -140,7 +140,7 @@ TEST_F(CampaignTest, BadConfigsNameTheFileLineAndKey) {
   test::expectInputError([&] { loadCampaign(path); }, {path, 3, "slurm.cpus", "unknown key"});
   path = write(base + "slurm: {cpus_per_task: 0}\n");
   test::expectInputError([&] { loadCampaign(path); },
-                         {path, 2, "slurm.cpus_per_task", "at least 1"});
+                         {path, 2, "slurm.cpus_per_task", "must be in [1, 1024], not 0"});
   path = write(base + "slurm: {sbatch_options: [account=kart]}\n");
   test::expectInputError([&] { loadCampaign(path); },
                          {path, 2, "slurm.sbatch_options", "not one sbatch option"});

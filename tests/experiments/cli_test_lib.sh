@@ -1,5 +1,5 @@
 # Shared by the command-line tests: sourced, not run. Sets up $kart, $root and a scratch
-# $work directory, and gives `fail`, `expect`, `deterministic` and `finish`.
+# $work directory, and gives `fail`, `expect`, `expect_error`, `deterministic` and `finish`.
 kart=${KART:?set KART to the kart executable}
 root=${KART_SOURCE_DIR:?set KART_SOURCE_DIR to the project root}
 work=$(mktemp -d)
@@ -18,6 +18,20 @@ expect() {
   local got=$?
   [ "$got" -eq "$status" ] || fail "'$*' exited $got, expected $status: $out"
   echo "$out" | grep -Eq -- "$pattern" || fail "'$*' output lacks /$pattern/: $out"
+}
+
+# expect_error MESSAGE -- COMMAND...: the command exits 2 and prints exactly one line,
+# "kart: error: MESSAGE" (MESSAGE an extended regular expression matched whole).
+expect_error() {
+  local pattern=$1
+  shift 2
+  local out
+  out=$("$@" 2>&1)
+  local got=$?
+  [ "$got" -eq 2 ] || fail "'$*' exited $got, expected 2: $out"
+  [ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ] || fail "'$*' printed more than one line: $out"
+  printf '%s\n' "$out" | grep -Eqx -- "kart: error: $pattern" ||
+    fail "'$*' printed '$out', expected 'kart: error: $pattern'"
 }
 
 # deterministic TABLE.csv: a campaign table's columns but the measured solve and wall times.

@@ -83,15 +83,15 @@ cmp -s "$work/E/gp/model.json" "$work/E/learning/round_1/gp/model.json" || fail 
 grep -q '"coverage"' "$work/E/race/summary.json" || fail "the race summary lacks the coverage"
 
 # Bad input: exit 2, one line naming the file and the field.
-expect 2 "--rounds: must be >= 0" -- learn --rounds -1
+expect 2 "^kart: error: --rounds: must be in \[0, 100\], not -1$" -- learn --rounds -1
 printf 'learning: {rounds: 1, lap: 2}\n' >"$work/unknown.yaml"
 expect 2 "unknown.yaml:1: learning.lap: unknown key" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/unknown.yaml"
 printf 'learning: {rounds: -1}\n' >"$work/negative.yaml"
-expect 2 "negative.yaml: learning.rounds" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/negative.yaml"
+expect 2 "negative.yaml:1: learning.rounds: must be in" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/negative.yaml"
 printf 'learning: {rounds: 5, round_laps: 3}\n' >"$work/budget.yaml"
 expect 2 "budget.yaml: learning.data_lap_budget: .*25 laps of data" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/budget.yaml"
 printf 'collect_laps: 0\n' >"$work/none.yaml"
-expect 2 "none.yaml: collect_laps" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/none.yaml"
+expect 2 "none.yaml:1: collect_laps" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/none.yaml"
 sed 's/^laps: 1/laps: 2/' "$work/learn.yaml" >"$work/other.yaml"
 expect 2 "L/learn.yaml: the directory holds a learning run of other settings" -- "$kart" learn --track "$track" --out "$work/L" --config "$work/other.yaml"
 rm "$work/L/round_1/data/dataset.csv"

@@ -119,11 +119,11 @@ TEST(RaceConfig, RejectsANegativeLatencyAndANonPositiveCpuScale) {
   RaceConfig config;
   config.latency.seconds = -0.01;
   test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
-                         {"race.yaml", 0, "latency.seconds", "must be a number >= 0"});
+                         {"race.yaml", 0, "latency.seconds", "must be in [0, 10], not -0.01"});
   config.latency.seconds = 0.0;
   config.latency.cpu_scale = 0.0;
   test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
-                         {"race.yaml", 0, "latency.cpu_scale", "must be positive"});
+                         {"race.yaml", 0, "latency.cpu_scale", "must be in (0, 1000], not 0"});
 }
 
 TEST(RaceConfig, UnderMeasuredLatencyIpoptStopsWithinTheDeadline) {
@@ -137,8 +137,9 @@ TEST(RaceConfig, UnderMeasuredLatencyIpoptStopsWithinTheDeadline) {
   config.latency.deadline_periods = 0.0;
   EXPECT_EQ(raceControllerSettings(config).ipopt.max_seconds, 5.0);
   config.latency.deadline_periods = -1.0;
-  test::expectInputError([&] { validateRaceConfig(config, "race.yaml"); },
-                         {"race.yaml", 0, "latency.deadline_periods", "must be a number >= 0"});
+  test::expectInputError(
+      [&] { validateRaceConfig(config, "race.yaml"); },
+      {"race.yaml", 0, "latency.deadline_periods", "must be in [0, 100], not -1"});
   config.latency.mode = LatencyMode::kFixed;  // a fixed latency charges no compute time
   config.latency.deadline_periods = 2.0;
   EXPECT_EQ(raceControllerSettings(config).ipopt.max_seconds, 5.0);

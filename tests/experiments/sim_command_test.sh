@@ -38,6 +38,6 @@ printf 'tyre:\n  grip: 2\n' >"$work/unknown.yaml"
 expect 2 "unknown.yaml:2.*tyre.grip" -- "$kart" sim --commands "$manoeuvres/step_steer.csv" --out "$work/x" --config "$work/unknown.yaml"
 lines=$("$kart" sim --commands "$work/back.csv" --out "$work/x" 2>&1 | wc -l)
 [ "$lines" -eq 1 ] || fail "bad input printed $lines lines, expected 1"
-expect 2 "commands is required" -- "$kart" sim --out "$work/x"
+expect 2 "^kart: error: --commands: is required$" -- "$kart" sim --out "$work/x"
 
 finish "kart sim"

@@ -13,7 +13,7 @@ expect 2 "bad.csv:3: expected 4 columns" -- "$kart" track info --track "$work/ba
 lines=$("$kart" track info --track "$work/bad.csv" 2>&1 | wc -l)
 [ "$lines" -eq 1 ] || fail "bad input printed $lines lines, expected 1"
 expect 2 "cannot open" -- "$kart" track info --track "$work/missing.csv"
-expect 2 "track is required" -- "$kart" track info
+expect 2 "^kart: error: --track: is required$" -- "$kart" track info
 expect 2 "error" -- "$kart" track raceline --track "$root/tracks/indoor180.csv" --out "$work/r.csv" --step -1
 expect 2 "error" -- "$kart" no-such-command
 

@@ -134,7 +134,7 @@ TEST(GpModelFile, AModelOutsideItsBoundsOrNotFiniteWhereItHasDataIsRefused) {
 TEST(GpModelFile, NotJsonOrMissingFileIsAClearError) {
   const std::string path = temporaryPath("kart_gp_text.json");
   std::ofstream(path) << "{\"format\": ";
-  test::expectInputError([&] { loadGpModel(path); }, {path, 0, "", "not valid JSON"});
+  test::expectInputError([&] { loadGpModel(path); }, {path, 1, "", "not valid JSON"});
   // Found by gp_model_fuzz: a number beyond a double's range was nlohmann's out_of_range,
   // not its parse_error, and ended `kart` with exit 1.
   std::ofstream(path) << "{\"format\": 0.315106E6525765383}";

@@ -38,8 +38,8 @@ void expectRefused(const std::string& text, int line, const std::string& field,
 
 TEST(KartParams, RefusesUnknownKeysAndImpossibleValues) {
   expectRefused("chassis:\n  mass: 190\n", 2, "chassis.mass", "unknown key");
-  expectRefused("chassis:\n  mass_kg: -1\n", 0, "chassis.mass_kg", "must be positive");
-  expectRefused("tyre_rear: {b: 0}\n", 0, "tyre_rear.b", "must be positive");
+  expectRefused("chassis:\n  mass_kg: -1\n", 2, "chassis.mass_kg", "must be in [10, 2000], not -1");
+  expectRefused("tyre_rear: {b: 0}\n", 1, "tyre_rear.b", "must be in (0, 100], not 0");
   expectRefused("steering: {map_cubic: -2.0}\n", 0, "steering.map_cubic", "must rise");
   expectRefused("drive: {max_acceleration_coefficients: [1, 2]}\n", 0,
                 "drive.max_acceleration_coefficients", "expected 4");

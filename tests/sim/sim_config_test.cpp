@@ -50,8 +50,9 @@ TEST(SimConfig, ShiftedCentreOfMassMovesTheAxlesNotTheBody) {
   EXPECT_NEAR(plant.chassis.footprint_rear_m, nominal.chassis.footprint_rear_m - 0.05, 1e-15);
   SimConfig config;
   config.mismatch.cog_forward_shift_m = 0.5;
-  test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
-                         {"sim.yaml", 0, "mismatch.cog_forward_shift_m", "0.4"});
+  test::expectInputError(
+      [&] { validateSimConfig(config, "sim.yaml"); },
+      {"sim.yaml", 0, "mismatch.cog_forward_shift_m", "must be in [-0.39, 0.39], not 0.5"});
 }
 
 TEST(SimConfig, RejectsRatesThatDoNotDivideThePhysicsRate) {
@@ -68,12 +69,13 @@ TEST(SimConfig, RejectsRatesThatDoNotDivideThePhysicsRate) {
 TEST(SimConfig, RejectsImpossibleValuesByName) {
   SimConfig config;
   config.suspension.stiffness_rear_n_per_m = -1.0;
-  test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
-                         {"sim.yaml", 0, "suspension.stiffness_rear_n_per_m", "positive"});
+  test::expectInputError(
+      [&] { validateSimConfig(config, "sim.yaml"); },
+      {"sim.yaml", 0, "suspension.stiffness_rear_n_per_m", "must be in (0, 10000000], not -1"});
   config = SimConfig{};
   config.tyre.relaxation_lateral_m = 0.0;
   test::expectInputError([&] { validateSimConfig(config, "sim.yaml"); },
-                         {"sim.yaml", 0, "tyre.relaxation_lateral_m", "positive"});
+                         {"sim.yaml", 0, "tyre.relaxation_lateral_m", "must be in (0, 10], not 0"});
 }
 
 TEST(SimConfig, UnknownKeysAreRefusedWithTheirLine) {

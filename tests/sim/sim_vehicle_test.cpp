@@ -175,11 +175,12 @@ TEST(SimVehicle, LeavingTheTrackEndsTheRunWithAStatus) {
 
 TEST(SimVehicle, PhysicsBlowUpEndsTheRunWithAStatusInsteadOfACrash) {
   SimConfig config;
-  config.physics_rate_hz = 20.0;  // far too coarse for the stiff suspension
-  config.log_rate_hz = 20.0;
-  config.sensors.pose.rate_hz = config.sensors.velocity.rate_hz = config.sensors.imu.rate_hz = 20.0;
+  config.physics_rate_hz = 100.0;  // the lowest rate allowed: too coarse for the stiffest springs
+  config.log_rate_hz = 100.0;
+  config.sensors.pose.rate_hz = config.sensors.velocity.rate_hz = config.sensors.imu.rate_hz =
+      100.0;
   config.suspension.stiffness_front_n_per_m = config.suspension.stiffness_rear_n_per_m = 1e7;
-  config.termination.max_tilt_rad = 3.2;  // let it diverge rather than tip over
+  config.termination.max_tilt_rad = 3.15;  // let it diverge rather than tip over
   SimVehicle vehicle(KartParams{}, config, {{0.0, 0.0, 0.0}, 0.0});
   vehicle.waitUntil(1000.0);  // the suspension launches the kart into the air
   EXPECT_EQ(vehicle.status(), SimStatus::kDiverged);
