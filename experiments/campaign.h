@@ -18,9 +18,11 @@
 
 #include "common/range.h"
 
-namespace kart::experiments {
-
+namespace kart {
 class DirectoryLock;
+}  // namespace kart
+
+namespace kart::experiments {
 
 /// One run of a campaign.
 struct CampaignRun {

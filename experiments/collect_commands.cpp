@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "common/config.h"
+#include "common/output_directory.h"
 #include "experiments/collect.h"
 #include "experiments/commands.h"
 
@@ -23,6 +24,7 @@ struct CollectOptions {
 };
 
 void runCollect(const CollectOptions& options) {
+  OutputDirectory out(options.out);
   const Track track = loadTrack(options.track);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   experiments::CollectConfig config;
@@ -30,9 +32,9 @@ void runCollect(const CollectOptions& options) {
   if (!options.mismatch.empty()) loadConfigFile(options.mismatch, config.race.sim.mismatch);
   experiments::validateCollectConfig(config,
                                      options.config.empty() ? "collect options" : options.config);
-  std::filesystem::create_directories(options.out);
   const experiments::CollectOutcome outcome =
-      experiments::collectData(track, params, config, options.laps, options.seed, options.out);
+      experiments::collectData(track, params, config, options.laps, options.seed, out.path());
+  out.commit();
   std::cout << std::setprecision(3) << "collect: " << track.name() << ", " << outcome.laps_completed
             << "/" << options.laps << " laps"
             << (outcome.restarts > 0 ? " (" + std::to_string(outcome.restarts) + " restarts)" : "")

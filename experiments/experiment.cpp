@@ -10,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/learn.h"
 
 namespace kart::experiments {
@@ -73,11 +74,14 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
 
 void runExperiment(const ExperimentConfig& given, const std::string& source,
                    const std::string& out_dir) {
+  checkOutputDirectoryPath(out_dir, "--out");
   validateExperimentConfig(given, source);
   const auto begin = std::chrono::steady_clock::now();
   const ExperimentConfig config = withPlant(given);
   const fs::path out(out_dir);
   fs::create_directories(out);
+  // Until it is written again, the directory does not look done.
+  fs::remove(out / "result.json");
   std::cout << std::fixed << std::setprecision(2);
 
   if (config.collect_laps > 0) {

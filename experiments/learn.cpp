@@ -12,6 +12,7 @@
 #include "common/config.h"
 #include "common/input_error.h"
 #include "common/json_file.h"
+#include "common/output_directory.h"
 #include "experiments/compare.h"
 
 namespace kart::experiments {
@@ -201,9 +202,7 @@ LearningOutcome runLearning(const ExperimentConfig& given, const std::string& so
   const Track track = loadTrack(config.track, load_options);
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
   const fs::path out(out_dir);
-  if (fs::exists(out) && !fs::is_directory(out)) {
-    throw InputError(out_dir, 0, "", "is a file, not a directory");
-  }
+  checkOutputDirectoryPath(out, "--out");
   fs::create_directories(out);
 
   // The directory's settings: a run into it must have the same (but for the round count).

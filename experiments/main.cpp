@@ -7,6 +7,7 @@
 
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "experiments/commands.h"
 
 int main(int argc, char** argv) {
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
 #ifdef KART_HAVE_RENDER
   kart::cli::registerRenderCommands(app);
 #endif
+  kart::installInterruptHandlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -41,6 +43,10 @@ int main(int argc, char** argv) {
   } catch (const kart::InputError& e) {
     std::cerr << "kart: error: " << kart::cli::printable(kart::withYamlLine(e).what()) << "\n";
     return 2;
+  } catch (const kart::Interrupted& e) {
+    // Unwound: temporary outputs are gone, earlier results untouched.
+    std::cerr << "kart: " << e.what() << "; nothing of this run was kept\n";
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     std::cerr << "kart: failed: " << kart::cli::printable(e.what()) << "\n";
     return 1;

@@ -11,6 +11,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "controller/controller_stack.h"
 #include "models/gp_model_file.h"
 #include "models/nominal_model.h"
@@ -270,6 +271,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
   std::vector<LapSums> lap_sums(1);
   // The tick's index: one period apart, more when a late command passed some.
   for (long k = 0; vehicle.status() == sim::SimStatus::kRunning; ++k) {
+    throwIfInterrupted();
     const double now = static_cast<double>(k) * period;
     if (now > max_time || static_cast<int>(outcome.lap_times_s.size()) >= laps) break;
     // A latched safe stop ends the race once the kart stands still.

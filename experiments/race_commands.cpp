@@ -9,6 +9,7 @@
 
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 #include "experiments/race.h"
 
@@ -49,6 +50,7 @@ double latencySeconds(const std::string& word) {
 }
 
 void runRaceCommand(const RaceOptions& options) {
+  OutputDirectory out(options.out);
   TrackLoadOptions load_options;
   load_options.allow_self_crossing = options.allow_self_crossing;
   const Track track = loadTrack(options.track, load_options);
@@ -77,7 +79,8 @@ void runRaceCommand(const RaceOptions& options) {
   const std::string source = options.config.empty() ? "race options" : options.config;
   experiments::validateRaceConfig(config, source);
   const experiments::RaceOutcome outcome =
-      experiments::runRace(track, params, config, options.laps, options.out, {}, source);
+      experiments::runRace(track, params, config, options.laps, out.path(), {}, source);
+  out.commit();
   std::cout << std::fixed << std::setprecision(2) << "race: " << track.name() << ", "
             << enumName(config.controller) << ", " << enumName(config.solver) << ", "
             << outcome.lap_times_s.size() << "/" << options.laps << " laps";

@@ -10,6 +10,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 #include "models/kart_params.h"
 #include "sim/open_loop.h"
@@ -62,6 +63,7 @@ nlohmann::json summaryOf(const sim::SimVehicle& vehicle, const SimOptions& optio
 }
 
 void runSim(const SimOptions& options) {
+  OutputDirectory out_dir(options.out);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   sim::SimConfig config;
   if (!options.config.empty()) config = sim::loadSimConfig(options.config);
@@ -81,14 +83,13 @@ void runSim(const SimOptions& options) {
     start.pose = {origin.x, origin.y, origin.heading};
   }
 
-  std::filesystem::create_directories(options.out);
   const auto begin = std::chrono::steady_clock::now();
   sim::SimVehicle vehicle(params, config, start, track ? &*track : nullptr);
   sim::playSchedule(vehicle, schedule);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
 
-  const std::filesystem::path out(options.out);
+  const std::filesystem::path out(out_dir.path());
   sim::writeSimLog((out / "log.csv").string(), vehicle.log());
   writeFileAtomically((out / "sim_config.yaml").string(),
                       [&](std::ostream& file) { file << configToYaml(config); });
@@ -96,6 +97,7 @@ void runSim(const SimOptions& options) {
       summaryOf(vehicle, options, track ? track->name() : "", schedule.duration(), wall);
   writeFileAtomically((out / "summary.json").string(),
                       [&](std::ostream& file) { file << summary.dump(2) << "\n"; });
+  out_dir.commit();
   std::cout << "sim: " << summary["status"].get<std::string>() << " after " << vehicle.time()
             << " s (" << vehicle.log().size() << " log rows, "
             << summary["real_time_factor"].get<double>() << "x real time); commands clamped "

@@ -12,11 +12,11 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "common/directory_lock.h"
 #include "common/input_error.h"
 #include "common/json_file.h"
 #include "experiments/campaign.h"
 #include "experiments/child_process.h"
-#include "experiments/directory_lock.h"
 
 namespace kart::experiments {
 namespace {

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/interrupt.h"
+
 namespace kart {
 namespace {
 
@@ -269,6 +271,7 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
           xb.row(r) = all.row(rows[begin_row + static_cast<std::size_t>(r)]);
           yb(r) = all_targets(rows[begin_row + static_cast<std::size_t>(r)]);
         }
+        throwIfInterrupted();
         if (!std::isfinite(logMarginalLikelihood(xb, yb, theta, &gradient))) continue;
         gradient /= static_cast<double>(size);  // ascend the mean log likelihood
         ++step;
@@ -285,6 +288,7 @@ GpTrainingResult trainGaussianProcess(const Eigen::MatrixXd& inputs, const Eigen
     result.iterations = static_cast<int>(step);
   } else {
     auto objective = [&](const Eigen::VectorXd& t, Eigen::VectorXd& gradient) {
+      throwIfInterrupted();
       const double value = logMarginalLikelihood(x, y, t, &gradient);
       if (!std::isfinite(value)) {
         gradient.setZero(t.size());

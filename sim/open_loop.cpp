@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/input_error.h"
+#include "common/interrupt.h"
 
 namespace kart::sim {
 
@@ -32,6 +33,7 @@ CommandSchedule loadSchedule(const std::string& path) { return scheduleFromCsv(r
 
 void playSchedule(VehicleInterface& vehicle, const CommandSchedule& schedule) {
   for (std::size_t i = 0; i < schedule.rows.size(); ++i) {
+    throwIfInterrupted();
     vehicle.waitUntil(schedule.rows[i].time);
     vehicle.send(schedule.rows[i].command);
   }

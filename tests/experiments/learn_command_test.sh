@@ -97,6 +97,6 @@ expect 2 "L/learn.yaml: the directory holds a learning run of other settings" --
 rm "$work/L/round_1/data/dataset.csv"
 expect 2 "round_1/data/dataset.csv: cannot open" -- learn --rounds 2
 touch "$work/file"
-expect 2 "file: is a file, not a directory" -- "$kart" learn --track "$track" --out "$work/file" --config "$work/learn.yaml"
+expect 2 "^kart: error: --out: .*/file is a file, not a directory$" -- "$kart" learn --track "$track" --out "$work/file" --config "$work/learn.yaml"
 
 finish "kart learn"
