@@ -321,12 +321,15 @@ void KartPlant::Impl::applyWheel(int i, const btTransform& pose, const btVector3
     out.slip_angle_rad = slipAngle(w.deflection, relaxation);
     out.slip_ratio = slipRatio(w.deflection, relaxation);
     TyreForce force = tyreForce(g.tyre, out.slip_angle_rad, out.slip_ratio, load);
-    // Near standstill the relaxed tyre is an undamped spring: damp the patch there.
-    const double fade =
-        std::max(0.0, 1.0 - std::abs(forward_speed) / config.tyre.low_speed_m_per_s);
+    // Near standstill the relaxed tyre is an undamped spring: damp the patch there. The
+    // patch's whole speed decides (a wheel sliding sideways is not standing still), and no
+    // damping takes the force past what the tyre can transmit.
+    const double patch_speed = std::hypot(forward_speed, lateral_speed);
+    const double fade = std::max(0.0, 1.0 - patch_speed / config.tyre.low_speed_m_per_s);
     const double patch_damping = config.tyre.low_speed_damping_ns_per_m * fade;
     force.lateral -= patch_damping * lateral_speed;
     force.longitudinal += patch_damping * slip_forward;
+    force = limitToFrictionEllipse(g.tyre, force, load);
 
     chassis->applyForce(forward * force.longitudinal + left * force.lateral + normal * load,
                         contact - centre);
@@ -428,6 +431,56 @@ const PlantState& KartPlant::state() const { return impl_->state; }
 double KartPlant::stepSeconds() const { return impl_->dt; }
 
 const KartParams& KartPlant::params() const { return impl_->params; }
+
+const TyreModel& KartPlant::tyre(int wheel) const {
+  return impl_->geometry.at(static_cast<std::size_t>(wheel)).tyre;
+}
+
+double KartPlant::mechanicalEnergy() const {
+  const Impl& p = *impl_;
+  const btVector3 velocity = p.chassis->getLinearVelocity();
+  const btVector3 spin = p.chassis->getCenterOfMassTransform().getBasis().transpose() *
+                         p.chassis->getAngularVelocity();
+  const btVector3 inertia = p.chassis->getLocalInertia();
+  double energy = 0.5 * p.mass * velocity.length2() +
+                  0.5 * (inertia.x() * spin.x() * spin.x() + inertia.y() * spin.y() * spin.y() +
+                         inertia.z() * spin.z() * spin.z()) +
+                  p.mass * kGravity * p.chassis->getCenterOfMassPosition().z();
+  for (int i = 0; i < kWheelCount; ++i) {
+    const WheelGeometry& g = p.geometry[static_cast<std::size_t>(i)];
+    const WheelState& w = p.state.wheels[static_cast<std::size_t>(i)];
+    energy += 0.5 * g.inertia * w.spin_rad_per_s * w.spin_rad_per_s;
+    if (!w.in_contact) continue;
+    // The contact patch is a spring too: the work its pure-slip force does over the
+    // deflection (Simpson's rule; the relaxation model stores it, decay returns none).
+    const TyreDeflection& q = p.wheels[static_cast<std::size_t>(i)].deflection;
+    const auto patch = [&](double deflection, auto&& force) {
+      constexpr int kIntervals = 32;
+      double sum = 0.0;
+      for (int k = 0; k <= kIntervals; ++k) {
+        const double weight = (k == 0 || k == kIntervals) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+        sum += weight * force(deflection * k / kIntervals);
+      }
+      return w.normal_load_n * sum * deflection / (3.0 * kIntervals);
+    };
+    energy += patch(
+        q.lateral, [&](double d) { return g.tyre.lateral(std::atan(d / p.relaxation.lateral_m)); });
+    energy += patch(q.longitudinal,
+                    [&](double d) { return g.tyre.longitudinal(d / p.relaxation.longitudinal_m); });
+    const double compression = std::max(0.0, w.compression_m);
+    energy += 0.5 * g.stiffness * compression * compression;
+    const double bump = compression - (g.rest_length - g.bump_length);
+    if (bump > 0.0)
+      energy += 0.5 * p.config.suspension.bump_stop_factor * g.stiffness * bump * bump;
+  }
+  return energy;
+}
+
+double KartPlant::drivePower() const {
+  const Impl& p = *impl_;
+  return p.motor_torque[0] * p.state.wheels[kRearLeft].spin_rad_per_s +
+         p.motor_torque[1] * p.state.wheels[kRearRight].spin_rad_per_s;
+}
 
 void KartPlant::setMismatch(const MismatchConfig& mismatch) {
   Impl& p = *impl_;

@@ -14,6 +14,7 @@
 #include "controller/vehicle_interface.h"
 #include "models/kart_params.h"
 #include "sim/sim_config.h"
+#include "sim/tyre.h"
 #include "tracks/track.h"
 
 namespace kart::sim {
@@ -81,6 +82,16 @@ class KartPlant {
   double stepSeconds() const;
   /// The plant's own parameters (nominal with the mismatch applied).
   const KartParams& params() const;
+  /// The tyre of `wheel` (kFront, kRearLeft, kRearRight) as simulated now: its friction
+  /// ellipse bounds the wheel's force (PlantState::wheels) at its load.
+  const TyreModel& tyre(int wheel) const;
+  /// The kart's mechanical energy now [J]: the chassis's translational and rotational
+  /// kinetic energy, the wheels' spin energy, gravity's potential (CoG height above the
+  /// ground) and the energy in the suspension springs and bump stops (at the compressions of
+  /// the last step). Without drive it never grows: tyres, dampers, brakes and drag take it.
+  double mechanicalEnergy() const;
+  /// The power the motors put into the rear wheels in the last step [W]: torque times spin.
+  double drivePower() const;
   /// Makes the plant the nominal kart with `mismatch` from now on (a plant that changes
   /// during a run): masses, inertia, tyres and the CoG's place in the body. The motion
   /// carries over; a CoG shift moves the CoG, not the body. Throws InputError for a

@@ -18,8 +18,8 @@ CommandSchedule scheduleFromCsv(const CsvTable& table) {
     const auto& row = table.rows[i];
     const int line = table.lines[i];
     TimedCommand timed{row[t], {row[acc], row[beta], row[tv]}};
-    if (!std::isfinite(timed.time) || timed.time < 0.0) {
-      throw InputError(table.source, line, "t", "must be a finite time >= 0");
+    if (!kScheduleTimeRange.contains(timed.time)) {
+      throw InputError(table.source, line, "t", kScheduleTimeRange.refusal(timed.time));
     }
     if (!schedule.rows.empty() && !(timed.time > schedule.rows.back().time)) {
       throw InputError(table.source, line, "t", "times must increase row by row");

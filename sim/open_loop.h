@@ -8,9 +8,14 @@
 #include <vector>
 
 #include "common/csv.h"
+#include "common/range.h"
 #include "controller/vehicle_interface.h"
 
 namespace kart::sim {
+
+/// The times a schedule may hold [s]: up to an hour of simulated driving (about 10 s of wall
+/// time and 280 MB of 100 Hz log).
+inline constexpr Range kScheduleTimeRange{0, 3600};
 
 /// One command and the time it starts to hold.
 struct TimedCommand {

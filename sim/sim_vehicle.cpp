@@ -158,6 +158,12 @@ const std::vector<std::string>& simLogColumns() {
                                                    "kappa_front",
                                                    "kappa_rear_left",
                                                    "kappa_rear_right",
+                                                   "fx_front",
+                                                   "fx_rear_left",
+                                                   "fx_rear_right",
+                                                   "fy_front",
+                                                   "fy_rear_left",
+                                                   "fy_rear_right",
                                                    "plant_phase"};
   return columns;
 }
@@ -220,8 +226,14 @@ void writeSimLog(const std::string& path, const std::vector<SimLogRow>& rows) {
                                s.wheels[kRearRight].slip_angle_rad,
                                s.wheels[kFront].slip_ratio,
                                s.wheels[kRearLeft].slip_ratio,
-                               s.wheels[kRearRight].slip_ratio};
-      static_assert(sizeof(values) / sizeof(double) == 40);
+                               s.wheels[kRearRight].slip_ratio,
+                               s.wheels[kFront].force_longitudinal_n,
+                               s.wheels[kRearLeft].force_longitudinal_n,
+                               s.wheels[kRearRight].force_longitudinal_n,
+                               s.wheels[kFront].force_lateral_n,
+                               s.wheels[kRearLeft].force_lateral_n,
+                               s.wheels[kRearRight].force_lateral_n};
+      static_assert(sizeof(values) / sizeof(double) == 46);
       for (std::size_t i = 0; i < std::size(values); ++i) {
         if (i) out << ',';
         writeNumber(out, values[i]);

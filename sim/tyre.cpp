@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace kart::sim {
 
@@ -25,6 +26,23 @@ TyreForce tyreForce(const TyreModel& tyre, double alpha, double kappa, double no
   const double g_xa = cosOfAtan(b_xa * alpha);
   const double g_yk = cosOfAtan(b_yk * kappa);
   return {normal_load * g_xa * tyre.longitudinal(kappa), normal_load * g_yk * tyre.lateral(alpha)};
+}
+
+double frictionEllipseUse(const TyreModel& tyre, const TyreForce& force, double normal_load) {
+  if (force.longitudinal == 0.0 && force.lateral == 0.0) return 0.0;
+  if (!(normal_load > 0.0)) return std::numeric_limits<double>::infinity();
+  const double x = force.longitudinal / (tyre.longitudinal.d * normal_load);
+  const double y = force.lateral / (tyre.lateral.d * normal_load);
+  return x * x + y * y;
+}
+
+TyreForce limitToFrictionEllipse(const TyreModel& tyre, const TyreForce& force,
+                                 double normal_load) {
+  if (!(normal_load > 0.0)) return {};
+  const double use = frictionEllipseUse(tyre, force, normal_load);
+  if (use <= 1.0) return force;
+  const double scale = 1.0 / std::sqrt(use);
+  return {force.longitudinal * scale, force.lateral * scale};
 }
 
 void relaxSlip(TyreDeflection& deflection, const Relaxation& relaxation, double forward_speed,

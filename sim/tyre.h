@@ -44,6 +44,16 @@ struct TyreForce {
 /// `normal_load` [N] (>= 0): the pure-slip forces weighted by G_xa and G_yk.
 TyreForce tyreForce(const TyreModel& tyre, double alpha, double kappa, double normal_load);
 
+/// `force` scaled down, direction kept, onto the friction ellipse of `tyre` at `normal_load`
+/// [N] if it lies outside: (Fx / (Dx Fz))^2 + (Fy / (Dy Fz))^2 <= 1, the most a tyre can
+/// transmit (D the pure-slip peaks). The MF 5.2 weighting alone exceeds it slightly at large
+/// combined slip; the plant's low-speed patch damping added to it, by much more.
+TyreForce limitToFrictionEllipse(const TyreModel& tyre, const TyreForce& force, double normal_load);
+
+/// (Fx / (Dx Fz))^2 + (Fy / (Dy Fz))^2 of `force`: at most 1 on or inside the ellipse
+/// (0 for no load and no force, infinity for a force without load).
+double frictionEllipseUse(const TyreModel& tyre, const TyreForce& force, double normal_load);
+
 /// The contact patch's deflection states: their ratio to the relaxation lengths is the
 /// transient slip (tan alpha = lateral / sigma_y, kappa = longitudinal / sigma_x).
 struct TyreDeflection {

@@ -72,6 +72,7 @@ if(KART_HAVE_BULLET)
   kart_add_test(sim_sim_config_test sim/sim_config_test.cpp DEPS kart_sim)
   kart_add_test(sim_mismatch_schedule_test sim/mismatch_schedule_test.cpp DEPS kart_sim)
   kart_add_test(sim_kart_plant_test sim/kart_plant_test.cpp DEPS kart_sim)
+  kart_add_test(sim_plant_invariants_test sim/plant_invariants_test.cpp DEPS kart_sim)
   kart_add_test(sim_sim_vehicle_test sim/sim_vehicle_test.cpp DEPS kart_sim)
   kart_add_test(controller_hardware_supervised_loop_test
                 controller/hardware/supervised_loop_test.cpp DEPS kart_hardware kart_sim)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "common/config.h"
+#include "common/input_error.h"
 #include "common/ipopt_application.h"
 
 namespace kart {
@@ -166,7 +168,15 @@ OffsetCurvature offsetPathCurvature(const std::vector<Point2>& centre,
 MinCurvatureResult computeMinCurvatureLine(const Track& track,
                                            const MinCurvatureSettings& settings) {
   const auto start = std::chrono::steady_clock::now();
-  const int count = std::max(8, static_cast<int>(std::lround(track.length() / settings.step_m)));
+  checkRanges(settings, "raceline settings");
+  const double points = track.length() / settings.step_m;
+  if (!(points <= kMaxRacelinePoints)) {
+    throw InputError("raceline settings", 0, "step_m",
+                     Range::number(settings.step_m) + " m on a " +
+                         Range::number(std::round(track.length())) + " m track makes more than " +
+                         Range::number(kMaxRacelinePoints) + " points");
+  }
+  const int count = std::max(8, static_cast<int>(std::lround(points)));
   const auto size = static_cast<std::size_t>(count);
   std::vector<double> s(size), lower(size), upper(size);
   std::vector<Point2> centre(size), normals(size);

@@ -32,7 +32,7 @@ struct MinCurvatureSettings {
     v("step_m", step_m, "spacing of the optimised offsets along the centre line [m]",
       Range{0.2, 50});
     v("margin_m", margin_m, "distance kept from either track edge [m]", Range{0, 50});
-    v("max_iterations", max_iterations, "Gauss-Newton iterations at most", Range{1, 1000});
+    v("max_iterations", max_iterations, "Gauss-Newton iterations at most", Range{1, 200});
     v("tolerance_m", tolerance_m, "stop once no offset moves more than this [m]",
       Range::above(0, 1));
   }
@@ -61,8 +61,13 @@ OffsetCurvature offsetPathCurvature(const std::vector<Point2>& centre,
                                     const std::vector<Point2>& normals,
                                     const Eigen::VectorXd& offsets);
 
+/// The most points a minimum-curvature line has (track length over step_m): a 20 km track at
+/// 0.2 m, a QP Ipopt solves in well under a minute and 1 GB.
+inline constexpr double kMaxRacelinePoints = 100000;
+
 /// Computes the minimum-curvature line of `track`. Where the track is narrower than twice
-/// the margin, the offset is pinned to the middle of what is there. Throws
+/// the margin, the offset is pinned to the middle of what is there. Throws InputError for
+/// settings outside their ranges or more than kMaxRacelinePoints points, and
 /// std::runtime_error if Ipopt fails to solve a subproblem.
 MinCurvatureResult computeMinCurvatureLine(const Track& track,
                                            const MinCurvatureSettings& settings = {});

@@ -369,8 +369,9 @@ TEST(GpIntervalModels, RefusesBadSettingsAndShortGuesses) {
   const GpModelFile model = modelTrainedOnNominal(w.nominal, {cold}, 1);
   GpControllerSettings settings;
   settings.t_nn_dyaw_rate = -1;
-  test::expectInputError([&] { GpIntervalModels(model, settings); },
-                         {"GP controller settings", 0, "t_nn_dyaw_rate", "must be in [0, 1000], not -1"});
+  test::expectInputError(
+      [&] { GpIntervalModels(model, settings); },
+      {"GP controller settings", 0, "t_nn_dyaw_rate", "must be in [0, 1000], not -1"});
   const GpIntervalModels models(model, GpControllerSettings{});
   const std::unique_ptr<GpIntervalModelsData> nodes = models.createNodes(33);
   OcpTrajectory short_guess = cold;

@@ -4,7 +4,7 @@
 # by the next run; SIGTERM unwinds (exit 143, nothing left behind); a directory holding
 # something else than a kart run is never replaced; a file in the way of --out is found
 # before any work; nothing but a campaign's own runs writes inside a running campaign's
-# directory.
+# directory; a full disk is an error that leaves nothing behind.
 set -u
 source "$(dirname "$0")/cli_test_lib.sh"
 
@@ -79,5 +79,17 @@ expect_error "--out: camp/x lies in $work/camp, which a running kart campaign ho
   "$kart" race --track "$track" --out camp/x
 kill "$holder"
 wait "$holder" 2>/dev/null
+
+# A full disk (a 300 kB tmpfs, where the machine lets us mount one): exit 2, nothing left.
+full="$work/full"
+mkdir -p "$full"
+if mount -t tmpfs -o size=300k tmpfs "$full" 2>/dev/null; then
+  expect_error "$full/r\.tmp\.[0-9]+/[a-z_]+\.csv: write failed \(disk full\?\)" -- \
+    "$kart" race --track "$track" --laps 1 --out "$full/r"
+  [ -z "$(ls -A "$full")" ] || fail "a full disk left: $(ls -A "$full")"
+  umount "$full"
+else
+  echo "full disk: skipped (no tmpfs can be mounted here)"
+fi
 
 finish outputs

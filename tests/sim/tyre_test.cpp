@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace kart::sim {
@@ -62,6 +63,36 @@ TEST(TyreForce, CombinedSlipStaysInsideTheFrictionCircleAndWeakensBoth) {
   }
   // Driving hard leaves less side force.
   EXPECT_LT(tyreForce(tyre, 0.1, 0.2, load).lateral, 0.8 * tyreForce(tyre, 0.1, 0.0, load).lateral);
+}
+
+TEST(FrictionEllipse, BoundsTheCombinedForceAndKeepsItsDirection) {
+  TyreModel tyre;  // the plant's combined-slip coefficients
+  tyre.lateral = {10.0, 1.3, 0.78, 0.0};
+  tyre.longitudinal = {12.0, 1.65, 0.74, 0.0};
+  const double load = 600.0;
+  double raw_worst = 0.0;
+  for (double alpha = -1.4; alpha <= 1.4; alpha += 0.05) {
+    for (double kappa = -1.0; kappa <= 1.0; kappa += 0.05) {
+      const TyreForce raw = tyreForce(tyre, alpha, kappa, load);
+      raw_worst = std::max(raw_worst, frictionEllipseUse(tyre, raw, load));
+      const TyreForce limited = limitToFrictionEllipse(tyre, raw, load);
+      ASSERT_LE(frictionEllipseUse(tyre, limited, load), 1.0 + 1e-12);
+      EXPECT_NEAR(std::atan2(limited.lateral, limited.longitudinal),
+                  std::atan2(raw.lateral, raw.longitudinal), 1e-12);
+      if (frictionEllipseUse(tyre, raw, load) <= 1.0) {
+        EXPECT_EQ(limited.lateral, raw.lateral);
+        EXPECT_EQ(limited.longitudinal, raw.longitudinal);
+      }
+    }
+  }
+  // MF 5.2's weighting alone leaves the ellipse (by under 1 % here) at large combined slip.
+  EXPECT_GT(raw_worst, 1.0);
+  // On the axes the ellipse is the pure-slip peak; without load no force passes.
+  EXPECT_NEAR(frictionEllipseUse(tyre, {0.0, 0.78 * load}, load), 1.0, 1e-12);
+  EXPECT_NEAR(frictionEllipseUse(tyre, {0.74 * load, 0.0}, load), 1.0, 1e-12);
+  const TyreForce none = limitToFrictionEllipse(tyre, {10.0, 10.0}, 0.0);
+  EXPECT_EQ(none.lateral, 0.0);
+  EXPECT_EQ(none.longitudinal, 0.0);
 }
 
 TEST(RelaxSlip, ReachesTheKinematicSlipInSteadyState) {
