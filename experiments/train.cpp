@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "common/config.h"
 #include "common/csv.h"
 #include "common/input_error.h"
 #include "models/nominal_model.h"
@@ -115,10 +116,7 @@ GpData mirroredGpData(const GpData& data) {
 
 TrainReport trainGpModel(const GpData& given, const GpData& validation, const KartParams& params,
                          const TrainConfig& config, const GpModelFile* hyperparameters) {
-  if (config.t_nn_dvy < 1 || config.t_nn_dyaw_rate < 1) {
-    throw InputError("train config", 0, "t_nn_dvy", "neighbour counts must be at least 1");
-  }
-  requireNonNegative(config.sod_threshold, "train config", "sod_threshold");
+  checkRanges(config, "train config");
   const auto begin = std::chrono::steady_clock::now();
   const GpData train = config.mirror ? mirroredGpData(given) : given;
   const NominalModel nominal(params);

@@ -9,6 +9,8 @@
 #include <limits>
 #include <vector>
 
+#include "common/range.h"
+
 namespace kart {
 
 /// Noise levels of the smoother (standard deviations).
@@ -19,9 +21,10 @@ struct SmootherSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("acceleration_noise", acceleration_noise, "white-noise second derivative [u/s^2/sqrt(Hz)]");
-    v("value_noise", value_noise, "std of the measured values [u]");
-    v("rate_noise", rate_noise, "std of the measured rates [u/s]");
+    v("acceleration_noise", acceleration_noise, "white-noise second derivative [u/s^2/sqrt(Hz)]",
+      Range::above(0, 1e6));
+    v("value_noise", value_noise, "std of the measured values [u]", Range::above(0, 1e3));
+    v("rate_noise", rate_noise, "std of the measured rates [u/s]", Range::above(0, 1e3));
   }
 };
 

@@ -2,21 +2,13 @@
 
 #include <cmath>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
 
 void validateRecorderSettings(const RecorderSettings& settings, const std::string& source) {
-  requirePositive(settings.max_gap_periods, source, "max_gap_periods");
-  requireNonNegative(settings.min_stretch_s, source, "min_stretch_s");
-  requireNonNegative(settings.min_speed_m_per_s, source, "min_speed_m_per_s");
-  const auto smoother = [&](const SmootherSettings& s, const std::string& key) {
-    requirePositive(s.acceleration_noise, source, key + ".acceleration_noise");
-    requirePositive(s.value_noise, source, key + ".value_noise");
-    requirePositive(s.rate_noise, source, key + ".rate_noise");
-  };
-  smoother(settings.targets.vy_smoother, "vy_smoother");
-  smoother(settings.targets.yaw_rate_smoother, "yaw_rate_smoother");
+  checkRanges(settings, source);
 }
 
 DatasetRecorder::DatasetRecorder(const Track& track, double period_s,

@@ -28,9 +28,10 @@ struct RecorderSettings {
   template <class Visitor>
   void visit(Visitor& v) {
     targets.visit(v);  // vy_smoother, yaw_rate_smoother at this level
-    v("max_gap_periods", max_gap_periods, "a longer gap between observations ends a stretch");
-    v("min_stretch_s", min_stretch_s, "shorter stretches are dropped [s]");
-    v("min_speed_m_per_s", min_speed_m_per_s, "slower samples end a stretch [m/s]");
+    v("max_gap_periods", max_gap_periods, "a longer gap between observations ends a stretch",
+      Range::above(0, 1000));
+    v("min_stretch_s", min_stretch_s, "shorter stretches are dropped [s]", Range{0, 3600});
+    v("min_speed_m_per_s", min_speed_m_per_s, "slower samples end a stretch [m/s]", Range{0, 100});
   }
 };
 

@@ -3,24 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/config.h"
 #include "common/input_error.h"
 
 namespace kart {
 
 void validateSupervisorSettings(const SupervisorSettings& s, const std::string& source) {
-  requirePositive(s.observation_timeout_s, source, "observation_timeout_s");
-  if (s.max_solver_failures < 1) {
-    throw InputError(source, 0, "max_solver_failures", "must be at least 1");
-  }
-  requirePositive(s.safe_deceleration_mps2, source, "safe_deceleration_mps2");
-  requirePositive(s.max_speed_m_per_s, source, "max_speed_m_per_s");
-  requirePositive(s.max_lateral_speed_m_per_s, source, "max_lateral_speed_m_per_s");
-  requirePositive(s.max_yaw_rate_rad_per_s, source, "max_yaw_rate_rad_per_s");
-  requirePositive(s.max_acceleration_mps2, source, "max_acceleration_mps2");
-  requirePositive(s.max_position_m, source, "max_position_m");
-  requirePositive(s.acc_rate_max, source, "acc_rate_max");
-  requirePositive(s.steer_rate_max, source, "steer_rate_max");
-  requirePositive(s.tv_rate_max, source, "tv_rate_max");
+  checkRanges(s, source);
 }
 
 std::string toString(SafeReason reason) {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "common/range.h"
 #include "controller/vehicle_interface.h"
 
 namespace kart {
@@ -34,17 +35,25 @@ struct SupervisorSettings {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("observation_timeout_s", observation_timeout_s, "an older observation is stale [s]");
-    v("max_solver_failures", max_solver_failures, "failed solves in a row before the safe command");
-    v("safe_deceleration_mps2", safe_deceleration_mps2, "braking of the safe command [m/s^2]");
-    v("max_speed_m_per_s", max_speed_m_per_s, "|vx| believed at most [m/s]");
-    v("max_lateral_speed_m_per_s", max_lateral_speed_m_per_s, "|vy| believed at most [m/s]");
-    v("max_yaw_rate_rad_per_s", max_yaw_rate_rad_per_s, "|yaw rate| believed at most [rad/s]");
-    v("max_acceleration_mps2", max_acceleration_mps2, "|ax|, |ay| believed at most [m/s^2]");
-    v("max_position_m", max_position_m, "|x|, |y| believed at most [m]");
-    v("acc_rate_max", acc_rate_max, "|d acc/dt| of the commands sent [m/s^3]");
-    v("steer_rate_max", steer_rate_max, "|d steer/dt| of the commands sent [rad/s]");
-    v("tv_rate_max", tv_rate_max, "|d tv/dt| of the commands sent [m/s^3]");
+    v("observation_timeout_s", observation_timeout_s, "an older observation is stale [s]",
+      Range::above(0, 10));
+    v("max_solver_failures", max_solver_failures, "failed solves in a row before the safe command",
+      Range{1, 1000});
+    v("safe_deceleration_mps2", safe_deceleration_mps2, "braking of the safe command [m/s^2]",
+      Range::above(0, 50));
+    v("max_speed_m_per_s", max_speed_m_per_s, "|vx| believed at most [m/s]", Range::above(0, 100));
+    v("max_lateral_speed_m_per_s", max_lateral_speed_m_per_s, "|vy| believed at most [m/s]",
+      Range::above(0, 100));
+    v("max_yaw_rate_rad_per_s", max_yaw_rate_rad_per_s, "|yaw rate| believed at most [rad/s]",
+      Range::above(0, 100));
+    v("max_acceleration_mps2", max_acceleration_mps2, "|ax|, |ay| believed at most [m/s^2]",
+      Range::above(0, 1000));
+    v("max_position_m", max_position_m, "|x|, |y| believed at most [m]", Range::above(0, 1e6));
+    v("acc_rate_max", acc_rate_max, "|d acc/dt| of the commands sent [m/s^3]",
+      Range::above(0, 1e4));
+    v("steer_rate_max", steer_rate_max, "|d steer/dt| of the commands sent [rad/s]",
+      Range::above(0, 1e3));
+    v("tv_rate_max", tv_rate_max, "|d tv/dt| of the commands sent [m/s^3]", Range::above(0, 1e4));
   }
 };
 

@@ -49,7 +49,8 @@ struct SimNodeConfig {
     v("kart", kart, "kart parameter YAML; empty: the built-in parameters");
     v("sim", sim, "");
     v("topics", topics, "");
-    v("publish_rate_hz", publish_rate_hz, "odometry and IMU messages per second");
+    v("publish_rate_hz", publish_rate_hz, "odometry and IMU messages per second",
+      Range::above(0, 1e4));
     v("laps", laps, "stop after this many laps");
     v("max_seconds", max_seconds, "stop after this much sim time [s]");
     v("pause", pause, "a window without odometry");
@@ -61,7 +62,7 @@ struct SimNodeConfig {
 };
 
 int runSimNode(const SimNodeConfig& config, const std::string& source) {
-  requirePositive(config.publish_rate_hz, source, "publish_rate_hz");
+  checkRanges(config, source);
   sim::validateSimConfig(config.sim, source + " (sim)");
   const Track track = loadTrack(config.track);
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);

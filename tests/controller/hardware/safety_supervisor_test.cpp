@@ -178,11 +178,11 @@ TEST(SafetySupervisor, RejectsSettingsThatSuperviseNothing) {
   SupervisorSettings settings;
   settings.observation_timeout_s = 0.0;
   test::expectInputError([&] { validateSupervisorSettings(settings, "node.yaml"); },
-                         {"node.yaml", 0, "observation_timeout_s", "positive"});
+                         {"node.yaml", 0, "observation_timeout_s", "must be in (0, 10], not 0"});
   settings = {};
   settings.max_solver_failures = 0;
   test::expectInputError([&] { validateSupervisorSettings(settings, "node.yaml"); },
-                         {"node.yaml", 0, "max_solver_failures", "at least 1"});
+                         {"node.yaml", 0, "max_solver_failures", "must be in [1, 1000], not 0"});
 }
 
 }  // namespace
