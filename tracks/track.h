@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/range.h"
 #include "tracks/closed_curve.h"
 
 namespace kart {
@@ -93,19 +94,33 @@ class Track {
 /// track file may have.
 inline constexpr double kMaxTrackCoordinate = 1e6;
 inline constexpr double kMaxTrackWidth = 1e3;
+/// A track's width on either side [m]: from a hand's breadth (no kart fits a track narrower
+/// than twice this) to kMaxTrackWidth.
+inline constexpr Range kTrackWidthRange{0.1, kMaxTrackWidth};
+/// The shortest centre line [m], and the least it must span across its principal axis [m]
+/// (points on one line enclose nothing).
+inline constexpr double kMinTrackLength = 10.0;
+inline constexpr double kMinTrackExtent = 1.0;
 
 /// Reads a track in the racetrack-database CSV format `# x_m,y_m,w_tr_right_m,w_tr_left_m`
 /// (closed loop implied). Throws InputError naming `source`, the line and the field for:
 /// a wrong header or column count, non-numeric or non-finite values, coordinates beyond
-/// kMaxTrackCoordinate, widths not in (0, kMaxTrackWidth], fewer than 4 points, a point
-/// repeating the one before (or the last repeating the first), and a self-crossing centre
-/// line (unless allowed).
+/// kMaxTrackCoordinate, widths outside kTrackWidthRange, fewer than 4 points, a point
+/// repeating the one before (or the last repeating the first), a line that turns back on
+/// itself, shorter than kMinTrackLength or straight (narrower than kMinTrackExtent across),
+/// and a centre line whose edges cross, touch or overlap (unless allowed).
 std::vector<TrackPoint> parseTrackPoints(std::istream& in, const std::string& source,
                                          const TrackLoadOptions& options = {});
 
 /// Loads a track file; the track is named after the file's stem. Throws InputError for what
-/// parseTrackPoints() refuses and for a centre line whose curve cannot be built.
+/// parseTrackPoints() refuses, for a centre line whose curve cannot be built, and (unless
+/// self-crossing is allowed) for a track that lies over itself (checkEdgesApart).
 Track loadTrack(const std::string& path, const TrackLoadOptions& options = {});
+
+/// Throws InputError naming `source` if two parts of `track` more than two widths apart
+/// along it lie over each other: knots closer than the widths they turn towards each other
+/// (their edges touch or overlap).
+void checkEdgesApart(const Track& track, const std::string& source);
 
 /// Writes `track` in the format parseTrackPoints reads: its knot points (uniform arc
 /// length) with their widths.

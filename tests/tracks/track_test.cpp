@@ -55,9 +55,12 @@ TEST(TrackFile, RefusesNonFiniteValue) {
 
 TEST(TrackFile, RefusesNegativeWidth) {
   expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,-0.5\n10,10,1,1\n0,10,1,1\n", 3,
-                "width must be in (0, 1000] m", "w_tr_left_m");
+                "must be in [0.1, 1000], not -0.5", "w_tr_left_m");
   expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,1e4\n10,10,1,1\n0,10,1,1\n", 3,
-                "width must be in (0, 1000] m", "w_tr_left_m");
+                "must be in [0.1, 1000], not 10000", "w_tr_left_m");
+  // A track 10 um across.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,5e-6,5e-6\n10,10,1,1\n0,10,1,1\n", 3,
+                "must be in [0.1, 1000], not 5e-06", "w_tr_right_m");
 }
 
 TEST(TrackFile, RefusesCoordinatesBeyondAMillionMetres) {
@@ -87,6 +90,56 @@ TEST(TrackFile, RefusesSelfCrossingCentreLine) {
   TrackLoadOptions allow;
   allow.allow_self_crossing = true;
   EXPECT_EQ(parse(bow_tie, allow).size(), 4u);
+}
+
+TEST(TrackFile, RefusesDegenerateCentreLines) {
+  // Points on one line: the closing edge runs back over the others.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,1\n20,0,1,1\n30,0,1,1\n", 2,
+                "turns back on itself");
+  // Nearly on one line (a millimetre across): it encloses nothing.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n10,0,1,1\n20,0,1,1\n10,0.001,1,1\n", 0,
+                "the line is straight: its points span 0.001 m across it");
+  // A square 2 m around.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n0.5,0,1,1\n0.5,0.5,1,1\n0,0.5,1,1\n", 0,
+                "the line is 2 m long; a track needs at least 10 m");
+}
+
+TEST(TrackFile, RefusesEdgesThatTouchOrOverlapCollinearCasesIncluded) {
+  // A corner of the line touching another edge (a T), exactly.
+  expectRefused(std::string(kHeader) + "0,0,1,1\n20,0,1,1\n20,10,1,1\n10,0,1,1\n0,10,1,1\n", 2,
+                "crosses itself");
+  // Two edges along one line, overlapping over 5 m.
+  expectRefused(std::string(kHeader) +
+                    "0,0,1,1\n20,0,1,1\n20,10,1,1\n15,10,1,1\n15,0,1,1\n5,0,1,1\n5,-10,1,1\n"
+                    "0,-10,1,1\n",
+                2, "crosses itself");
+}
+
+TEST(TrackFile, RefusesATrackLyingOverItself) {
+  // A long thin loop: straights 3 m apart, each 2 m wide to either side.
+  std::string text(kHeader);
+  const auto add = [&text](double x, double y, double width) {
+    text += std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(width) + "," +
+            std::to_string(width) + "\n";
+  };
+  const auto loop = [&](double width) {
+    text = kHeader;
+    for (int i = 0; i < 26; ++i) add(2.0 * i, 0.0, width);
+    for (int i = 1; i < 10; ++i) {
+      const double a = -std::numbers::pi / 2 + std::numbers::pi * i / 10;
+      add(50.0 + 1.5 * std::cos(a), 1.5 + 1.5 * std::sin(a), width);
+    }
+    for (int i = 0; i < 26; ++i) add(50.0 - 2.0 * i, 3.0, width);
+    for (int i = 1; i < 10; ++i) {
+      const double a = std::numbers::pi / 2 + std::numbers::pi * i / 10;
+      add(1.5 * std::cos(a), 1.5 + 1.5 * std::sin(a), width);
+    }
+    std::istringstream in(text);
+    return Track("loop", parseTrackPoints(in, "loop.csv"));
+  };
+  EXPECT_NO_THROW(checkEdgesApart(loop(0.5), "loop.csv"));  // 1 m of track, 3 m apart
+  test::expectInputError([&] { checkEdgesApart(loop(2.0), "loop.csv"); },
+                         {"loop.csv", 0, "", "the track overlaps itself"});
 }
 
 TEST(TrackFile, MissingFileIsAnInputError) {
