@@ -13,8 +13,8 @@
 
 namespace kart::sim {
 
-/// The times a schedule may hold [s]: up to an hour of simulated driving (about 10 s of wall
-/// time and 280 MB of 100 Hz log).
+/// The times a schedule may hold [s]: up to an hour of simulated driving (its cost is in
+/// docs/reliability.md).
 inline constexpr Range kScheduleTimeRange{0, 3600};
 
 /// One command and the time it starts to hold.

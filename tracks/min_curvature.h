@@ -62,7 +62,7 @@ OffsetCurvature offsetPathCurvature(const std::vector<Point2>& centre,
                                     const Eigen::VectorXd& offsets);
 
 /// The most points a minimum-curvature line has (track length over step_m): a 20 km track at
-/// 0.2 m, a QP Ipopt solves in well under a minute and 1 GB.
+/// 0.2 m. What it costs is measured in docs/reliability.md.
 inline constexpr double kMaxRacelinePoints = 100000;
 
 /// Computes the minimum-curvature line of `track`. Where the track is narrower than twice
