@@ -129,8 +129,9 @@ void OutputDirectory::commit() {
   const bool had_previous = fs::exists(target_, error);
   if (had_previous) {
     fs::rename(target_, aside, error);
-    if (error)
+    if (error) {
       throw InputError(target_, 0, "", "cannot move the previous run aside: " + error.message());
+    }
   }
   fs::rename(path_, target_, error);
   if (error) {

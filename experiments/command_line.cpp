@@ -20,7 +20,7 @@ bool endsWith(const std::string& text, const std::string& suffix) {
 }  // namespace
 
 std::string commandLineErrorLine(const CLI::ParseError& error) {
-  const std::string what = error.what();
+  std::string what = error.what();  // not const: returned by move
   // "--track is required", "A subcommand is required"
   if (const std::string tail = " is required"; endsWith(what, tail)) {
     const std::string name = what.substr(0, what.size() - tail.size());

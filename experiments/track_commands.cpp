@@ -124,7 +124,15 @@ void registerTrackCommands(CLI::App& app) {
     if (raceline->count("--step") > 0) settings.step_m = options->flags.step_m;
     checkRanges(settings, options->config.empty() ? "raceline options" : options->config);
     const Track track = load(options->track);
-    const MinCurvatureResult result = computeMinCurvatureLine(track, settings);
+    const MinCurvatureResult result = [&] {
+      try {
+        return computeMinCurvatureLine(track, settings);
+      } catch (const InputError& e) {
+        // A step too fine for this track: name the option that set it.
+        if (e.field() != "step_m" || raceline->count("--step") == 0) throw;
+        throw InputError("--step", 0, "", e.reason());
+      }
+    }();
     writeFileAtomically(options->out, [&](std::ostream& out) {
       out << "# x_m,y_m\n" << std::setprecision(10);
       for (const Point2& p : result.line.path()) out << p.x << "," << p.y << "\n";

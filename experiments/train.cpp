@@ -59,14 +59,25 @@ nlohmann::json trainingJson(const GpTrainingResult& t) {
 
 GpData loadGpData(const std::string& path) {
   const CsvTable table = readCsvFile(path);
+  // Column `name` of the table, each value within `range` (else an input error at its line).
+  const auto bounded = [&table](const std::string& name, const Range& range) {
+    const Eigen::VectorXd values = columnOf(table, name);
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+      if (!range.contains(values(i))) {
+        throw InputError(table.source, table.lines[static_cast<std::size_t>(i)], name,
+                         range.refusal(values(i)));
+      }
+    }
+    return values;
+  };
   GpData data;
   data.inputs.resize(static_cast<Eigen::Index>(table.rows.size()), 6);
-  for (int i = 0; i < 6; ++i) data.inputs.col(i) = columnOf(table, kGpInputNames[i]);
-  data.dvy = columnOf(table, "dvy");
-  data.dyaw_rate = columnOf(table, "dyaw_rate");
+  for (int i = 0; i < 6; ++i) data.inputs.col(i) = bounded(kGpInputNames[i], kGpInputRanges[i]);
+  data.dvy = bounded("dvy", kGpTargetRange);
+  data.dyaw_rate = bounded("dyaw_rate", kGpTargetRange);
   if (hasColumn(table, "true_dvy") && hasColumn(table, "true_dyaw_rate")) {
-    data.true_dvy = columnOf(table, "true_dvy");
-    data.true_dyaw_rate = columnOf(table, "true_dyaw_rate");
+    data.true_dvy = bounded("true_dvy", kGpTargetRange);
+    data.true_dyaw_rate = bounded("true_dyaw_rate", kGpTargetRange);
   }
   if (data.inputs.rows() < 2) throw InputError(path, 0, "", "needs at least two samples");
   return data;

@@ -47,7 +47,8 @@ struct GpData {
   Eigen::VectorXd true_dvy, true_dyaw_rate;  ///< empty when the file has no truth columns
 };
 
-/// Reads a data set (as written by `kart collect`). Throws InputError for missing columns.
+/// Reads a data set (as written by `kart collect`). Throws InputError, with the line, for a
+/// missing column or a value outside kGpInputRanges / kGpTargetRange.
 GpData loadGpData(const std::string& path);
 
 /// The data sets one after another (the truth kept only if every set has it).

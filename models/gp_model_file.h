@@ -17,6 +17,7 @@
 #include <string>
 
 #include "common/enum_names.h"
+#include "common/range.h"
 #include "models/acceleration_model.h"
 #include "models/gaussian_process.h"
 #include "models/local_gp.h"
@@ -67,6 +68,17 @@ struct GpModelFile {
 
 /// The input names, in the order of AccelerationInput.
 inline const char* const kGpInputNames[6] = {"vx", "vy", "yaw_rate", "acc_cmd", "steer", "tv"};
+
+/// The physically possible values of each input, in the order of kGpInputNames [m/s, m/s,
+/// rad/s, m/s^2, rad, m/s^2]: a kart neither drives at 50 m/s (180 km/h) nor turns at 20 rad/s,
+/// and a steering angle is within half a turn. A data set outside them is refused as an input
+/// error, not trained on.
+inline constexpr Range kGpInputRanges[6] = {{-50, 50}, {-50, 50}, {-20, 20},
+                                            {-50, 50}, {-3.2, 3.2}, {-50, 50}};
+
+/// The physically possible values of the targets dvy/dt [m/s^2] and d yaw_rate/dt [rad/s^2]
+/// (100 g of lateral acceleration is far beyond any tyre).
+inline constexpr Range kGpTargetRange{-1000, 1000};
 
 /// The two outputs' means as an AccelerationOutput, and with `jacobian` non-null their
 /// gradients as its rows.

@@ -25,6 +25,12 @@ expect_error '--duration: must be in \[0, 1000000\], not -1' -- \
 expect_error '--timeout: must be in \(0, 604800\], not nan' -- \
   "$kart" campaign --config c.yaml --out c --timeout nan
 expect_error '--bogus: unexpected \(see --help\)' -- "$kart" race --track "$track" --out r --bogus
+# A step the range allows, too fine for a 20 km track, is refused at the option.
+awk 'BEGIN { print "x_m,y_m,w_tr_right_m,w_tr_left_m";
+  for (i = 0; i < 2000; i++) printf "%.3f,%.3f,4,4\n", 3300 * cos(i * 3.14159265 / 1000),
+    3300 * sin(i * 3.14159265 / 1000) }' >long.csv
+expect_error '--step: 0\.2 m on a 20[0-9]{3} m track makes more than 100000 points' -- \
+  "$kart" track raceline --track long.csv --step 0.2 --out r.csv
 [ ! -e r ] && [ ! -e r.csv ] || fail "a refused command wrote its output"
 
 # YAML: the line of the key at fault, nested keys dotted.
@@ -67,6 +73,16 @@ expect_error "duplicate.csv:1: x_m: column given twice in the header" -- \
 printf 'x_m,y_m,w_tr_left_m,w_tr_right_m\n0,0,2,2\n' >swapped.csv
 expect_error "swapped.csv:1: w_tr_left_m: expected column 'w_tr_right_m' here" -- \
   "$kart" track info --track swapped.csv
+# A data set is checked against physical bounds, not only for finite numbers: a target of
+# 1e200 used to reach the optimiser and fail there.
+data_header='vx,vy,yaw_rate,acc_cmd,steer,tv,dvy,dyaw_rate'
+printf '%s\n5,0,0,0,0,0,1,0\n6,0,0,0,0,0,1e200,0\n' "$data_header" >huge_target.csv
+expect_error 'huge_target.csv:3: dvy: must be in \[-1000, 1000\], not 1e\+200' -- \
+  "$kart" train --data huge_target.csv --out m.json
+printf '%s\n5,0,0,0,0,0,1,0\n6,0,0,0,9,0,1,0\n' "$data_header" >turned.csv
+expect_error 'turned.csv:3: steer: must be in \[-3\.2, 3\.2\], not 9' -- \
+  "$kart" train --data turned.csv --out m.json
+[ ! -e m.json ] || fail "a refused data set was trained on"
 printf 'vx,vy,yaw_rate,acc_cmd,steer,vx,tv\n5,0,0,0,0,6,0\n' >twice.csv
 expect_error 'twice.csv:1: vx: column given twice in the header' -- \
   "$kart" gp predict --model "$gp" --inputs twice.csv --out p.csv
