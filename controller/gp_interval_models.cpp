@@ -191,6 +191,10 @@ long GpIntervalModels::pointsForgotten() const {
   return learning() ? dvy_online_->forgotten() + dyaw_rate_online_->forgotten() : 0;
 }
 
+long GpIntervalModels::pointsDiscounted() const {
+  return learning() ? dvy_online_->discounted() + dyaw_rate_online_->discounted() : 0;
+}
+
 AccelerationOutput GpIntervalModels::predict(const AccelerationInput& input) {
   dvy_.select(input, probe_->dvy);
   dyaw_rate_.select(input, probe_->dyaw_rate);

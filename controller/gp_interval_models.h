@@ -168,9 +168,10 @@ class GpIntervalModels final : public IntervalModels {
   /// prior) to both outputs' dictionaries; every data's nodes see it at their next
   /// prepare(). Requires learning(). Allocates nothing.
   void learn(const GpSample& sample);
-  /// Points the online learning added and forgot, both outputs together.
+  /// Points the online learning added, forgot and discounted, both outputs together.
   long pointsAdded() const;
   long pointsForgotten() const;
+  long pointsDiscounted() const;
   /// The model's prediction at `input` now (the local GPs at it, plus the prior for a grey
   /// box), for the one-step check of learning; not for the solver's nodes.
   AccelerationOutput predict(const AccelerationInput& input);

@@ -117,6 +117,7 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
           {"plant_switches", switchesJson(o.plant_switches)},
           {"online", o.online ? nlohmann::json{{"points_added", o.online->points_added},
                                                {"points_forgotten", o.online->points_forgotten},
+                                               {"points_discounted", o.online->points_discounted},
                                                {"samples_offered", o.online->samples_offered},
                                                {"samples_dropped", o.online->samples_dropped}}
                               : nlohmann::json(nullptr)},
@@ -431,6 +432,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     OnlineFigures online;
     online.points_added = models->pointsAdded();
     online.points_forgotten = models->pointsForgotten();
+    online.points_discounted = models->pointsDiscounted();
     if (const OnlineLearner* learner = lap->controller().learner()) {
       online.samples_offered = learner->samplesOffered();
       online.samples_dropped = learner->samplesDropped();

@@ -148,8 +148,9 @@ struct LapFigures {
 
 /// What the LbNMPC's online learning did over a race.
 struct OnlineFigures {
-  long points_added = 0;      ///< both outputs
-  long points_forgotten = 0;  ///< both outputs
+  long points_added = 0;       ///< both outputs
+  long points_forgotten = 0;   ///< both outputs
+  long points_discounted = 0;  ///< discounts of a point (one point may have several), both
   long samples_offered = 0;
   long samples_dropped = 0;
 };

@@ -97,7 +97,8 @@ void runRaceCommand(const RaceOptions& options) {
             << " m/s, yaw rate " << outcome.one_step_rmse(1) << " rad/s";
   if (outcome.online) {
     std::cout << "; online points added " << outcome.online->points_added << ", forgotten "
-              << outcome.online->points_forgotten;
+              << outcome.online->points_forgotten << ", discounted "
+              << outcome.online->points_discounted;
   }
   std::cout << '\n';
 }

@@ -61,7 +61,7 @@ GpData loadGpData(const std::string& path) {
   const CsvTable table = readCsvFile(path);
   // Column `name` of the table, each value within `range` (else an input error at its line).
   const auto bounded = [&table](const std::string& name, const Range& range) {
-    const Eigen::VectorXd values = columnOf(table, name);
+    Eigen::VectorXd values = columnOf(table, name);
     for (Eigen::Index i = 0; i < values.size(); ++i) {
       if (!range.contains(values(i))) {
         throw InputError(table.source, table.lines[static_cast<std::size_t>(i)], name,

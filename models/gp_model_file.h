@@ -73,7 +73,7 @@ inline const char* const kGpInputNames[6] = {"vx", "vy", "yaw_rate", "acc_cmd", 
 /// rad/s, m/s^2, rad, m/s^2]: a kart neither drives at 50 m/s (180 km/h) nor turns at 20 rad/s,
 /// and a steering angle is within half a turn. A data set outside them is refused as an input
 /// error, not trained on.
-inline constexpr Range kGpInputRanges[6] = {{-50, 50}, {-50, 50}, {-20, 20},
+inline constexpr Range kGpInputRanges[6] = {{-50, 50}, {-50, 50},   {-20, 20},
                                             {-50, 50}, {-3.2, 3.2}, {-50, 50}};
 
 /// The physically possible values of the targets dvy/dt [m/s^2] and d yaw_rate/dt [rad/s^2]

@@ -233,8 +233,10 @@ NearestNeighbourGp::NearestNeighbourGp(const Eigen::MatrixXd& inputs,
   targets_.setZero(capacity);
   targets_.head(n) = targets;
   size_ = n;
+  noise_variances_.setConstant(capacity, hyper_.noise_std * hyper_.noise_std);
   stamps_.resize(static_cast<std::size_t>(capacity));
   for (Eigen::Index a = 0; a < n; ++a) stamps_[static_cast<std::size_t>(a)] = next_stamp_++;
+  versions_ = stamps_;
   inverse_lengthscales_ = hyper_.lengthscales.cwiseInverse();
   scaled_inputs_.setZero(capacity, inputs.cols());  // column-major: the sets' rows, the search
   scaled_inputs_.topRows(n) = inputs * inverse_lengthscales_.asDiagonal();
@@ -279,17 +281,28 @@ Eigen::Index NearestNeighbourGp::insert(const double* x, double y) {
     scaled_inputs_(row, i) = x[i] * inverse_lengthscales_(i);
   }
   targets_(row) = y;
-  stamps_[static_cast<std::size_t>(row)] = next_stamp_++;
+  noise_variances_(row) = hyper_.noise_std * hyper_.noise_std;
+  stamps_[static_cast<std::size_t>(row)] = next_stamp_;
+  versions_[static_cast<std::size_t>(row)] = next_stamp_++;
   if (kernel_.size() > 0) {
     const double signal = hyper_.signal_std * hyper_.signal_std;
-    const double noise = hyper_.noise_std * hyper_.noise_std;
     for (Eigen::Index a = 0; a < size_; ++a) {
       kernel_(a, row) = kernel_(row, a) =
           scaledKernel(signal, scaled_inputs_.row(a), scaled_inputs_.row(row)) +
-          (a == row ? noise : 0.0);
+          (a == row ? noise_variances_(row) : 0.0);
     }
   }
   return row;
+}
+
+void NearestNeighbourGp::discount(Eigen::Index row, double factor, double max_scale) {
+  if (row < 0 || row >= size_) throw std::out_of_range("local GP: no such row");
+  const double base = hyper_.noise_std * hyper_.noise_std;
+  const double scaled = std::min(noise_variances_(row) * std::max(factor, 1.0), base * max_scale);
+  if (!(scaled > noise_variances_(row))) return;
+  if (kernel_.size() > 0) kernel_(row, row) += scaled - noise_variances_(row);
+  noise_variances_(row) = scaled;
+  versions_[static_cast<std::size_t>(row)] = next_stamp_++;
 }
 
 void NearestNeighbourGp::remove(Eigen::Index row) {
@@ -300,7 +313,9 @@ void NearestNeighbourGp::remove(Eigen::Index row) {
   inputs_.row(row) = inputs_.row(last);
   scaled_inputs_.row(row) = scaled_inputs_.row(last);
   targets_(row) = targets_(last);
+  noise_variances_(row) = noise_variances_(last);
   stamps_[static_cast<std::size_t>(row)] = stamps_[static_cast<std::size_t>(last)];
+  versions_[static_cast<std::size_t>(row)] = next_stamp_++;
   if (kernel_.size() > 0) {
     for (Eigen::Index a = 0; a < size_; ++a) {
       kernel_(a, row) = kernel_(row, a) = kernel_(a == row ? last : a, last);
@@ -319,7 +334,7 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   w.search_distances.reserve(room);
   w.neighbours.reserve(room);
   w.rows.reserve(room);
-  w.stamps.reserve(room);
+  w.versions.reserve(room);
   w.search_indices.assign(k, 0);
   w.search_sorted.assign(k, 0);
   w.search_distances.assign(k, 0.0);
@@ -384,23 +399,22 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   // compared sorted.
   w.search_sorted = w.search_indices;
   std::sort(w.search_sorted.begin(), w.search_sorted.end());
-  if (w.ready() && w.search_sorted == w.neighbours && w.stamps.size() == w.rows.size()) {
+  if (w.ready() && w.search_sorted == w.neighbours && w.versions.size() == w.rows.size()) {
     bool unchanged = true;  // no point of the set written since it was factorised
     for (std::size_t a = 0; a < w.rows.size() && unchanged; ++a) {
-      unchanged = stamps_[static_cast<std::size_t>(w.rows[a])] == w.stamps[a];
+      unchanged = versions_[static_cast<std::size_t>(w.rows[a])] == w.versions[a];
     }
     if (unchanged) return false;
   }
   w.neighbours = w.search_sorted;
   w.rows = w.search_indices;
-  w.stamps.resize(w.rows.size());
+  w.versions.resize(w.rows.size());
   for (std::size_t a = 0; a < w.rows.size(); ++a) {
-    w.stamps[a] = stamps_[static_cast<std::size_t>(w.rows[a])];
+    w.versions[a] = versions_[static_cast<std::size_t>(w.rows[a])];
   }
-  // The local GP on the set: K + sigma_n^2 I factorised in place, alpha, and the scaled
-  // inputs the mean is evaluated from.
+  // The local GP on the set: K + diag(noise variances) factorised in place, alpha, and the
+  // scaled inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
-  const double noise = hyper_.noise_std * hyper_.noise_std;
   const Eigen::Index padded = paddedRows(t_nn);
   w.scaled_inputs.resize(padded, d);
   w.scaled_inputs.bottomRows(padded - t_nn).setZero();
@@ -427,7 +441,7 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     } else {
       for (int a = b; a < t_nn; ++a) {
         out[a] = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
-                 (a == b ? noise : 0.0);
+                 (a == b ? noise_variances_(set[a]) : 0.0);
       }
     }
   }

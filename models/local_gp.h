@@ -39,9 +39,9 @@ struct LocalGpWorkspace {
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
   /// The set's points in the order of the rows below: nearest to the selection first.
   std::vector<Eigen::Index> rows;
-  /// The points' stamps (NearestNeighbourGp::stamp) when the set was factorised, per row: a
-  /// point written since makes the set a new one.
-  std::vector<std::uint64_t> stamps;
+  /// The points' versions (NearestNeighbourGp::version) when the set was factorised, per
+  /// row: a point written since makes the set a new one.
+  std::vector<std::uint64_t> versions;
   /// The set's inputs / lengthscales, one row each, then zero rows up to a multiple of
   /// kMeanRowBlock (column-major: the mean runs over all neighbours at once).
   Eigen::MatrixXd scaled_inputs;
@@ -51,7 +51,7 @@ struct LocalGpWorkspace {
   Eigen::VectorXd inverse_lengthscales;
   double output_mean = 0.0;
   double signal_variance = 0.0;  ///< s^2
-  /// The lower factor of K + sigma_n^2 I on the set (rows as above), for variances.
+  /// The lower factor of K + diag(noise variances) on the set (rows as above), for variances.
   Eigen::MatrixXd cholesky;
   long factorisations = 0;                   ///< how often a new set was factorised
   std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
@@ -115,9 +115,18 @@ class NearestNeighbourGp {
   /// Row `row`'s input (a copy) and target.
   Eigen::VectorXd input(Eigen::Index row) const { return inputs_.row(row).transpose(); }
   double target(Eigen::Index row) const { return targets_(row); }
-  /// A number that changes whenever row `row` is written (insert(), or remove() moving the
-  /// last row into it); larger for later writes: the order in which points came.
+  /// Row `row`'s noise variance: sigma_n^2 times its noise scale (1 unless discounted).
+  double noiseVariance(Eigen::Index row) const { return noise_variances_(row); }
+  /// Multiplies row `row`'s noise variance by `factor` >= 1, at most up to `max_scale`
+  /// sigma_n^2: the point keeps its place but weighs less against the points near it (a
+  /// point a changed plant contradicts). Allocates nothing.
+  void discount(Eigen::Index row, double factor, double max_scale);
+  /// The order in which points came: larger for a later insert(); remove() moves the last
+  /// row's stamp with it.
   std::uint64_t stamp(Eigen::Index row) const { return stamps_[static_cast<std::size_t>(row)]; }
+  /// A number that changes whenever row `row` is written (insert(), discount(), or remove()
+  /// moving the last row into it): a workspace holding the row factorises again.
+  std::uint64_t version(Eigen::Index row) const { return versions_[static_cast<std::size_t>(row)]; }
   /// The squared scaled distance sum_i ((x_i - input_i) / l_i)^2 from x to every row, into
   /// `out` (size() entries).
   void squaredDistances(const double* x, double* out) const;
@@ -138,14 +147,16 @@ class NearestNeighbourGp {
   /// The set's rows in the first size_ rows of capacity.
   Eigen::MatrixXd inputs_;
   Eigen::VectorXd targets_;
+  Eigen::VectorXd noise_variances_;  ///< per row: sigma_n^2 times its noise scale
   std::vector<std::uint64_t> stamps_;
+  std::vector<std::uint64_t> versions_;
   std::uint64_t next_stamp_ = 0;
   Eigen::Index size_ = 0;
   SeArdHyperparameters hyper_;
   double output_mean_;
   int t_nn_;  ///< requested
   Eigen::VectorXd inverse_lengthscales_;
-  /// K + sigma_n^2 I over the whole SoD set (capacity rows) when that is at most
+  /// K + diag(noise variances) over the whole SoD set (capacity rows) when that is at most
   /// kPrecomputedKernelRows (empty otherwise): a new neighbour set's kernel matrix is then gathered
   /// from it instead of evaluated, which is most of a selection's cost (one exp per pair).
   Eigen::MatrixXd kernel_;

@@ -62,16 +62,25 @@ OnlineUpdate OnlineGp::offer(const double* x, double y) {
     add(x, y);
     return OnlineUpdate::kAdded;
   }
-  // It contradicts the points near it: those whose targets disagree with its own go, from
-  // the highest row down (a row's removal moves only the last row, then none of those left).
-  const double radius_squared = settings_.forget_radius * settings_.forget_radius;
+  // It contradicts the points near it: those whose targets disagree with its own go (from
+  // the highest row down: a row's removal moves only the last row, then none of those left),
+  // or, a little farther, weigh less.
+  const double forget_squared = settings_.forget_radius * settings_.forget_radius;
+  const double discount_squared = settings_.discount_radius * settings_.discount_radius;
   const double disagreement = kappa * std::sqrt(2.0 * noise_variance_);
   gp_.squaredDistances(x, distances_.data());
   doomed_.clear();
   for (const Eigen::Index row : probe_.rows) {  // nearest first
-    if (static_cast<int>(doomed_.size()) >= settings_.max_forgotten) break;
-    if (distances_(row) > radius_squared) break;
-    if (std::abs(gp_.target(row) - y) > disagreement) doomed_.push_back(row);
+    const double distance_squared = distances_(row);
+    if (distance_squared > std::max(forget_squared, discount_squared)) break;
+    if (std::abs(gp_.target(row) - y) <= disagreement) continue;
+    if (distance_squared <= forget_squared &&
+        static_cast<int>(doomed_.size()) < settings_.max_forgotten) {
+      doomed_.push_back(row);
+    } else if (distance_squared <= discount_squared) {
+      gp_.discount(row, settings_.discount_factor, settings_.max_noise_scale);
+      ++discounted_;
+    }
   }
   std::sort(doomed_.begin(), doomed_.end(), std::greater<>());
   for (const Eigen::Index row : doomed_) forget(row);

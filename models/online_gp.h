@@ -35,6 +35,13 @@ struct OnlineGpSettings {
   /// sigma_n from its own.
   double forget_radius = 0.5;
   int max_forgotten = 8;  ///< points one sample makes it forget at most
+  /// Contradicted points beyond forget_radius but within this scaled distance [lengthscales]
+  /// are discounted instead: their noise variance is multiplied by discount_factor (up to
+  /// max_noise_scale sigma_n^2), so that they weigh less against new points near them but
+  /// still hold the mean where no new point is (forgetting them would open holes).
+  double discount_radius = 1.5;
+  double discount_factor = 4.0;
+  double max_noise_scale = 100.0;
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;
   double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
@@ -57,6 +64,13 @@ struct OnlineGpSettings {
       Range{0, 100});
     v("max_forgotten", max_forgotten, "points one sample makes the model forget at most",
       Range{0, 1000});
+    v("discount_radius", discount_radius,
+      "contradicted points up to this distance, beyond forget_radius, weigh less [lengthscales]",
+      Range{0, 100});
+    v("discount_factor", discount_factor, "a contradiction multiplies their noise variance by this",
+      Range{1, 1e6});
+    v("max_noise_scale", max_noise_scale, "a point's noise variance at most [sigma_n^2]",
+      Range{1, 1e6});
     v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]", Range{0, 100});
     v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]",
       Range{0, 50});
@@ -94,8 +108,9 @@ class OnlineGp {
   /// grey box). Allocates nothing.
   OnlineUpdate offer(const double* x, double y);
 
-  long added() const { return added_; }          ///< samples kept
-  long forgotten() const { return forgotten_; }  ///< points forgotten
+  long added() const { return added_; }            ///< samples kept
+  long forgotten() const { return forgotten_; }    ///< points forgotten
+  long discounted() const { return discounted_; }  ///< discounts of a point
  private:
   void add(const double* x, double y);
   void forget(Eigen::Index row);
@@ -108,7 +123,7 @@ class OnlineGp {
   LocalGpWorkspace probe_;  ///< the local GP at the sample
   Eigen::VectorXd distances_;
   std::vector<Eigen::Index> doomed_;
-  long added_ = 0, forgotten_ = 0;
+  long added_ = 0, forgotten_ = 0, discounted_ = 0;
 };
 
 }  // namespace kart

@@ -119,10 +119,13 @@ void BM_RtiGpAdaptiveSolveTimesOverALap(benchmark::State& state) {
       state, kart::OcpSolverKind::kRti, true,
       [](kart::experiments::RaceConfig& config) { config.gp.online.enabled = true; });
 }
-void BM_RtiGpAdaptiveSwitchSolveTimesOverALap(benchmark::State& state) {
+/// The plant loses grip 10 s into the lap; `discount`: contradicted points beyond the forget
+/// radius are discounted (the default) or left as they are (the baseline of its cost).
+void adaptiveSwitch(benchmark::State& state, bool discount) {
   solveTimesOverALap(state, kart::OcpSolverKind::kRti, true,
-                     [](kart::experiments::RaceConfig& config) {
+                     [discount](kart::experiments::RaceConfig& config) {
                        config.gp.online.enabled = true;
+                       if (!discount) config.gp.online.discount_radius = 0.0;
                        kart::sim::MismatchPhase worn;
                        worn.from_s = 10.0;
                        worn.mismatch.tyre_front_peak_scale = 0.85;
@@ -130,8 +133,17 @@ void BM_RtiGpAdaptiveSwitchSolveTimesOverALap(benchmark::State& state) {
                        config.sim.mismatch_schedule.push_back(worn);
                      });
 }
+void BM_RtiGpAdaptiveSwitchSolveTimesOverALap(benchmark::State& state) {
+  adaptiveSwitch(state, true);
+}
+void BM_RtiGpAdaptiveSwitchNoDiscountSolveTimesOverALap(benchmark::State& state) {
+  adaptiveSwitch(state, false);
+}
 BENCHMARK(BM_RtiGpAdaptiveSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiGpAdaptiveSwitchSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_RtiGpAdaptiveSwitchNoDiscountSolveTimesOverALap)
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 BENCHMARK(BM_IpoptSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_RtiSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_IpoptGpSolveTimesOverALap)->Iterations(1)->Unit(benchmark::kSecond);

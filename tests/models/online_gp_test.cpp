@@ -2,16 +2,19 @@
 // holds; a workspace notices a point written into its set; SoD's rule keeps a sample where
 // the local GP is uncertain and drops one it already explains; a plant that changed makes the
 // dictionary forget what the new samples contradict, so that its mean follows the new plant;
-// a full dictionary forgets the oldest of a new point's neighbours; and offering samples
+// contradicted points a little farther away weigh less (the GP with their own noise
+// variance); a full dictionary forgets the oldest of a new point's neighbours; and offering samples
 // allocates nothing.
 
 #include "models/online_gp.h"
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "tests/test_util/allocation_counter.h"
 
@@ -80,6 +83,65 @@ TEST(OnlineLocalGp, AGrownAndShrunkSetIsTheGpOnThePointsItHolds) {
   }
 }
 
+// The GP on every point with a noise variance of its own, computed densely: the mean and
+// the latent variance at `query`.
+std::pair<double, double> heteroscedasticGp(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
+                                            const Eigen::VectorXd& noise, double output_mean,
+                                            const Eigen::Vector2d& query) {
+  const SeArdHyperparameters h = hyper();
+  const auto kernel = [&h](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return h.signal_std * h.signal_std *
+           std::exp(-0.5 * (a - b).cwiseQuotient(h.lengthscales).squaredNorm());
+  };
+  const Eigen::Index n = x.rows();
+  Eigen::MatrixXd k(n, n);
+  Eigen::VectorXd k_star(n);
+  for (Eigen::Index a = 0; a < n; ++a) {
+    k_star(a) = kernel(x.row(a).transpose(), query);
+    for (Eigen::Index b = 0; b < n; ++b)
+      k(a, b) = kernel(x.row(a).transpose(), x.row(b).transpose());
+  }
+  k.diagonal() += noise;
+  const Eigen::LDLT<Eigen::MatrixXd> factor(k);
+  const Eigen::VectorXd centred = y.array() - output_mean;
+  return {output_mean + k_star.dot(factor.solve(centred)),
+          h.signal_std * h.signal_std - k_star.dot(factor.solve(k_star))};
+}
+
+TEST(OnlineLocalGp, ADiscountedPointIsTheGpWithItsOwnNoiseVariance) {
+  const Eigen::MatrixXd x = randomInputs(30, 11);
+  const Eigen::VectorXd y = targetsOf(x);
+  const double base = hyper().noise_std * hyper().noise_std;
+  // With the kernel matrix cached (room for 40) and evaluated per set (room beyond the cache).
+  for (const Eigen::Index capacity :
+       {Eigen::Index{40}, NearestNeighbourGp::kPrecomputedKernelRows + 1}) {
+    NearestNeighbourGp gp(x, y, hyper(), 0.2, 30, NeighbourSearch::kExhaustive, capacity);
+    LocalGpWorkspace w;
+    const Eigen::Vector2d query = x.row(3).transpose() + Eigen::Vector2d(0.05, -0.02);
+    gp.select(query, w);
+    const std::uint64_t stamp = gp.stamp(3);
+    gp.discount(3, 10.0, 100.0);
+    gp.discount(7, 4.0, 100.0);
+    gp.discount(7, 50.0, 100.0);  // capped at 100 sigma_n^2
+    gp.discount(9, 0.5, 100.0);   // a factor below 1 changes nothing
+    Eigen::VectorXd noise = Eigen::VectorXd::Constant(30, base);
+    noise(3) = 10.0 * base;
+    noise(7) = 100.0 * base;
+    EXPECT_DOUBLE_EQ(gp.noiseVariance(3), noise(3));
+    EXPECT_DOUBLE_EQ(gp.noiseVariance(7), noise(7));
+    EXPECT_DOUBLE_EQ(gp.noiseVariance(9), base);
+    EXPECT_EQ(gp.stamp(3), stamp);     // still as old as it was
+    EXPECT_TRUE(gp.select(query, w));  // the workspace factorises again
+    const auto [mean, variance] = heteroscedasticGp(x, y, noise, 0.2, query);
+    EXPECT_NEAR(w.mean(query.data()), mean, 1e-9);
+    EXPECT_NEAR(w.variance(query.data()), variance, 1e-9);
+    // The discount moves with a row: row 7 removed, the last row takes its place at sigma_n^2.
+    gp.remove(7);
+    EXPECT_DOUBLE_EQ(gp.noiseVariance(7), base);
+    EXPECT_DOUBLE_EQ(gp.noiseVariance(3), noise(3));
+  }
+}
+
 TEST(OnlineLocalGp, AWorkspaceSeesAPointWrittenIntoItsSet) {
   const Eigen::MatrixXd x = randomInputs(40, 2);
   const Eigen::VectorXd y = targetsOf(x);
@@ -144,6 +206,36 @@ TEST(OnlineGp, FollowsAPlantThatChangedByForgettingWhatItContradicts) {
     worst = std::max(worst, std::abs(gp.mean(q, w) - plant(q, 0.5)));
   }
   EXPECT_LT(worst, 0.1);  // within two sigma_n of the new plant (the old is 0.5 away)
+}
+
+TEST(OnlineGp, ContradictedPointsBeyondTheForgetRadiusWeighLessButStay) {
+  // Points along x every 0.2 lengthscales (l = 0.5: 0.1 apart) of an old plant that was 0
+  // everywhere; a sample of a new plant, 0.5 (ten sigma_n) above it, at the middle.
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(41, 2);
+  for (int i = 0; i < 41; ++i) x(i, 0) = -2.0 + 0.1 * i;
+  OnlineGpSettings s = learning();
+  NearestNeighbourGp gp(x, Eigen::VectorXd::Zero(41), hyper(), 0.0, 41,
+                        NeighbourSearch::kExhaustive, onlineCapacity(41, s));
+  OnlineGp online(gp, s);
+  const Eigen::Vector2d middle(0.0, 0.0);
+  ASSERT_EQ(online.offer(middle.data(), 0.5), OnlineUpdate::kReplaced);
+  // Within 0.5 lengthscales (0.25 in x: 5 points) forgotten; from there to 1.5 (0.75 in x,
+  // 10 more points) discounted; the rest untouched.
+  EXPECT_EQ(online.forgotten(), 5);
+  EXPECT_EQ(online.discounted(), 10);
+  EXPECT_EQ(gp.size(), 41 - 5 + 1);
+  const double base = hyper().noise_std * hyper().noise_std;
+  int discounted = 0;
+  for (Eigen::Index row = 0; row < gp.size(); ++row) {
+    const double distance = std::abs(gp.input(row)(0)) / hyper().lengthscales(0);
+    if (gp.noiseVariance(row) > base) {
+      ++discounted;
+      EXPECT_GT(distance, s.forget_radius);
+      EXPECT_LE(distance, s.discount_radius + 1e-9);
+      EXPECT_DOUBLE_EQ(gp.noiseVariance(row), s.discount_factor * base);
+    }
+  }
+  EXPECT_EQ(discounted, 10);
 }
 
 TEST(OnlineGp, AFullDictionaryForgetsTheOldestOfTheNewPointsNeighbours) {
