@@ -4,7 +4,8 @@
 // sum_i ((a_i - b_i) / l_i)^2, and the GP conditioned on them alone. The factorised local GP
 // lives in a workspace that a caller keeps per query site (one per OCP node), so an
 // unchanged neighbour set is not factorised again. The point set is fixed, or, with room
-// reserved, gains and loses points while it is used (a model that learns online).
+// reserved, gains and loses points while it is used (a model that learns online); each
+// point has a noise variance of its own, sigma_n^2 unless it was discounted.
 
 #include <Eigen/Core>
 #include <algorithm>

@@ -3,9 +3,10 @@
 // (the dictionary) by Subset of Data's rule on the local GP, the posterior variance given the
 // sample's T_NN nearest points (which bounds the variance given all points from above, and
 // is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
-// plant that changed) makes the dictionary forget those points; a full dictionary forgets
-// the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of
-// the whole set is kept: docs/gp.md). The hyperparameters stay the offline training's.
+// plant that changed) makes the dictionary forget those points and discount (weigh less)
+// those a little farther away; a full dictionary forgets the oldest of the sample's
+// neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of the whole set is
+// kept: docs/gp.md). The hyperparameters stay the offline training's.
 
 #include <algorithm>
 #include <cstdint>
