@@ -17,7 +17,8 @@ for preset in release deploy asan; do
   if [ "$preset" = asan ]; then
     ctest --preset asan --output-on-failure -j2 -E '^(cli_|ros_)'
   else
-    ctest --preset "$preset" --output-on-failure
+    # Two at a time; the ROS test, which starts its own roscore, runs alone (RUN_SERIAL).
+    ctest --preset "$preset" --output-on-failure -j2
   fi
 done
 echo "== fuzz"
