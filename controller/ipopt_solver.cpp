@@ -202,8 +202,8 @@ class OcpNlp final : public Ipopt::TNLP {
     const int last = stateIndex(n_intervals_);
     const OcpWeights& w = ocp_.settings().weights;
     if (!exact_hessian_) {
-      // Gauss-Newton: the cost's Hessian (diagonal, and the uncertainty penalty's J' J on
-      // the states), the curvature of each interval's time (the one Gauss-Newton must not
+      // Gauss-Newton: the cost's Hessian (diagonal, and the uncertainty and rear-grip
+      // penalties' J' J on the states), the curvature of each interval's time (the one Gauss-Newton must not
       // drop: h / s_dot, convex in the speed and the source of the cost's pull on it), and
       // a small proximal term on every variable so that Ipopt's steps stay bounded along
       // directions the cost does not see. Per node: the states' lower triangle, then the
@@ -242,6 +242,7 @@ class OcpNlp final : public Ipopt::TNLP {
         Eigen::Matrix<double, kStateSize, kStateSize> penalty =
             Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
         ocp_.addUncertaintyCurvature(data_, j, x, penalty);
+        ocp_.addRearGripCurvature(j, x, penalty);
         h += obj_factor * penalty;
         for (int r = 0; r < kStateSize; ++r) {
           for (int c = 0; c <= r; ++c) values[k++] = h(r, c);
@@ -274,11 +275,13 @@ class OcpNlp final : public Ipopt::TNLP {
     for (int j = 0; j < n_intervals_; ++j) {
       Eigen::Matrix<double, kNodeSize, kNodeSize> h =
           constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + row(j)));
-      // The uncertainty penalty's Gauss-Newton curvature (positive semidefinite).
+      // The uncertainty and rear-grip penalties' Gauss-Newton curvature (positive
+      // semidefinite).
       Eigen::Matrix<double, kStateSize, kStateSize> penalty =
           Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-      ocp_.addUncertaintyCurvature(data_, j, Eigen::Map<const StateVector>(z + stateIndex(j)),
-                                   penalty);
+      const Eigen::Map<const StateVector> x(z + stateIndex(j));
+      ocp_.addUncertaintyCurvature(data_, j, x, penalty);
+      ocp_.addRearGripCurvature(j, x, penalty);
       h.topLeftCorner<kStateSize, kStateSize>() += obj_factor * penalty;
       for (int r = 0; r < kNodeSize; ++r) {
         for (int c = 0; c <= r; ++c) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "common/config.h"
@@ -34,6 +35,35 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
   }
 }
 
+namespace {
+constexpr double kGravity = 9.81;         // [m/s^2]
+constexpr double kGripSmoothing2 = 1e-2;  // eps^2 of RearGrip [m^2/s^4]
+}  // namespace
+
+RearGrip::RearGrip(const KartParams& params, double use)
+    : brake_share_((1.0 - params.drive.brake_front_share) * params.wheelbase() /
+                   params.chassis.cog_to_front_m),
+      drive_share_(params.wheelbase() / params.chassis.cog_to_front_m),
+      available_(use * params.tyre_rear.d),
+      transfer_(params.chassis.cog_height_m / (kGravity * params.chassis.cog_to_front_m)) {
+  if (!(use > 0.0)) throw std::invalid_argument("rear grip: the use must be > 0");
+}
+
+double RearGrip::excess(const StateVector& x, StateVector* gradient) const {
+  const double acc = x(kAcc);
+  const double share = acc < 0.0 ? brake_share_ : drive_share_;
+  const double ax = share * acc;
+  const double ay = x(kVx) * x(kYawRate);
+  const double demand = std::sqrt(ax * ax + ay * ay + kGripSmoothing2);
+  if (gradient != nullptr) {
+    gradient->setZero();
+    (*gradient)(kVx) = ay * x(kYawRate) / demand;
+    (*gradient)(kYawRate) = ay * x(kVx) / demand;
+    (*gradient)(kAcc) = ax * share / demand - available_ * transfer_;
+  }
+  return demand - available_ * (1.0 + transfer_ * acc);
+}
+
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
          const ReferenceLine& reference, const KartParams& params,
          const IntervalModels* interval_models, const UncertaintyPenalty& penalty)
@@ -42,6 +72,7 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       reference_(reference),
       interval_models_(interval_models),
       penalty_(penalty),
+      rear_grip_(params, settings.bounds.rear_grip_use),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
   if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
@@ -200,6 +231,23 @@ void Ocp::addUncertaintyCurvature(const OcpData& data, int j, const StateVector&
   hessian.noalias() += jacobian.transpose() * jacobian;
 }
 
+double Ocp::rearGripResidual(int j, const StateVector& x, StateVector* jacobian) const {
+  if (jacobian != nullptr) jacobian->setZero();
+  if (j < 1 || j >= intervals() || !penalisesRearGrip()) return 0.0;
+  StateVector gradient;
+  const double excess = rear_grip_.excess(x, jacobian != nullptr ? &gradient : nullptr);
+  if (excess <= 0.0) return 0.0;
+  const double root = std::sqrt(settings_.weights.rear_grip * lengths_[j]);
+  if (jacobian != nullptr) *jacobian = root * gradient;
+  return root * excess;
+}
+
+void Ocp::addRearGripCurvature(int j, const StateVector& x,
+                               Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
+  StateVector jacobian;
+  if (rearGripResidual(j, x, &jacobian) > 0.0) hessian.noalias() += jacobian * jacobian.transpose();
+}
+
 InputVector Ocp::inputWeights() const {
   const OcpWeights& w = settings_.weights;
   InputVector weights;
@@ -232,6 +280,11 @@ double Ocp::cost(const OcpData& data, double s0, const OcpTrajectory& trajectory
       total += 0.5 * uncertaintyResidual(data, j, trajectory.x[j], nullptr).squaredNorm();
     }
   }
+  if (penalisesRearGrip()) {
+    for (int j = 1; j < intervals(); ++j) {
+      total += 0.5 * std::pow(rearGripResidual(j, trajectory.x[j], nullptr), 2);
+    }
+  }
   const StateVector& x = trajectory.x.back();
   const auto [heading_ref, offset_ref] = terminalReference(s0);
   const OcpWeights& w = settings_.weights;
@@ -259,6 +312,13 @@ void Ocp::costGradient(const OcpData& data, double s0, const OcpTrajectory& traj
       UncertaintyJacobian& jacobian = uncertainty_jacobians ? (*uncertainty_jacobians)[j] : local;
       const Eigen::Vector2d residual = uncertaintyResidual(data, j, trajectory.x[j], &jacobian);
       state[j].noalias() += jacobian.transpose() * residual;
+    }
+  }
+  if (penalisesRearGrip()) {
+    StateVector jacobian;
+    for (int j = 1; j < intervals(); ++j) {
+      const double residual = rearGripResidual(j, trajectory.x[j], &jacobian);
+      if (residual > 0.0) state[j] += residual * jacobian;
     }
   }
   const StateVector& x = trajectory.x.back();

@@ -35,6 +35,10 @@ struct OcpWeights {
   /// torque vectoring is a direction the cost barely sees beside the steering
   /// (docs/controller.md).
   double torque_vectoring = 0.0;
+  /// On the rear axle's grip excess (RearGrip) at every node j = 1..N-1, per metre of
+  /// horizon: not in the paper. The soft form of a friction-ellipse constraint in which
+  /// braking and cornering share the rear tyres (docs/controller.md). 0: off.
+  double rear_grip = 10.0;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;
   double terminal_offset = 1e2;
@@ -47,6 +51,9 @@ struct OcpWeights {
     v("slack", slack, "W on eta", Range{0, 1e8});
     v("lateral_velocity", lateral_velocity, "W on vy (ours; 0 is the paper's cost)", Range{0, 1e8});
     v("torque_vectoring", torque_vectoring, "W on tv (ours; 0 is the paper's cost)", Range{0, 1e8});
+    v("rear_grip", rear_grip,
+      "W on the rear axle's grip excess [1/(m (m/s^2)^2)] (ours; 0 is the paper's cost)",
+      Range{0, 1e8});
     v("terminal_time", terminal_time, "W_N on t", Range{0, 1e8});
     v("terminal_heading", terminal_heading, "W_N on e_psi - e_psi_ref", Range{0, 1e8});
     v("terminal_offset", terminal_offset, "W_N on e_y - e_y_ref", Range{0, 1e8});
@@ -69,6 +76,8 @@ struct OcpBounds {
   double d_acc_max = 1e3, d_tv_max = 1e2, d_steer_max = 1e1;  ///< rates [1/s]
   double slack_max = 5.0;                                     ///< |eta| [m]
   double track_margin_m = 0.5;  ///< the track bounds are shrunk by this beyond the half width
+  /// The share of the rear axle's peak grip a plan may use free of cost (RearGrip::use).
+  double rear_grip_use = 0.9;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -88,6 +97,8 @@ struct OcpBounds {
     v("slack_max", slack_max, "|eta| [m]", Range{0, 100});
     v("track_margin_m", track_margin_m, "track bounds shrunk by this beyond the half width [m]",
       Range{0, 100});
+    v("rear_grip_use", rear_grip_use, "share of the rear axle's peak grip a plan may use free",
+      Range::above(0, 10));
   }
 };
 
@@ -219,6 +230,32 @@ struct UncertaintyPenalty {
   AccelerationOutput scale = AccelerationOutput::Ones();
 };
 
+/// The rear axle's grip a state asks for beyond what the axle has, from the kart's
+/// parameters: braking and cornering share the rear tyres' friction ellipse (the plant's,
+/// sim/tyre.h), which the prediction model (a GP above all) need not know. Per unit of the
+/// mass the rear axle carries statically (m l_f / L), the axle transmits
+///   a_x = share acc L / l_f   (share: the rear's part of the brakes when acc < 0, else 1:
+///                              the motors drive the rear wheels),
+///   a_y = vx r                (quasi-steady cornering: each axle carries its part of m a_y),
+/// and its peak is D_r (1 + h acc / (g l_f)), D_r the rear Magic Formula's peak, with the
+/// longitudinal load transfer. The excess is
+///   sqrt(a_x^2 + a_y^2 + eps^2) - use D_r (1 + h acc / (g l_f))   [m/s^2],
+/// eps = 0.1 m/s^2 keeping it differentiable at rest. It depends on vx, r and acc only.
+class RearGrip {
+ public:
+  /// `use`: the share of the peak counted as available, > 0.
+  RearGrip(const KartParams& params, double use);
+  /// The excess at state x [m/s^2] (negative: grip to spare), with d excess / dx into
+  /// `gradient` if non-null.
+  double excess(const StateVector& x, StateVector* gradient = nullptr) const;
+
+ private:
+  double brake_share_;  ///< share L / l_f when braking
+  double drive_share_;  ///< L / l_f
+  double available_;    ///< use D_r [m/s^2]
+  double transfer_;     ///< h / (g l_f) [s^2/m]
+};
+
 /// Lower and upper bounds of one vector.
 template <int Size>
 struct Box {
@@ -314,7 +351,8 @@ class Ocp {
   /// The stage cost's diagonal Hessian (= its weights) on the input, in InputVector order.
   InputVector inputWeights() const;
   /// The stage cost's diagonal Hessian on the state (nodes 0..N-1), in StateVector order.
-  /// (The uncertainty penalty's curvature comes on top: addUncertaintyCurvature.)
+  /// (The uncertainty and rear-grip penalties' curvatures come on top:
+  /// addUncertaintyCurvature, addRearGripCurvature.)
   StateVector stateWeights() const;
   /// The uncertainty penalty's residual at node j (1 <= j < N; zero otherwise and without
   /// the penalty), the cost being 1/2 |r|^2, with dr/dx_j into `jacobian` if non-null.
@@ -324,6 +362,18 @@ class Ocp {
   /// `hessian` (the node's state block).
   void addUncertaintyCurvature(const OcpData& data, int j, const StateVector& x,
                                Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const;
+  /// The rear axle's grip (from the settings' rear_grip_use).
+  const RearGrip& rearGrip() const { return rear_grip_; }
+  /// Whether the cost has the rear-grip penalty (a weight).
+  bool penalisesRearGrip() const { return settings_.weights.rear_grip > 0.0; }
+  /// The rear-grip penalty's residual at node j (1 <= j < N; zero otherwise and without the
+  /// penalty), sqrt(W h_j) max(0, excess(x)), the cost being 1/2 r^2, with dr/dx into
+  /// `jacobian` if non-null.
+  double rearGripResidual(int j, const StateVector& x, StateVector* jacobian) const;
+  /// Adds the rear-grip penalty's Gauss-Newton curvature J' J at node j's state x to
+  /// `hessian` (the node's state block).
+  void addRearGripCurvature(int j, const StateVector& x,
+                            Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const;
   /// The terminal references (e_psi_ref, e_y_ref) at the end of a horizon from s0.
   std::pair<double, double> terminalReference(double s0) const;
 
@@ -358,6 +408,7 @@ class Ocp {
   const ReferenceLine& reference_;
   const IntervalModels* interval_models_;
   UncertaintyPenalty penalty_;
+  RearGrip rear_grip_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;

@@ -183,6 +183,7 @@ bool RtiOcpSolver::Impl::linearise() {
     if (penalty) {  // its Gauss-Newton curvature, from the gradient's Jacobians
       stage.q_xx.noalias() += uncertainty_jacobians[j].transpose() * uncertainty_jacobians[j];
     }
+    o.addRearGripCurvature(j, x, stage.q_xx);
     stage.r_uu.setZero();
     stage.r_uu.diagonal() = input_weights.array() + rho;
     stage.s_ux.setZero();
