@@ -196,8 +196,8 @@ TEST(RearGrip, ExcessIsTheRearAxlesFrictionEllipseByHand) {
               std::sqrt(driving * driving + 25.0 + eps2) - peak * (1.0 + h * 1.5 / (g * lf)),
               1e-12);
   // A use of 0.9 counts only 90 % of the peak as there.
-  EXPECT_NEAR(RearGrip(p, 0.9).excess(x) - grip.excess(x),
-              0.1 * peak * (1.0 + h * 1.5 / (g * lf)), 1e-12);
+  EXPECT_NEAR(RearGrip(p, 0.9).excess(x) - grip.excess(x), 0.1 * peak * (1.0 + h * 1.5 / (g * lf)),
+              1e-12);
   EXPECT_THROW(RearGrip(p, 0.0), std::invalid_argument);
 }
 
@@ -217,8 +217,8 @@ TEST(RearGrip, GradientMatchesFiniteDifferences) {
             return Eigen::VectorXd::Constant(1, grip.excess(StateVector(y)));
           },
           x);
-      EXPECT_TRUE(test::compareMatrices(gradient.transpose(), numeric,
-                                        test::kFiniteDifferenceTolerance))
+      EXPECT_TRUE(
+          test::compareMatrices(gradient.transpose(), numeric, test::kFiniteDifferenceTolerance))
           << "acc " << acc << ", r " << r;
     }
   }
@@ -244,7 +244,8 @@ TEST(Ocp, RearGripPenaltyIsInCostGradientAndCurvature) {
     const double excess = f.ocp.rearGrip().excess(plan.x[j]);
     if (excess <= 0.0) continue;
     ++active;
-    expected += 0.5 * f.ocp.settings().weights.rear_grip * f.ocp.intervalLength(j) * excess * excess;
+    expected +=
+        0.5 * f.ocp.settings().weights.rear_grip * f.ocp.intervalLength(j) * excess * excess;
   }
   ASSERT_GT(active, 5);
   ASSERT_LT(active, n - 1);  // some nodes within the grip
@@ -266,8 +267,8 @@ TEST(Ocp, RearGripPenaltyIsInCostGradientAndCurvature) {
           return Eigen::VectorXd::Constant(1, f.ocp.rearGripResidual(j, StateVector(x), nullptr));
         },
         plan.x[j]);
-    EXPECT_TRUE(test::compareMatrices(jacobian.transpose(), numeric,
-                                      test::kFiniteDifferenceTolerance));
+    EXPECT_TRUE(
+        test::compareMatrices(jacobian.transpose(), numeric, test::kFiniteDifferenceTolerance));
     EXPECT_TRUE(test::compareMatrices(gx[j] - gx_plain[j], r * jacobian, 1e-12));
     Eigen::Matrix<double, kStateSize, kStateSize> curvature =
         Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
