@@ -37,8 +37,9 @@ struct OcpWeights {
   double torque_vectoring = 0.0;
   /// On the rear axle's grip excess (RearGrip) at every node j = 1..N-1, per metre of
   /// horizon: not in the paper. The soft form of a friction-ellipse constraint in which
-  /// braking and cornering share the rear tyres (docs/controller.md). 0: off.
-  double rear_grip = 10.0;
+  /// braking and cornering share the rear tyres (docs/controller.md). 0: off (the default;
+  /// the plant-switch study races with 10).
+  double rear_grip = 0.0;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;
   double terminal_offset = 1e2;

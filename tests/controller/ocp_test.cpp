@@ -225,10 +225,10 @@ TEST(RearGrip, GradientMatchesFiniteDifferences) {
 }
 
 TEST(Ocp, RearGripPenaltyIsInCostGradientAndCurvature) {
-  OcpSettings off;
-  off.weights.rear_grip = 0.0;
-  const Fixture f(stadium());
-  const Fixture plain(stadium(), off);
+  OcpSettings on;
+  on.weights.rear_grip = 10.0;
+  const Fixture f(stadium(), on);
+  const Fixture plain(stadium());
   const int n = f.ocp.intervals();
   ASSERT_TRUE(f.ocp.penalisesRearGrip());
   ASSERT_FALSE(plain.ocp.penalisesRearGrip());
@@ -281,10 +281,10 @@ TEST(IpoptOcpSolver, TheRearGripPenaltyKeepsTheBrakingPlanWithinTheRearsGrip) {
   // Into the 12 m half circle at 11 m/s: cornering alone at that speed asks 10 m/s^2 of the
   // rear, so the plan brakes, and braking takes rear grip too. Without the penalty the plan
   // asks the rear for more than it has; with it, barely more than its use (it is soft).
-  OcpSettings off;
-  off.weights.rear_grip = 0.0;
-  const Fixture with(stadium());
-  const Fixture without(stadium(), off);
+  OcpSettings on;
+  on.weights.rear_grip = 10.0;
+  const Fixture with(stadium(), on);
+  const Fixture without(stadium());
   const double s0 = 100.0;
   const StateVector x0 = stateAt(11.0);
   const auto worstExcess = [&](const Fixture& f) {
