@@ -15,9 +15,12 @@
 #include "models/prior_plus_gp.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/test_util/numeric_assertions.h"
+#include "tests/test_util/temporary_path.h"
 
 namespace kart {
 namespace {
+
+using test::temporaryPath;
 
 GpOutputModel output(unsigned seed, int t_nn) {
   std::mt19937 random(seed);
@@ -39,10 +42,6 @@ GpModelFile model(int t_nn = 25) {
   m.dyaw_rate = output(2, t_nn);
   m.extra["provenance"] = "test";
   return m;
-}
-
-std::string temporaryPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / name).string();
 }
 
 TEST(GpModelFile, RoundTripsThroughJson) {

@@ -8,6 +8,7 @@
 #include "common/config.h"
 #include "common/input_error.h"
 #include "tests/test_util/input_error_assertions.h"
+#include "tests/test_util/temporary_path.h"
 
 namespace kart {
 namespace {
@@ -22,9 +23,9 @@ TEST(KartParams, ShippedFileHoldsThePublishedDefaults) {
 }
 
 std::string writeTemporary(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / name;
+  const std::string path = test::temporaryPath(name);
   std::ofstream(path) << text;
-  return path.string();
+  return path;
 }
 
 // Expects the file to be refused naming `field` (at `line`: 0 for checks of the values,

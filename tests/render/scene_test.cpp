@@ -13,6 +13,7 @@
 
 #include "render/frame_output.h"
 #include "render/offscreen_context.h"
+#include "tests/test_util/temporary_path.h"
 
 namespace kart::render {
 namespace {
@@ -118,8 +119,7 @@ TEST_F(SceneTest, PngOfAFrameDecodesToTheSamePixels) {
   camera.eye = Eigen::Vector3d(30.0, -6.0, 2.0);
   camera.target = Eigen::Vector3d(30.0, 0.0, 0.3);
   const std::vector<std::uint8_t> rgb = render(camera);
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "kart_scene_test.png").string();
+  const std::string path = test::temporaryPath("scene_test.png");
   writePng(path, kWidth, kHeight, rgb);
   int width = 0, height = 0, channels = 0;
   unsigned char* decoded = stbi_load(path.c_str(), &width, &height, &channels, 3);

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "sim/open_loop.h"
+#include "tests/test_util/temporary_path.h"
 #include "tests/tracks/track_fixtures.h"
 
 namespace kart::sim {
@@ -37,7 +38,7 @@ CommandSchedule slalom() {
 std::string logOfRun(const SimConfig& config, const std::string& name) {
   SimVehicle vehicle(KartParams{}, config, {{0.0, 0.0, 0.0}, 3.0});
   playSchedule(vehicle, slalom());
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  const std::string path = test::temporaryPath(name);
   writeSimLog(path, vehicle.log());
   std::string text = readFile(path);
   std::filesystem::remove(path);
