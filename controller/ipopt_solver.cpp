@@ -203,11 +203,11 @@ class OcpNlp final : public Ipopt::TNLP {
     const OcpWeights& w = ocp_.settings().weights;
     if (!exact_hessian_) {
       // Gauss-Newton: the cost's Hessian (diagonal, and the uncertainty and rear-grip
-      // penalties' J' J on the states), the curvature of each interval's time (the one Gauss-Newton
-      // must not drop: h / s_dot, convex in the speed and the source of the cost's pull on it), and
-      // a small proximal term on every variable so that Ipopt's steps stay bounded along
-      // directions the cost does not see. Per node: the states' lower triangle, then the
-      // inputs' diagonal; the last node's states' diagonal.
+      // penalties' J' J on the states), the curvature of each interval's time (the one
+      // Gauss-Newton must not drop: h / s_dot, convex in the speed and the source of the
+      // cost's pull on it), and a small proximal term on every variable so that Ipopt's
+      // steps stay bounded along directions the cost does not see. Per node: the states'
+      // lower triangle, then the inputs' diagonal; the last node's states' diagonal.
       if (values == nullptr) {
         Index k = 0;
         for (int j = 0; j < n_intervals_; ++j) {

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "common/config.h"
+#include "common/gravity.h"
 #include "common/input_error.h"
 #include "controller/rk4.h"
 
@@ -36,7 +37,6 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
 }
 
 namespace {
-constexpr double kGravity = 9.81;         // [m/s^2]
 constexpr double kGripSmoothing2 = 1e-2;  // eps^2 of RearGrip [m^2/s^4]
 }  // namespace
 

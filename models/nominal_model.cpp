@@ -2,12 +2,12 @@
 
 #include <cmath>
 
+#include "common/gravity.h"
 #include "models/scalar_math.h"
 
 namespace kart {
 namespace {
 
-constexpr double kGravity = 9.81;
 /// The friction ellipse's factor never falls below sqrt of this (a saturated wheel keeps a
 /// little side force, and the model stays differentiable).
 constexpr double kMinEllipse = 0.01;

@@ -5,13 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/gravity.h"
 #include "common/input_error.h"
 #include "sim/tyre.h"
 
 namespace kart::sim {
 namespace {
-
-constexpr double kGravity = 9.81;
 
 btVector3 toBt(double x, double y, double z) { return {x, y, z}; }
 
