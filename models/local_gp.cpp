@@ -78,6 +78,37 @@ bool choleskyInPlace(Eigen::Ref<Eigen::MatrixXd> a) {
   return true;
 }
 
+/// Removes row and column p from the lower factor L of an n x n matrix (in the top-left of
+/// `l`), in place: the rows below p lose its column, which a rank-one update of the
+/// trailing factor puts back (L33' L33'^T = L33 L33^T + l32 l32^T), then the rows and
+/// columns after p move up and left by one. `x`: scratch of n entries. O((n - p)^2).
+void removeFromFactor(Eigen::MatrixXd& l, Eigen::Index n, Eigen::Index p, double* __restrict x) {
+  const Eigen::Index m = n - p - 1;
+  std::copy_n(l.col(p).data() + p + 1, m, x);
+  for (Eigen::Index c = p + 1; c < n; ++c) {  // plane rotations, column by column
+    double* __restrict column = l.col(c).data();
+    const double diagonal = column[c];
+    const double xc = x[c - p - 1];
+    const double r = std::sqrt(diagonal * diagonal + xc * xc);
+    const double cosine = r / diagonal, sine = xc / diagonal, inverse_cosine = diagonal / r;
+    column[c] = r;
+    double* __restrict rest = x + (c - p);  // x of rows c + 1..n-1
+    for (Eigen::Index i = 0; i < n - c - 1; ++i) {
+      const double updated = (column[c + 1 + i] + sine * rest[i]) * inverse_cosine;
+      column[c + 1 + i] = updated;
+      rest[i] = cosine * rest[i] - sine * updated;
+    }
+  }
+  for (Eigen::Index c = 0; c < p; ++c) {
+    double* column = l.col(c).data();
+    std::copy(column + p + 1, column + n, column + p);
+  }
+  for (Eigen::Index c = p; c + 1 < n; ++c) {
+    const double* next = l.col(c + 1).data();
+    std::copy(next + c + 1, next + n, l.col(c).data() + c);
+  }
+}
+
 }  // namespace
 
 /// The k-d tree over the lengthscale-scaled inputs (plain L2 there is the weighted metric).
@@ -335,6 +366,9 @@ void NearestNeighbourGp::reserve(LocalGpWorkspace& w) const {
   w.neighbours.reserve(room);
   w.rows.reserve(room);
   w.versions.reserve(room);
+  w.staying.reserve(room);
+  w.leaving.reserve(room);
+  w.arriving.reserve(room);
   w.search_indices.assign(k, 0);
   w.search_sorted.assign(k, 0);
   w.search_distances.assign(k, 0.0);
@@ -406,14 +440,8 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
     }
     if (unchanged) return false;
   }
-  w.neighbours = w.search_sorted;
-  w.rows = w.search_indices;
-  w.versions.resize(w.rows.size());
-  for (std::size_t a = 0; a < w.rows.size(); ++a) {
-    w.versions[a] = versions_[static_cast<std::size_t>(w.rows[a])];
-  }
-  // The local GP on the set: K + diag(noise variances) factorised in place, alpha, and the
-  // scaled inputs the mean is evaluated from.
+  // The local GP on the set: K + diag(noise variances) factorised (or its last factor
+  // updated), alpha, and the scaled inputs the mean is evaluated from.
   const double signal = hyper_.signal_std * hyper_.signal_std;
   const Eigen::Index padded = paddedRows(t_nn);
   w.scaled_inputs.resize(padded, d);
@@ -421,40 +449,125 @@ bool NearestNeighbourGp::select(const Eigen::Ref<const Eigen::VectorXd>& x,
   w.weights.resize(padded);
   w.weights.tail(padded - t_nn).setZero();
   w.terms.resize(padded);
-  w.cholesky.resize(t_nn, t_nn);
   w.kernel_terms.resize(padded);
   w.solved.resize(t_nn);
   w.inverse_lengthscales = inverse_lengthscales_;
   w.output_mean = output_mean_;
   w.signal_variance = signal;
+  const bool updated = updateFactor(w);
+  w.neighbours = w.search_sorted;
+  if (updated) {
+    ++w.updates;
+    ++w.updates_since_factorisation;
+  } else {
+    w.updates_since_factorisation = 0;
+    w.rows = w.search_indices;
+    w.versions.resize(w.rows.size());
+    for (std::size_t a = 0; a < w.rows.size(); ++a) {
+      w.versions[a] = versions_[static_cast<std::size_t>(w.rows[a])];
+    }
+    // The lower triangle: gathered down the whole set's columns, or evaluated.
+    w.cholesky.resize(t_nn, t_nn);
+    const Eigen::Index* set = w.rows.data();
+    for (int b = 0; b < t_nn; ++b) {
+      double* out = w.cholesky.col(b).data();
+      if (kernel_.size() > 0) {
+        const double* column = kernel_.col(set[b]).data();
+        for (int a = b; a < t_nn; ++a) out[a] = column[set[a]];
+      } else {
+        for (int a = b; a < t_nn; ++a) out[a] = kernelEntry(set[a], set[b]);
+      }
+    }
+    if (!choleskyInPlace(w.cholesky)) {
+      w.neighbours.clear();
+      throw std::runtime_error(
+          "local GP: the kernel matrix of a neighbour set is not positive definite");
+    }
+  }
   for (int a = 0; a < t_nn; ++a) {
     w.scaled_inputs.row(a) = scaled_inputs_.row(w.rows[a]);
     w.weights(a) = targets_(w.rows[a]) - output_mean_;
-  }
-  // The lower triangle: gathered down the whole set's columns, or evaluated.
-  const Eigen::Index* set = w.rows.data();
-  for (int b = 0; b < t_nn; ++b) {
-    double* out = w.cholesky.col(b).data();
-    if (kernel_.size() > 0) {
-      const double* column = kernel_.col(set[b]).data();
-      for (int a = b; a < t_nn; ++a) out[a] = column[set[a]];
-    } else {
-      for (int a = b; a < t_nn; ++a) {
-        out[a] = scaledKernel(signal, w.scaled_inputs.row(a), w.scaled_inputs.row(b)) +
-                 (a == b ? noise_variances_(set[a]) : 0.0);
-      }
-    }
-  }
-  if (!choleskyInPlace(w.cholesky)) {
-    w.neighbours.clear();
-    throw std::runtime_error(
-        "local GP: the kernel matrix of a neighbour set is not positive definite");
   }
   auto alpha = w.weights.head(t_nn);
   w.cholesky.triangularView<Eigen::Lower>().solveInPlace(alpha);  // L L' alpha = y
   w.cholesky.triangularView<Eigen::Lower>().adjoint().solveInPlace(alpha);
   alpha *= signal;
   ++w.factorisations;
+  return true;
+}
+
+double NearestNeighbourGp::kernelEntry(Eigen::Index a, Eigen::Index b) const {
+  if (kernel_.size() > 0) return kernel_(a, b);
+  const double signal = hyper_.signal_std * hyper_.signal_std;
+  return scaledKernel(signal, scaled_inputs_.row(a), scaled_inputs_.row(b)) +
+         (a == b ? noise_variances_(a) : 0.0);
+}
+
+bool NearestNeighbourGp::updateFactor(LocalGpWorkspace& w) const {
+  const std::size_t k = w.search_sorted.size();
+  if (!w.ready() || w.rows.size() != k || w.versions.size() != k ||
+      w.cholesky.rows() != static_cast<Eigen::Index>(k) ||
+      w.updates_since_factorisation + 1 >= kRefactorisationPeriod) {
+    return false;
+  }
+  // The points that leave (in the old set only, or written since the factorisation) and
+  // those that join (in the new set only, or written since), from the sorted sets.
+  w.leaving.clear();
+  w.arriving.clear();
+  std::set_difference(w.neighbours.begin(), w.neighbours.end(), w.search_sorted.begin(),
+                      w.search_sorted.end(), std::back_inserter(w.leaving));
+  std::set_difference(w.search_sorted.begin(), w.search_sorted.end(), w.neighbours.begin(),
+                      w.neighbours.end(), std::back_inserter(w.arriving));
+  if (w.arriving.size() * kUpdateFraction > k) return false;
+  w.staying.clear();
+  for (std::size_t p = 0; p < k; ++p) {
+    const Eigen::Index row = w.rows[p];
+    const bool leaves = std::find(w.leaving.begin(), w.leaving.end(), row) != w.leaving.end();
+    if (leaves) continue;
+    if (versions_[static_cast<std::size_t>(row)] != w.versions[p]) {  // rewritten: rejoins
+      if ((w.arriving.size() + 1) * kUpdateFraction > k) return false;
+      w.arriving.push_back(row);
+      continue;
+    }
+    w.staying.push_back(static_cast<Eigen::Index>(p));
+  }
+  // Remove the leaving rows from the highest position down (a removal moves only the rows
+  // after it), then append the joining points.
+  auto n = static_cast<Eigen::Index>(k);
+  std::size_t next_staying = w.staying.size();
+  for (auto p = static_cast<Eigen::Index>(k) - 1; p >= 0; --p) {
+    if (next_staying > 0 && w.staying[next_staying - 1] == p) {
+      --next_staying;
+      continue;
+    }
+    removeFromFactor(w.cholesky, n, p, w.solved.data());
+    w.rows.erase(w.rows.begin() + p);
+    w.versions.erase(w.versions.begin() + p);
+    --n;
+  }
+  for (const Eigen::Index point : w.arriving) {
+    // The new row v' = (L^-1 k)' with k the kernel to the rows before; its diagonal
+    // sqrt(K(q, q) - |v|^2).
+    double* __restrict v = w.solved.data();
+    for (Eigen::Index a = 0; a < n; ++a) {
+      v[a] = kernelEntry(point, w.rows[static_cast<std::size_t>(a)]);
+    }
+    double pivot = kernelEntry(point, point);
+    for (Eigen::Index c = 0; c < n; ++c) {
+      const double* __restrict column = w.cholesky.col(c).data();
+      const double vc = v[c] / column[c];
+      v[c] = vc;
+      pivot -= vc * vc;
+      for (Eigen::Index a = c + 1; a < n; ++a) v[a] -= vc * column[a];
+    }
+    // Rounding has eaten the pivot: the set is near singular, factorise it afresh.
+    if (!(pivot > 1e-10 * kernelEntry(point, point))) return false;
+    for (Eigen::Index c = 0; c < n; ++c) w.cholesky(n, c) = v[c];
+    w.cholesky(n, n) = std::sqrt(pivot);
+    w.rows.push_back(point);
+    w.versions.push_back(versions_[static_cast<std::size_t>(point)]);
+    ++n;
+  }
   return true;
 }
 

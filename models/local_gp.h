@@ -38,7 +38,9 @@ struct LocalGpWorkspace {
   static constexpr Eigen::Index kMeanRowBlock = 4;
 
   std::vector<Eigen::Index> neighbours;  ///< the current set, sorted
-  /// The set's points in the order of the rows below: nearest to the selection first.
+  /// The set's points in the order of the rows below: nearest to the selection first
+  /// when factorised afresh; an update of a few points keeps the staying rows' order and
+  /// appends the new points.
   std::vector<Eigen::Index> rows;
   /// The points' versions (NearestNeighbourGp::version) when the set was factorised, per
   /// row: a point written since makes the set a new one.
@@ -54,7 +56,14 @@ struct LocalGpWorkspace {
   double signal_variance = 0.0;  ///< s^2
   /// The lower factor of K + diag(noise variances) on the set (rows as above), for variances.
   Eigen::MatrixXd cholesky;
-  long factorisations = 0;                   ///< how often a new set was factorised
+  long factorisations = 0;  ///< how often a new set was factorised (afresh or updated)
+  /// Of those, the new sets whose factor was updated from the last one's (the points that
+  /// left removed, the new ones appended: O(T_NN^2) a point instead of O(T_NN^3)).
+  long updates = 0;
+  int updates_since_factorisation = 0;       ///< updates since the last fresh factorisation
+  std::vector<Eigen::Index> staying;         ///< scratch of an update: positions that stay
+  std::vector<Eigen::Index> leaving;         ///< scratch of an update: points that leave
+  std::vector<Eigen::Index> arriving;        ///< scratch of an update: points that join
   std::vector<Eigen::Index> search_indices;  ///< scratch of the neighbour search
   std::vector<Eigen::Index> search_sorted;   ///< the same, sorted
   std::vector<double> search_distances;
@@ -140,6 +149,12 @@ class NearestNeighbourGp {
   /// T_NN 50 set among 250 / 500 / 1000 / 2000 points (gp_bench BM_LocalGpSelectT50) took
   /// 0.59-0.86 / 0.78-0.82 / 0.83-0.92 / 1.0 times the k-d tree's time.
   static constexpr Eigen::Index kExhaustiveSearchRows = 1024;
+  /// A new set whose points differ from the last one's in at most T_NN / this is updated
+  /// from its factor, not factorised afresh; every kRefactorisationPeriod-th new set is
+  /// factorised afresh (the updates' rounding does not accumulate, and the rows come
+  /// nearest first again, which the variance's early stop needs to stop early).
+  static constexpr int kUpdateFraction = 8;
+  static constexpr int kRefactorisationPeriod = 16;
   /// Whether the search is exhaustive (otherwise the k-d tree).
   bool exhaustiveSearch() const { return tree_ == nullptr; }
   const SeArdHyperparameters& hyperparameters() const { return hyper_; }
@@ -161,6 +176,11 @@ class NearestNeighbourGp {
   /// kPrecomputedKernelRows (empty otherwise): a new neighbour set's kernel matrix is then gathered
   /// from it instead of evaluated, which is most of a selection's cost (one exp per pair).
   Eigen::MatrixXd kernel_;
+  /// K + diag(noise variances) between rows a and b: from kernel_, or evaluated.
+  double kernelEntry(Eigen::Index a, Eigen::Index b) const;
+  /// Makes w's factor the one of w.search_sorted's set from the last set's factor when few
+  /// points changed; false (w's set then undefined) where a fresh factorisation is due.
+  bool updateFactor(LocalGpWorkspace& w) const;
   /// The inputs / lengthscales, column-major: the neighbour sets' rows are copied from it,
   /// and the exhaustive search runs down its columns.
   Eigen::MatrixXd scaled_inputs_;

@@ -103,6 +103,49 @@ TEST(NearestNeighbourGp, TakesTheNearestInTheLengthscaleMetricAndReusesTheSet) {
   }
 }
 
+// A query walking in small steps changes its set by a few points at a time: those sets'
+// factors are updated from the last one's, and give the GP of a fresh factorisation, with
+// the kernel gathered from the cache or evaluated (a set above kPrecomputedKernelRows), and
+// with points inserted, discounted and removed under the walk.
+TEST(NearestNeighbourGp, AnUpdatedFactorGivesTheGpOfAFreshFactorisation) {
+  for (const int n : {600, static_cast<int>(NearestNeighbourGp::kPrecomputedKernelRows) + 100}) {
+    SCOPED_TRACE(n);
+    const Data d = sample(n, 21);
+    NearestNeighbourGp local(d.x, d.y, hyper(), 0.1, 50, NeighbourSearch::kExhaustive, n + 50);
+    LocalGpWorkspace walking;
+    local.reserve(walking);
+    const Eigen::VectorXd from = Eigen::VectorXd::Constant(6, -1.0);
+    const Eigen::VectorXd to = Eigen::VectorXd::Constant(6, 1.0);
+    const int steps = 300;
+    long checked = 0;
+    for (int step = 0; step <= steps; ++step) {
+      const Eigen::VectorXd x = from + (to - from) * step / steps;
+      if (step % 25 == 10) {  // the model learns under the walk
+        const Eigen::VectorXd near = x + Eigen::VectorXd::Constant(6, 0.05);
+        local.insert(near.data(), 0.3);
+        local.discount(walking.rows.front(), 4.0, 100.0);
+        local.remove(walking.rows.back());
+      }
+      if (!local.select(x, walking)) continue;
+      LocalGpWorkspace fresh;
+      local.select(x, fresh);
+      ASSERT_EQ(fresh.neighbours, walking.neighbours);
+      Eigen::VectorXd g_walking(6), g_fresh(6), v_walking(6), v_fresh(6);
+      EXPECT_NEAR(walking.mean(x.data(), g_walking.data()), fresh.mean(x.data(), g_fresh.data()),
+                  1e-10);
+      EXPECT_TRUE(test::compareMatrices(g_walking, g_fresh, 1e-9));
+      EXPECT_NEAR(walking.variance(x.data(), v_walking.data()),
+                  fresh.variance(x.data(), v_fresh.data()), 1e-10);
+      EXPECT_TRUE(test::compareMatrices(v_walking, v_fresh, 1e-9));
+      ++checked;
+    }
+    // Most new sets were updates; every kRefactorisationPeriod-th and the first are fresh.
+    EXPECT_GT(checked, 100);
+    EXPECT_GT(walking.updates, walking.factorisations / 2);
+    EXPECT_LT(walking.updates, walking.factorisations);
+  }
+}
+
 TEST(NearestNeighbourGp, TheTreeAndTheExhaustiveSearchFindTheSameSets) {
   const Data d = sample(700, 5);
   const NearestNeighbourGp tree(d.x, d.y, hyper(), 0.0, 50, NeighbourSearch::kTree);
