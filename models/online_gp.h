@@ -45,9 +45,7 @@ struct OnlineGpSettings {
   double max_noise_scale = 100.0;
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;
-  /// Samples slower than this are not offered [m/s]. Below the OCP's vx_min (2.5 m/s), so
-  /// that every speed a plan may ask for (a hairpin at vx_min) is learnt.
-  double min_speed_m_per_s = 2.0;
+  double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
   /// Updates start only while the control step (its solve included) has used less than this
   /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
   /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
