@@ -37,8 +37,7 @@ struct OcpWeights {
   double torque_vectoring = 0.0;
   /// On the rear axle's grip excess (RearGrip) at every node j = 1..N-1, per metre of
   /// horizon: not in the paper. The soft form of a friction-ellipse constraint in which
-  /// braking and cornering share the rear tyres (docs/controller.md). 0: off (the default;
-  /// the plant-switch study races with 10).
+  /// braking and cornering share the rear tyres (docs/controller.md). 0: off, the default.
   double rear_grip = 0.0;
   double terminal_time = 1e-1;
   double terminal_heading = 1e3;

@@ -552,7 +552,8 @@ bool NearestNeighbourGp::updateFactor(LocalGpWorkspace& w) const {
     for (Eigen::Index a = 0; a < n; ++a) {
       v[a] = kernelEntry(point, w.rows[static_cast<std::size_t>(a)]);
     }
-    double pivot = kernelEntry(point, point);
+    const double diagonal = kernelEntry(point, point);
+    double pivot = diagonal;
     for (Eigen::Index c = 0; c < n; ++c) {
       const double* __restrict column = w.cholesky.col(c).data();
       const double vc = v[c] / column[c];
@@ -561,7 +562,7 @@ bool NearestNeighbourGp::updateFactor(LocalGpWorkspace& w) const {
       for (Eigen::Index a = c + 1; a < n; ++a) v[a] -= vc * column[a];
     }
     // Rounding has eaten the pivot: the set is near singular, factorise it afresh.
-    if (!(pivot > 1e-10 * kernelEntry(point, point))) return false;
+    if (!(pivot > 1e-10 * diagonal)) return false;
     for (Eigen::Index c = 0; c < n; ++c) w.cholesky(n, c) = v[c];
     w.cholesky(n, n) = std::sqrt(pivot);
     w.rows.push_back(point);
