@@ -1,12 +1,14 @@
 // The race runner's pieces that can be checked by hand: the footprint's track violation, the
-// informed controller, the latency charged to the plant.
+// informed controller, the latency charged to the plant, the shipped race config.
 
 #include "experiments/race.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
+#include "common/config.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
@@ -152,6 +154,24 @@ TEST(RaceConfig, RejectsAControlPeriodOffThePhysicsSteps) {
                          {"race.yaml", 0, "nmpc.control_period_s", "physics steps"});
   config.nmpc.control_period_s = 0.05;
   EXPECT_NO_THROW(validateRaceConfig(config, "race.yaml"));
+}
+
+TEST(RaceConfig, ThePlantSwitchStudyLoadsWithItsPlantChangeAndCost) {
+  // The main job races it; a key renamed in the code must not leave it behind.
+  const std::string path = std::string(KART_SOURCE_DIR) + "/experiments/configs/plant_switch.yaml";
+  RaceConfig config;
+  loadConfigFile(path, config);
+  EXPECT_NO_THROW(validateRaceConfig(config, path));
+  ASSERT_EQ(config.sim.mismatch_schedule.size(), 1u);
+  const sim::MismatchPhase& phase = config.sim.mismatch_schedule.front();
+  EXPECT_EQ(phase.from_s, 31.0);  // after lap 1 (30.6-30.8 s)
+  EXPECT_EQ(phase.ramp_s, 0.0);
+  const sim::MismatchConfig before;  // the default plant's, until the switch
+  EXPECT_LT(phase.mismatch.tyre_front_peak_scale, before.tyre_front_peak_scale);
+  EXPECT_LT(phase.mismatch.tyre_rear_peak_scale, before.tyre_rear_peak_scale);
+  EXPECT_EQ(config.sim.mismatch.tyre_front_peak_scale, before.tyre_front_peak_scale);
+  EXPECT_GT(config.ocp.weights.rear_grip, 0.0);
+  EXPECT_GT(config.ocp.weights.d_steer, OcpWeights{}.d_steer);  // above the paper's
 }
 
 }  // namespace
