@@ -82,9 +82,9 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       interval_models_(gp ? std::make_unique<GpIntervalModels>(*gp, settings.gp, &nominal_)
                           : nullptr),
       dynamics_(wholeModel(), track),
-      ocp_(gp ? gpOcpSettings(settings.ocp, *gp, settings.gp) : settings.ocp, dynamics_, line_,
-           params, interval_models_.get(),
-           gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{}),
+      ocp_(settings.ocp, dynamics_, line_, params, interval_models_.get(),
+           gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{},
+           interval_models_.get()),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step
@@ -94,7 +94,9 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
   }
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
-    backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params);
+    // The same speed cap: a backup plan may not leave where the GP's plans go.
+    backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params, nullptr,
+                                        UncertaintyPenalty{}, interval_models_.get());
     backup_solver_ = wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings);
     backup_solver_->reserve(*backup_ocp_);
     controller_.setBackup(*backup_ocp_, *backup_solver_);

@@ -1,6 +1,8 @@
 #include "controller/gp_interval_models.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "common/config.h"
@@ -23,17 +25,6 @@ double fastestDataSpeed(const GpModelFile& model) {
     }
   }
   return fastest;
-}
-
-OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
-                          const GpControllerSettings& settings) {
-  if (settings.speed_within_data) {
-    const double fastest = fastestDataSpeed(model);
-    ocp.bounds.vx_max =
-        std::max(std::min(ocp.bounds.vx_max, fastest + settings.speed_margin_m_per_s),
-                 2.0 * ocp.bounds.vx_min);
-  }
-  return ocp;
 }
 
 AccelerationOutput gpCoverageBound(const GpModelFile& model) {
@@ -124,7 +115,8 @@ GpIntervalModels::GpIntervalModels(const GpModelFile& model, const GpControllerS
       sod_(model),
       sod_model_(prior_, sod_),
       dvy_(localGpOf(model.dvy, settings.t_nn_dvy, settings.online)),
-      dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)) {
+      dyaw_rate_(localGpOf(model.dyaw_rate, settings.t_nn_dyaw_rate, settings.online)),
+      fastest_data_(fastestDataSpeed(model)) {
   if (model.prior == GpPrior::kNominal && prior == nullptr) {
     throw std::invalid_argument("GP interval models: a grey-box model file needs its prior");
   }
@@ -181,6 +173,16 @@ void GpIntervalModels::learn(const GpSample& sample) {
   const AccelerationOutput target = gpResidualTarget(prior_, sample.input, sample.target);
   dvy_online_->offer(sample.input.data(), target(0));
   dyaw_rate_online_->offer(sample.input.data(), target(1));
+  // Kept or already explained, the sample is data the plans may go near.
+  const double vx = sample.input(kInputVx);
+  if (std::isfinite(vx)) fastest_learnt_ = std::max(fastest_learnt_, vx);
+}
+
+double GpIntervalModels::vxMax() const {
+  if (!settings_.speed_within_data) return std::numeric_limits<double>::infinity();
+  const double offline = fastest_data_ + settings_.speed_margin_m_per_s;
+  if (!learning()) return offline;
+  return std::max(offline, fastest_learnt_ + settings_.online.speed_margin_m_per_s);
 }
 
 long GpIntervalModels::pointsAdded() const {

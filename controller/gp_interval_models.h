@@ -93,12 +93,6 @@ struct GpControllerSettings {
 /// The fastest vx among the SoD inputs of both outputs of `model` [m/s].
 double fastestDataSpeed(const GpModelFile& model);
 
-/// The OCP settings the LbNMPC plans with: `ocp`, with bounds.vx_max capped at
-/// fastestDataSpeed(model) + settings.speed_margin_m_per_s when settings.speed_within_data
-/// (and kept above vx_min).
-OcpSettings gpOcpSettings(OcpSettings ocp, const GpModelFile& model,
-                          const GpControllerSettings& settings);
-
 /// Per output, the std below which the model has data: data_std + kCoverageNoiseMultiple
 /// sigma_n.
 AccelerationOutput gpCoverageBound(const GpModelFile& model);
@@ -140,8 +134,11 @@ class GpIntervalModelsData final : public IntervalModelsData {
 
 /// The GP models of an OCP's intervals: the model file's GPs, their prior and (online) the
 /// dictionaries they learn into. What follows the trajectory lives in their data
-/// (GpIntervalModelsData). Not thread-safe while it learns.
-class GpIntervalModels final : public IntervalModels {
+/// (GpIntervalModelsData). As a SpeedLimit, the plans' speed cap: with
+/// settings.speed_within_data, the fastest vx of the file's SoD inputs (fastestDataSpeed) plus
+/// speed_margin_m_per_s or, if higher, the fastest vx of the samples learnt plus
+/// online.speed_margin_m_per_s; without, none (infinity). Not thread-safe while it learns.
+class GpIntervalModels final : public IntervalModels, public SpeedLimit {
  public:
   /// `prior`: the nominal model a grey-box file (prior "nominal") adds its GPs to; it must
   /// outlive this and is required for such a file (std::invalid_argument otherwise) and
@@ -177,6 +174,10 @@ class GpIntervalModels final : public IntervalModels {
   AccelerationOutput predict(const AccelerationInput& input);
 
   const GpControllerSettings& settings() const { return settings_; }
+  /// The speed cap [m/s]: see the class comment.
+  double vxMax() const override;
+  /// The fastest vx of the samples learnt so far [m/s]; 0 before the first.
+  double fastestLearntSpeed() const { return fastest_learnt_; }
 
  private:
   GpControllerSettings settings_;
@@ -187,6 +188,8 @@ class GpIntervalModels final : public IntervalModels {
   std::unique_ptr<OnlineGp> dvy_online_, dyaw_rate_online_;  ///< null: fixed data
   std::unique_ptr<GpNodeModel> probe_;                       ///< predict()'s local GPs
   std::unique_ptr<PriorPlusGpModel> probe_model_;            ///< the prior + probe_
+  double fastest_data_;                                      ///< fastestDataSpeed() of the file
+  double fastest_learnt_ = 0.0;                              ///< fastestLearntSpeed()
 };
 
 }  // namespace kart

@@ -66,12 +66,14 @@ double RearGrip::excess(const StateVector& x, StateVector* gradient) const {
 
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
          const ReferenceLine& reference, const KartParams& params,
-         const IntervalModels* interval_models, const UncertaintyPenalty& penalty)
+         const IntervalModels* interval_models, const UncertaintyPenalty& penalty,
+         const SpeedLimit* speed_limit)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
       interval_models_(interval_models),
       penalty_(penalty),
+      speed_limit_(speed_limit),
       rear_grip_(params, settings.bounds.rear_grip_use),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
@@ -103,6 +105,15 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       b.tv_max, kFree;
   input_bounds_.lower << -b.d_acc_max, -b.d_steer_max, -b.d_tv_max, -b.slack_max;
   input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
+}
+
+Box<kStateSize> Ocp::stateBounds() const {
+  Box<kStateSize> bounds = state_bounds_;
+  if (speed_limit_ != nullptr) {
+    const double floor = 2.0 * settings_.bounds.vx_min;
+    bounds.upper(kVx) = std::min(bounds.upper(kVx), std::max(speed_limit_->vxMax(), floor));
+  }
+  return bounds;
 }
 
 OcpData Ocp::createData() const {

@@ -189,6 +189,15 @@ class IntervalModels {
   virtual bool hasUncertainty() const = 0;
 };
 
+/// A bound on the planned speed that may change from one solve to the next: a model that
+/// learns while it drives lets the plan go only as fast as the data it holds.
+class SpeedLimit {
+ public:
+  virtual ~SpeedLimit() = default;
+  /// The highest vx a plan may reach at the coming solve [m/s].
+  virtual double vxMax() const = 0;
+};
+
 class Ocp;
 
 /// The per-solve data of an Ocp (as MuJoCo's mjData to its mjModel, Crocoddyl's
@@ -263,18 +272,21 @@ struct Box {
 };
 
 /// The OCP of one track, one model and one set of settings: the problem (grid, cost, bounds,
-/// dynamics, reference line, models). Immutable and cheap to query; what a solve adapts
-/// lives in its OcpData.
+/// dynamics, reference line, models). Immutable and cheap to query but for what its models
+/// learn (their data and speed limit); what a solve adapts lives in its OcpData.
 class Ocp {
  public:
   /// Holds references to `dynamics` and `reference` (which must outlive it). With
   /// `interval_models` (which must outlive it too) interval j is shot with
   /// interval_models->intervalModel(data, j) instead of dynamics.model(). `penalty`: the
   /// cost on the models' uncertainty (none by default). Throws std::invalid_argument for a
-  /// penalty with a negative weight or a non-positive scale.
+  /// penalty with a negative weight or a non-positive scale. With `speed_limit` (which must
+  /// outlive it) the bound on vx is the lower of settings.bounds.vx_max and
+  /// speed_limit->vxMax() at each stateBounds(), but not below 2 vx_min (a plan keeps room
+  /// above its floor).
   Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
       const KartParams& params, const IntervalModels* interval_models = nullptr,
-      const UncertaintyPenalty& penalty = {});
+      const UncertaintyPenalty& penalty = {}, const SpeedLimit* speed_limit = nullptr);
 
   const OcpSettings& settings() const { return settings_; }
   const SpatialDynamics& dynamics() const { return dynamics_; }
@@ -308,8 +320,11 @@ class Ocp {
   /// The horizon's length [m].
   double horizon() const { return offsets_.back(); }
 
-  /// Bounds on the state at node j >= 1 (node 0 is fixed to the measurement).
-  const Box<kStateSize>& stateBounds() const { return state_bounds_; }
+  /// Bounds on the state at node j >= 1 (node 0 is fixed to the measurement), the speed
+  /// limit's as it is now.
+  Box<kStateSize> stateBounds() const;
+  /// The speed limit the vx bound follows, or null (settings.bounds.vx_max alone).
+  const SpeedLimit* speedLimit() const { return speed_limit_; }
   /// Bounds on every interval's input.
   const Box<kInputSize>& inputBounds() const { return input_bounds_; }
   /// Bounds on e_y + eta at arc length s: the track less the half width and the margin.
@@ -408,6 +423,7 @@ class Ocp {
   const ReferenceLine& reference_;
   const IntervalModels* interval_models_;
   UncertaintyPenalty penalty_;
+  const SpeedLimit* speed_limit_;
   RearGrip rear_grip_;
   double half_width_m_;
   std::vector<double> offsets_;

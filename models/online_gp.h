@@ -46,6 +46,10 @@ struct OnlineGpSettings {
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;
   double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
+  /// While learning, the LbNMPC's speed cap (GpControllerSettings::speed_within_data) is at
+  /// least this far above the fastest sample learnt: the kart explores that much faster than
+  /// it has driven, and the cap rises as it learns [m/s].
+  double speed_margin_m_per_s = 0.5;
   /// Updates start only while the control step (its solve included) has used less than this
   /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
   /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
@@ -74,6 +78,9 @@ struct OnlineGpSettings {
       Range{1, 1e6});
     v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]", Range{0, 100});
     v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]",
+      Range{0, 50});
+    v("speed_margin_m_per_s", speed_margin_m_per_s,
+      "the speed cap at least this far above the fastest sample learnt (exploration) [m/s]",
       Range{0, 50});
     v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any",
       Range{0, 1e4});

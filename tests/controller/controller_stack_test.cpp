@@ -59,5 +59,46 @@ TEST(ControllerStack, BuildsTheModelItsSettingsNameAndRefusesAnother) {
   EXPECT_FALSE(grey.intervalModels()->learning());  // learning is off by default
 }
 
+TEST(ControllerStack, TheLbNmpcPlansNoFasterThanItsDataAndFollowsWhatItLearns) {
+  const Indoor indoor;
+  ControllerSettings settings;
+  settings.controller = ControllerKind::kGp;
+  settings.gp_model = kModelFile;
+  const GpModelFile model = *loadControllerModel(settings);
+  const double fastest = fastestDataSpeed(model);
+  ASSERT_LT(fastest + 1.0, settings.ocp.bounds.vx_max);  // the cap, not the OCP's bound, binds
+
+  const ControllerStack fixed(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_DOUBLE_EQ(fixed.ocp().stateBounds().upper(kVx), fastest);
+  ASSERT_EQ(fixed.ocp().speedLimit(), static_cast<const SpeedLimit*>(fixed.intervalModels()));
+
+  // Learning, the cap is the data's until the kart has driven within the exploration margin
+  // of it, then that margin above the fastest sample.
+  settings.gp.online.enabled = true;
+  ControllerStack learning(indoor.track, indoor.line, KartParams{}, settings, &model);
+  const double margin = settings.gp.online.speed_margin_m_per_s;
+  ASSERT_GT(margin, 0.2);
+  const auto learnAt = [&](double vx) {
+    GpSample sample;
+    sample.input << vx, 0.1, 0.2, 0.5, 0.05, 0.0;
+    sample.target << 0.3, 0.4;
+    learning.intervalModels()->learn(sample);
+  };
+  EXPECT_DOUBLE_EQ(learning.ocp().stateBounds().upper(kVx), fastest);
+  learnAt(fastest - margin - 0.1);
+  EXPECT_DOUBLE_EQ(learning.ocp().stateBounds().upper(kVx), fastest);
+  learnAt(fastest - 0.1);
+  EXPECT_DOUBLE_EQ(learning.ocp().stateBounds().upper(kVx), fastest - 0.1 + margin);
+  learnAt(fastest + 1.0);
+  EXPECT_DOUBLE_EQ(learning.intervalModels()->fastestLearntSpeed(), fastest + 1.0);
+  EXPECT_DOUBLE_EQ(learning.ocp().stateBounds().upper(kVx), fastest + 1.0 + margin);
+  learnAt(fastest);  // a slower sample lowers nothing
+  EXPECT_DOUBLE_EQ(learning.ocp().stateBounds().upper(kVx), fastest + 1.0 + margin);
+
+  settings.gp.speed_within_data = false;  // the paper's: the OCP's bound alone
+  const ControllerStack uncapped(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_DOUBLE_EQ(uncapped.ocp().stateBounds().upper(kVx), settings.ocp.bounds.vx_max);
+}
+
 }  // namespace
 }  // namespace kart

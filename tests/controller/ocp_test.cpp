@@ -342,6 +342,66 @@ TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
   EXPECT_NEAR(x(kEy), 0.0, 1e-3);
 }
 
+/// A speed limit a test sets.
+struct SetLimit final : SpeedLimit {
+  double vx_max = 0.0;
+  double vxMax() const override { return vx_max; }
+};
+
+TEST(Ocp, TheSpeedBoundIsTheSpeedLimitsAsItIsAtEachQuery) {
+  const test::OcpFixture plain;
+  SetLimit limit;
+  const Ocp ocp(OcpSettings{}, plain.dynamics, plain.reference, plain.params, nullptr, {}, &limit);
+  const OcpBounds& b = ocp.settings().bounds;
+  limit.vx_max = 9.0;
+  EXPECT_EQ(ocp.stateBounds().upper(kVx), 9.0);
+  limit.vx_max = 11.5;  // raised between two solves
+  EXPECT_EQ(ocp.stateBounds().upper(kVx), 11.5);
+  limit.vx_max = b.vx_max + 5.0;  // never above the OCP's own
+  EXPECT_EQ(ocp.stateBounds().upper(kVx), b.vx_max);
+  limit.vx_max = 0.5 * b.vx_min;  // nor below room above the floor
+  EXPECT_EQ(ocp.stateBounds().upper(kVx), 2.0 * b.vx_min);
+  // Every other bound is the OCP's.
+  const Box<kStateSize> bounds = ocp.stateBounds(), own = plain.ocp.stateBounds();
+  EXPECT_TRUE(bounds.lower == own.lower);
+  EXPECT_TRUE(bounds.upper.tail<kStateSize - 1>() == own.upper.tail<kStateSize - 1>());
+}
+
+TEST(IpoptOcpSolver, OnAStraightTheKartHoldsTheSpeedLimitAndFollowsItWhenItRises) {
+  // As OnAStraightAcceleratesToTheSpeedBound, with a limit of 9 m/s that rises to 10.5 m/s
+  // once the kart has held 9 m/s for 20 steps.
+  const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
+  SetLimit limit;
+  limit.vx_max = 9.0;
+  const Ocp ocp(OcpSettings{}, f.dynamics, f.reference, f.params, nullptr, {}, &limit);
+  IpoptOcpSolver solver(test::untimedIpopt());
+  double s = 5.0;
+  StateVector x = stateAt(7.0);
+  std::optional<OcpSolution> warm;
+  double fastest_before = 0.0, fastest_after = 0.0;
+  int held = 0;
+  for (int k = 0; k < 200 && s < 250.0; ++k) {
+    const SolveResult result = solver.solve(ocp, s, x, warm ? &*warm : nullptr);
+    ASSERT_EQ(result.status, SolveStatus::kSolved) << "at s = " << s;
+    const StateVector next = ocp.stateAtTime(result.solution.primal, 0.05);
+    const double travelled = next(kVx) * 0.05;
+    warm = shiftedSolution(ocp, result.solution, travelled);
+    s += travelled;
+    x = next;
+    x(kTime) = 0.0;
+    if (limit.vx_max == 9.0) {
+      fastest_before = std::max(fastest_before, x(kVx));
+      if (x(kVx) > 9.0 - 1e-3 && ++held == 20) limit.vx_max = 10.5;
+    } else {
+      fastest_after = std::max(fastest_after, x(kVx));
+    }
+  }
+  ASSERT_EQ(held, 20);
+  EXPECT_LE(fastest_before, 9.0 + 1e-6);
+  EXPECT_NEAR(fastest_after, 10.5, 1e-3);
+  EXPECT_LE(fastest_after, 10.5 + 1e-6);
+}
+
 TEST(IpoptOcpSolver, SolutionInATurnSatisfiesEveryConstraint) {
   const Fixture f(stadium());
   IpoptOcpSolver solver(test::untimedIpopt());

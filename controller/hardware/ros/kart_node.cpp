@@ -86,6 +86,9 @@ struct NodeConfig : ControllerSettings {
     // Learning while driving (off unless gp.online.enabled) starts an update only while the
     // step has used less than half the 50 ms period.
     gp.online.max_step_ms = 25.0;
+    // Nor does the speed cap rise with what it learns: on the kart, exploring faster than the
+    // data is a driver's choice (gp.online.speed_margin_m_per_s).
+    gp.online.speed_margin_m_per_s = 0.0;
   }
 
   template <class Visitor>
