@@ -1,14 +1,18 @@
 // The race runner's pieces that can be checked by hand: the footprint's track violation, the
-// informed controller, the latency charged to the plant, the shipped race config.
+// informed controller, the latency charged to the plant, the shipped race config, the
+// learning LbNMPC's speed cap on another track.
 
 #include "experiments/race.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "common/config.h"
+#include "controller/gp_interval_models.h"
+#include "models/gp_model_file.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tests/tracks/track_fixtures.h"
 
@@ -172,6 +176,31 @@ TEST(RaceConfig, ThePlantSwitchStudyLoadsWithItsPlantChangeAndCost) {
   EXPECT_EQ(config.sim.mismatch.tyre_front_peak_scale, before.tyre_front_peak_scale);
   EXPECT_GT(config.ocp.weights.rear_grip, 0.0);
   EXPECT_GT(config.ocp.weights.d_steer, OcpWeights{}.d_steer);  // above the paper's
+}
+
+TEST(AdaptiveLbNmpc, OnALongerStraightThanItsDataItDrivesFasterAsItLearns) {
+  // technical.csv's straight is longer than any of indoor180, where the shipped model's data
+  // were driven. The fixed LbNMPC never plans past the data's fastest vx (the cap); the
+  // learning one goes past it once it has driven near it, and its laps get faster.
+  const Track track = loadTrack(std::string(KART_SOURCE_DIR) + "/tracks/technical.csv");
+  const KartParams params;
+  RaceConfig config;
+  config.controller = ControllerKind::kGp;
+  config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
+  config.gp.online.enabled = true;
+  const double data = fastestDataSpeed(loadGpModel(config.gp_model));
+  const RaceOutcome outcome = runRace(track, params, config, 3, "");
+  ASSERT_EQ(outcome.lap_times_s.size(), 3u);
+  EXPECT_EQ(outcome.max_track_violation_m, 0.0);
+  EXPECT_LT(outcome.lap_times_s[2], outcome.lap_times_s[1] - 0.2);
+  double fastest[3] = {0.0, 0.0, 0.0};
+  for (const RaceLogRow& r : outcome.log) {
+    const auto lap =
+        std::min<std::size_t>(2, static_cast<std::size_t>(r.progress_m / track.length()));
+    fastest[lap] = std::max(fastest[lap], r.measured.vx);
+  }
+  EXPECT_LT(fastest[0], data);         // lap 1, from a standing start: within the data
+  EXPECT_GT(fastest[2], data + 0.25);  // lap 3: past it, where it has learnt
 }
 
 }  // namespace
