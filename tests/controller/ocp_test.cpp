@@ -313,28 +313,47 @@ TEST(Ocp, ShiftingByNothingKeepsTheTrajectoryAndRebasesTime) {
   EXPECT_NEAR(moved.x[5](kTime), f.ocp.nodeOffset(5) / 8.0, 1e-12);
 }
 
-TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
-  // Receding horizon on a 300 m straight, each new state taken from the last plan 50 ms on:
-  // the commanded acceleration ramps up and the kart reaches vx_max, and never passes it.
-  const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
+/// The 300 m straight the receding-horizon tests drive down.
+Track longStraight() { return Track("long", test::stadiumPoints(300.0, 12.0, 0.5)); }
+
+/// Receding horizon with Ipopt down longStraight() from s = 5 m at `x`, each new state taken
+/// from the last plan 50 ms on (on the centre line, straight ahead), for at most `steps`
+/// solves or until s = 250 m. `planned(s, x, plan)` sees every solve's plan, `reached(x)`
+/// every new state; `x` ends as the last state.
+template <class Planned, class Reached>
+void driveDownTheStraight(const Ocp& ocp, StateVector& x, int steps, Planned planned,
+                          Reached reached) {
   IpoptOcpSolver solver(test::untimedIpopt());
   double s = 5.0;
-  StateVector x = stateAt(10.0);
   std::optional<OcpSolution> warm;
-  double fastest = 0.0, strongest = 0.0;
-  for (int k = 0; k < 120 && s < 250.0; ++k) {
-    const SolveResult result = solver.solve(f.ocp, s, x, warm ? &*warm : nullptr);
+  for (int k = 0; k < steps && s < 250.0; ++k) {
+    const SolveResult result = solver.solve(ocp, s, x, warm ? &*warm : nullptr);
     ASSERT_EQ(result.status, SolveStatus::kSolved) << "at s = " << s;
-    ASSERT_LT(worstViolation(f, s, x, result.solution.primal), 1e-6);
-    const StateVector next = f.ocp.stateAtTime(result.solution.primal, 0.05);
-    const double travelled = next(kVx) * 0.05;  // on the centre line, straight ahead
-    warm = shiftedSolution(f.ocp, result.solution, travelled);
+    planned(s, x, result.solution.primal);
+    const StateVector next = ocp.stateAtTime(result.solution.primal, 0.05);
+    const double travelled = next(kVx) * 0.05;
+    warm = shiftedSolution(ocp, result.solution, travelled);
     s += travelled;
     x = next;
     x(kTime) = 0.0;
-    fastest = std::max(fastest, x(kVx));
-    strongest = std::max(strongest, x(kAcc));
+    reached(x);
   }
+}
+
+TEST(IpoptOcpSolver, OnAStraightAcceleratesToTheSpeedBound) {
+  // The commanded acceleration ramps up and the kart reaches vx_max, and never passes it.
+  const Fixture f(longStraight());
+  StateVector x = stateAt(10.0);
+  double fastest = 0.0, strongest = 0.0;
+  driveDownTheStraight(
+      f.ocp, x, 120,
+      [&](double s, const StateVector& x0, const OcpTrajectory& plan) {
+        EXPECT_LT(worstViolation(f, s, x0, plan), 1e-6);
+      },
+      [&](const StateVector& reached) {
+        fastest = std::max(fastest, reached(kVx));
+        strongest = std::max(strongest, reached(kAcc));
+      });
   const double vx_max = f.ocp.settings().bounds.vx_max;
   EXPECT_NEAR(fastest, vx_max, 1e-3);
   EXPECT_LE(fastest, vx_max + 1e-6);
@@ -370,32 +389,23 @@ TEST(Ocp, TheSpeedBoundIsTheSpeedLimitsAsItIsAtEachQuery) {
 TEST(IpoptOcpSolver, OnAStraightTheKartHoldsTheSpeedLimitAndFollowsItWhenItRises) {
   // As OnAStraightAcceleratesToTheSpeedBound, with a limit of 9 m/s that rises to 10.5 m/s
   // once the kart has held 9 m/s for 20 steps.
-  const Fixture f(Track("long", test::stadiumPoints(300.0, 12.0, 0.5)));
+  const Fixture f(longStraight());
   SetLimit limit;
   limit.vx_max = 9.0;
   const Ocp ocp(OcpSettings{}, f.dynamics, f.reference, f.params, nullptr, {}, &limit);
-  IpoptOcpSolver solver(test::untimedIpopt());
-  double s = 5.0;
   StateVector x = stateAt(7.0);
-  std::optional<OcpSolution> warm;
   double fastest_before = 0.0, fastest_after = 0.0;
   int held = 0;
-  for (int k = 0; k < 200 && s < 250.0; ++k) {
-    const SolveResult result = solver.solve(ocp, s, x, warm ? &*warm : nullptr);
-    ASSERT_EQ(result.status, SolveStatus::kSolved) << "at s = " << s;
-    const StateVector next = ocp.stateAtTime(result.solution.primal, 0.05);
-    const double travelled = next(kVx) * 0.05;
-    warm = shiftedSolution(ocp, result.solution, travelled);
-    s += travelled;
-    x = next;
-    x(kTime) = 0.0;
-    if (limit.vx_max == 9.0) {
-      fastest_before = std::max(fastest_before, x(kVx));
-      if (x(kVx) > 9.0 - 1e-3 && ++held == 20) limit.vx_max = 10.5;
-    } else {
-      fastest_after = std::max(fastest_after, x(kVx));
-    }
-  }
+  driveDownTheStraight(
+      ocp, x, 200, [](double, const StateVector&, const OcpTrajectory&) {},
+      [&](const StateVector& reached) {
+        if (limit.vx_max == 9.0) {
+          fastest_before = std::max(fastest_before, reached(kVx));
+          if (reached(kVx) > 9.0 - 1e-3 && ++held == 20) limit.vx_max = 10.5;
+        } else {
+          fastest_after = std::max(fastest_after, reached(kVx));
+        }
+      });
   ASSERT_EQ(held, 20);
   EXPECT_LE(fastest_before, 9.0 + 1e-6);
   EXPECT_NEAR(fastest_after, 10.5, 1e-3);
