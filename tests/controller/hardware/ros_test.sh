@@ -239,7 +239,10 @@ for d in listen:
     matched += 1
     heard = command(d)
     ok += any(all(abs(a - b) < 1e-6 for a, b in zip(heard, command(drive[j]))) for j in (k - 1, k, k + 1))
-assert matched > 550, matched
+# How many listener samples have a driver sample in the same tick depends on the scheduler
+# (a loaded machine delays ticks of either node: 526 of 605 seen under ctest -j2), not on the
+# nodes; half a lap still holds hundreds of commands to compare.
+assert matched > len(listen) // 2, (matched, len(listen))
 assert ok > 0.95 * matched, (ok, matched)
 print(f"listener: {ok} of {matched} samples with the driver's command in force")
 PY
