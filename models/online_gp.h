@@ -29,8 +29,9 @@ struct OnlineGpSettings {
   /// (SoD's threshold).
   double sod_threshold = 1.0;
   /// A sample whose target is more than this many predictive stds from the local GP's mean
-  /// contradicts the points near it.
-  double contradiction_sigmas = 3.0;
+  /// contradicts the points near it. The default is chosen on a plant that changes mid-race
+  /// across data and sensor-noise seeds (docs/gp.md).
+  double contradiction_sigmas = 2.0;
   /// The points a contradicting sample makes the dictionary forget: within this scaled
   /// distance of it (in lengthscales), with targets more than contradiction_sigmas sqrt(2)
   /// sigma_n from its own.
