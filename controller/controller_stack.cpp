@@ -1,5 +1,6 @@
 #include "controller/controller_stack.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -32,6 +33,16 @@ const ControllerSettings& checked(const ControllerSettings& settings, const GpMo
                                    : "controller stack: the gp controller without its GP model");
   }
   return settings;
+}
+
+/// The OCP the controller plans with: `settings.ocp`, with the rear-grip weight raised to
+/// the online learner's while a GP learns.
+OcpSettings plannedOcpSettings(const ControllerSettings& settings, const GpModelFile* gp) {
+  OcpSettings ocp = settings.ocp;
+  if (gp != nullptr && settings.gp.online.enabled) {
+    ocp.weights.rear_grip = std::max(ocp.weights.rear_grip, settings.gp.online.rear_grip_weight);
+  }
+  return ocp;
 }
 
 }  // namespace
@@ -82,7 +93,7 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       interval_models_(gp ? std::make_unique<GpIntervalModels>(*gp, settings.gp, &nominal_)
                           : nullptr),
       dynamics_(wholeModel(), track),
-      ocp_(settings.ocp, dynamics_, line_, params, interval_models_.get(),
+      ocp_(plannedOcpSettings(settings, gp), dynamics_, line_, params, interval_models_.get(),
            gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{},
            interval_models_.get()),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),

@@ -116,7 +116,9 @@ class ControllerStack {
   /// where needed), which the gp controller requires and the others refuse
   /// (std::invalid_argument), or the nominal NMPC on `params` (the informed controller's
   /// caller gives the plant's). `wrap`, if given, wraps each solver the stack makes (the
-  /// NMPC's and its backup's). Throws InputError for invalid settings.
+  /// NMPC's and its backup's). While the gp controller learns (gp.online.enabled) its OCP
+  /// weighs the rear-grip penalty at least gp.online.rear_grip_weight. Throws InputError for
+  /// invalid settings.
   ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
                   const ControllerSettings& settings, const GpModelFile* gp,
                   const SolverWrapper& wrap = {});
@@ -125,6 +127,7 @@ class ControllerStack {
 
   NmpcController& controller() { return controller_; }
   const NmpcController& controller() const { return controller_; }
+  /// The OCP planned with (settings.ocp, the rear-grip weight raised while learning).
   const Ocp& ocp() const { return ocp_; }
   /// The gp controller's local GPs (null for the others).
   GpIntervalModels* intervalModels() { return interval_models_.get(); }

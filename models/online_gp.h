@@ -51,6 +51,11 @@ struct OnlineGpSettings {
   /// least this far above the fastest sample learnt: the kart explores that much faster than
   /// it has driven, and the cap rises as it learns [m/s].
   double speed_margin_m_per_s = 0.5;
+  /// While learning, the OCP weighs the rear-grip penalty (OcpWeights::rear_grip) at least
+  /// this much [1/(m (m/s^2)^2)]: a model that is learning a changed plant lags it, and the
+  /// penalty, built from the kart's parameters and not from the model, keeps the plans off
+  /// the rear tyres' limit meanwhile. 0: the OCP's own weight.
+  double rear_grip_weight = 10.0;
   /// Updates start only while the control step (its solve included) has used less than this
   /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
   /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
@@ -83,6 +88,8 @@ struct OnlineGpSettings {
     v("speed_margin_m_per_s", speed_margin_m_per_s,
       "the speed cap at least this far above the fastest sample learnt (exploration) [m/s]",
       Range{0, 50});
+    v("rear_grip_weight", rear_grip_weight,
+      "while learning, the OCP's rear-grip weight at least this [1/(m (m/s^2)^2)]", Range{0, 1e8});
     v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any",
       Range{0, 1e4});
     v("queue_length", queue_length, "samples waiting for update time at most", Range{1, 1000});

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "models/online_gp.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
@@ -98,6 +99,41 @@ TEST(ControllerStack, TheLbNmpcPlansNoFasterThanItsDataAndFollowsWhatItLearns) {
   settings.gp.speed_within_data = false;  // the paper's: the OCP's bound alone
   const ControllerStack uncapped(indoor.track, indoor.line, KartParams{}, settings, &model);
   EXPECT_DOUBLE_EQ(uncapped.ocp().stateBounds().upper(kVx), settings.ocp.bounds.vx_max);
+}
+
+TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimit) {
+  const Indoor indoor;
+  ControllerSettings settings;
+  settings.controller = ControllerKind::kGp;
+  settings.gp_model = kModelFile;
+  const GpModelFile model = *loadControllerModel(settings);
+  const OcpWeights paper;  // the paper's cost: no rear-grip penalty
+  ASSERT_EQ(paper.rear_grip, 0.0);
+  const OnlineGpSettings online;
+  ASSERT_GT(online.rear_grip_weight, 0.0);
+
+  const ControllerStack fixed(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_FALSE(fixed.ocp().penalisesRearGrip());
+
+  settings.gp.online.enabled = true;
+  const ControllerStack learning(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_EQ(learning.ocp().settings().weights.rear_grip, online.rear_grip_weight);
+  EXPECT_EQ(learning.ocp().settings().weights.d_steer, paper.d_steer);  // the others as set
+
+  settings.ocp.weights.rear_grip = 3.0 * online.rear_grip_weight;  // a stiffer one stays
+  const ControllerStack stiffer(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_EQ(stiffer.ocp().settings().weights.rear_grip, 3.0 * online.rear_grip_weight);
+
+  settings.ocp.weights = paper;
+  settings.gp.online.rear_grip_weight = 0.0;  // learning with the OCP's own cost
+  const ControllerStack own(indoor.track, indoor.line, KartParams{}, settings, &model);
+  EXPECT_FALSE(own.ocp().penalisesRearGrip());
+
+  settings.controller = ControllerKind::kNominal;  // no GP, nothing learns
+  settings.gp.online = online;
+  settings.gp.online.enabled = true;
+  const ControllerStack nominal(indoor.track, indoor.line, KartParams{}, settings, nullptr);
+  EXPECT_FALSE(nominal.ocp().penalisesRearGrip());
 }
 
 }  // namespace
