@@ -189,18 +189,19 @@ TEST(AdaptiveLbNmpc, OnALongerStraightThanItsDataItDrivesFasterAsItLearns) {
   config.gp_model = std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json";
   config.gp.online.enabled = true;
   const double data = fastestDataSpeed(loadGpModel(config.gp_model));
-  const RaceOutcome outcome = runRace(track, params, config, 3, "");
-  ASSERT_EQ(outcome.lap_times_s.size(), 3u);
+  const RaceOutcome outcome = runRace(track, params, config, 4, "");
+  ASSERT_EQ(outcome.lap_times_s.size(), 4u);
   EXPECT_EQ(outcome.max_track_violation_m, 0.0);
-  EXPECT_LT(outcome.lap_times_s[2], outcome.lap_times_s[1] - 0.2);
-  double fastest[3] = {0.0, 0.0, 0.0};
+  EXPECT_LT(outcome.lap_times_s[3], outcome.lap_times_s[1] - 0.2);  // the first flying lap's
+  double fastest[4] = {0.0, 0.0, 0.0, 0.0};
   for (const RaceLogRow& r : outcome.log) {
     const auto lap =
-        std::min<std::size_t>(2, static_cast<std::size_t>(r.progress_m / track.length()));
+        std::min<std::size_t>(3, static_cast<std::size_t>(r.progress_m / track.length()));
     fastest[lap] = std::max(fastest[lap], r.measured.vx);
   }
   EXPECT_LT(fastest[0], data);         // lap 1, from a standing start: within the data
   EXPECT_GT(fastest[2], data + 0.25);  // lap 3: past it, where it has learnt
+  EXPECT_GT(fastest[3], fastest[2]);   // and further on
 }
 
 }  // namespace
