@@ -23,6 +23,14 @@ struct Indoor {
   ReferenceLine line = computeMinCurvatureLine(track, MinCurvatureSettings{}).line;
 };
 
+/// The gp controller's settings on the shipped model.
+ControllerSettings gpSettings() {
+  ControllerSettings settings;
+  settings.controller = ControllerKind::kGp;
+  settings.gp_model = kModelFile;
+  return settings;
+}
+
 TEST(ControllerSettings, TheGpControllerNeedsItsModelFile) {
   ControllerSettings settings;
   settings.controller = ControllerKind::kGp;
@@ -35,9 +43,7 @@ TEST(ControllerSettings, TheGpControllerNeedsItsModelFile) {
 
 TEST(ControllerStack, BuildsTheModelItsSettingsNameAndRefusesAnother) {
   const Indoor indoor;
-  ControllerSettings gp_settings;
-  gp_settings.controller = ControllerKind::kGp;
-  gp_settings.gp_model = kModelFile;
+  const ControllerSettings gp_settings = gpSettings();
   GpModelFile model = *loadControllerModel(gp_settings);
   EXPECT_THROW(ControllerStack(indoor.track, indoor.line, KartParams{}, gp_settings, nullptr),
                std::invalid_argument);
@@ -62,9 +68,7 @@ TEST(ControllerStack, BuildsTheModelItsSettingsNameAndRefusesAnother) {
 
 TEST(ControllerStack, TheLbNmpcPlansNoFasterThanItsDataAndFollowsWhatItLearns) {
   const Indoor indoor;
-  ControllerSettings settings;
-  settings.controller = ControllerKind::kGp;
-  settings.gp_model = kModelFile;
+  ControllerSettings settings = gpSettings();
   const GpModelFile model = *loadControllerModel(settings);
   const double fastest = fastestDataSpeed(model);
   ASSERT_LT(fastest + 1.0, settings.ocp.bounds.vx_max);  // the cap, not the OCP's bound, binds
@@ -103,9 +107,7 @@ TEST(ControllerStack, TheLbNmpcPlansNoFasterThanItsDataAndFollowsWhatItLearns) {
 
 TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimit) {
   const Indoor indoor;
-  ControllerSettings settings;
-  settings.controller = ControllerKind::kGp;
-  settings.gp_model = kModelFile;
+  ControllerSettings settings = gpSettings();
   const GpModelFile model = *loadControllerModel(settings);
   const OcpWeights paper;  // the paper's cost: no rear-grip penalty
   ASSERT_EQ(paper.rear_grip, 0.0);
