@@ -3,5 +3,5 @@
 kart_add_library(kart_models
   SOURCES kart_params.cpp nominal_model.cpp spatial_dynamics.cpp gaussian_process.cpp
           local_gp.cpp gp_model_file.cpp rts_smoother.cpp dataset.cpp
-          causal_targets.cpp online_gp.cpp
+          causal_targets.cpp online_gp.cpp rear_grip_estimate.cpp
   DEPS kart_tracks kart_common Eigen3::Eigen nlohmann_json::nlohmann_json)

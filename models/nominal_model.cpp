@@ -27,7 +27,8 @@ NominalModel::NominalModel(const KartParams& params) : params_(params) {
 }
 
 template <class Scalar>
-void NominalModel::accelerations(const Scalar* x, Scalar* out) const {
+void NominalModel::lateralForces(const Scalar* x, Scalar& front_lateral, Scalar& rear_left,
+                                 Scalar& rear_right) const {
   using std::cos;
   using std::sqrt;
   const ChassisParams& c = params_.chassis;
@@ -70,10 +71,27 @@ void NominalModel::accelerations(const Scalar* x, Scalar* out) const {
                              magicFormula(params_.tyre_rear, alpha_right) *
                              ellipse(longitudinal_right);
 
-  const Scalar front_lateral = force_front * cos(delta);
-  const Scalar yaw_moment = wr * 0.5 * m * tv;
-  out[0] = (front_lateral + force_left + force_right) / m - vx * r;
-  out[1] = (lf * front_lateral - lr * (force_left + force_right) + yaw_moment) / c.yaw_inertia_kgm2;
+  front_lateral = force_front * cos(delta);
+  rear_left = force_left;
+  rear_right = force_right;
+}
+
+template <class Scalar>
+void NominalModel::accelerations(const Scalar* x, Scalar* out) const {
+  const ChassisParams& c = params_.chassis;
+  const double m = c.mass_kg;
+  Scalar front_lateral, left, right;
+  lateralForces(x, front_lateral, left, right);
+  const Scalar yaw_moment = c.half_track_rear_m * 0.5 * m * x[kInputTv];
+  out[0] = (front_lateral + left + right) / m - x[kInputVx] * x[kInputYawRate];
+  out[1] = (c.cog_to_front_m * front_lateral - c.cog_to_rear_m * (left + right) + yaw_moment) /
+           c.yaw_inertia_kgm2;
+}
+
+double NominalModel::rearLateralAcceleration(const AccelerationInput& input) const {
+  double front_lateral = 0.0, left = 0.0, right = 0.0;
+  lateralForces(input.data(), front_lateral, left, right);
+  return (left + right) / params_.chassis.mass_kg;
 }
 
 AccelerationOutput NominalModel::evaluate(const AccelerationInput& input,

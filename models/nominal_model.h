@@ -30,7 +30,17 @@ class NominalModel final : public AccelerationModel {
   template <class Scalar>
   void accelerations(const Scalar* input, Scalar* output) const;
 
+  /// The rear axle's lateral force per unit of the kart's mass at `input` [m/s^2, left
+  /// positive]: F_yrl + F_yrr of the formulas above, over m.
+  double rearLateralAcceleration(const AccelerationInput& input) const;
+
  private:
+  /// The front wheel's lateral force in the body frame, F_yf cos(delta), and the rear
+  /// wheels', F_yrl and F_yrr [N].
+  template <class Scalar>
+  void lateralForces(const Scalar* input, Scalar& front_lateral, Scalar& rear_left,
+                     Scalar& rear_right) const;
+
   KartParams params_;
 };
 

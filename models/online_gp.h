@@ -15,6 +15,7 @@
 
 #include "common/range.h"
 #include "models/local_gp.h"
+#include "models/rear_grip_estimate.h"
 
 namespace kart {
 
@@ -56,6 +57,9 @@ struct OnlineGpSettings {
   /// penalty, built from the kart's parameters and not from the model, keeps the plans off
   /// the rear tyres' limit meanwhile. 0: the OCP's own weight.
   double rear_grip_weight = 10.0;
+  /// While learning, the rear-grip penalty counts the share of the rear tyres' peak that
+  /// this estimate finds in the measurements (RearGripEstimate), not all of it.
+  RearGripEstimateSettings grip;
   /// Updates start only while the control step (its solve included) has used less than this
   /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
   /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
@@ -90,6 +94,7 @@ struct OnlineGpSettings {
       Range{0, 50});
     v("rear_grip_weight", rear_grip_weight,
       "while learning, the OCP's rear-grip weight at least this [1/(m (m/s^2)^2)]", Range{0, 1e8});
+    v("grip", grip, "the online estimate of the rear tyres' grip the rear-grip penalty counts");
     v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any",
       Range{0, 1e4});
     v("queue_length", queue_length, "samples waiting for update time at most", Range{1, 1000});

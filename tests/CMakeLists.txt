@@ -38,6 +38,7 @@ kart_add_test(models_local_gp_test models/local_gp_test.cpp DEPS kart_models)
 kart_add_test(models_gp_model_file_test models/gp_model_file_test.cpp DEPS kart_models)
 kart_add_test(models_rts_smoother_test models/rts_smoother_test.cpp DEPS kart_models)
 kart_add_test(models_causal_targets_test models/causal_targets_test.cpp DEPS kart_models)
+kart_add_test(models_rear_grip_estimate_test models/rear_grip_estimate_test.cpp DEPS kart_models)
 kart_add_test(models_online_gp_test models/online_gp_test.cpp
               DEPS kart_models kart_allocation_counter)
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
