@@ -45,6 +45,15 @@ OcpSettings plannedOcpSettings(const ControllerSettings& settings, const GpModel
   return ocp;
 }
 
+/// The online rear-grip estimate of a learning gp controller, on the kart's parameters.
+std::unique_ptr<RearGripEstimate> learntRearGrip(const ControllerSettings& settings,
+                                                 const GpModelFile* gp, const KartParams& params) {
+  if (gp == nullptr || !settings.gp.online.enabled || settings.gp.online.grip.memory == 0) {
+    return nullptr;
+  }
+  return std::make_unique<RearGripEstimate>(params, settings.gp.online.grip);
+}
+
 }  // namespace
 
 void validateControllerSettings(const ControllerSettings& settings, const std::string& source) {
@@ -92,22 +101,25 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
                    : nullptr),
       interval_models_(gp ? std::make_unique<GpIntervalModels>(*gp, settings.gp, &nominal_)
                           : nullptr),
+      rear_grip_(learntRearGrip(settings, gp, params)),
       dynamics_(wholeModel(), track),
       ocp_(plannedOcpSettings(settings, gp), dynamics_, line_, params, interval_models_.get(),
            gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{},
-           interval_models_.get()),
+           interval_models_.get(), rear_grip_.get()),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step
   if (interval_models_ && interval_models_->learning()) {
-    learner_ = std::make_unique<OnlineLearner>(*interval_models_, settings.gp.online);
+    learner_ =
+        std::make_unique<OnlineLearner>(*interval_models_, settings.gp.online, rear_grip_.get());
     controller_.setLearner(*learner_);
   }
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
     // The same speed cap: a backup plan may not leave where the GP's plans go.
-    backup_ocp_ = std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params, nullptr,
-                                        UncertaintyPenalty{}, interval_models_.get());
+    backup_ocp_ =
+        std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params, nullptr,
+                              UncertaintyPenalty{}, interval_models_.get(), rear_grip_.get());
     backup_solver_ = wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings);
     backup_solver_->reserve(*backup_ocp_);
     controller_.setBackup(*backup_ocp_, *backup_solver_);

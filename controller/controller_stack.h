@@ -117,8 +117,9 @@ class ControllerStack {
   /// (std::invalid_argument), or the nominal NMPC on `params` (the informed controller's
   /// caller gives the plant's). `wrap`, if given, wraps each solver the stack makes (the
   /// NMPC's and its backup's). While the gp controller learns (gp.online.enabled) its OCP
-  /// weighs the rear-grip penalty at least gp.online.rear_grip_weight. Throws InputError for
-  /// invalid settings.
+  /// weighs the rear-grip penalty at least gp.online.rear_grip_weight, and the penalty
+  /// counts the share of the rear grip estimated online (gp.online.grip). Throws
+  /// InputError for invalid settings.
   ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
                   const ControllerSettings& settings, const GpModelFile* gp,
                   const SolverWrapper& wrap = {});
@@ -133,6 +134,8 @@ class ControllerStack {
   GpIntervalModels* intervalModels() { return interval_models_.get(); }
   const GpIntervalModels* intervalModels() const { return interval_models_.get(); }
   const ReferenceLine& line() const { return line_; }
+  /// The online rear-grip estimate, or null (not learning, or gp.online.grip.memory 0).
+  const RearGripEstimate* rearGripEstimate() const { return rear_grip_.get(); }
 
  private:
   /// The model of the whole horizon: the nominal one, the SoD GP, or the nominal plus it.
@@ -144,6 +147,9 @@ class ControllerStack {
   std::unique_ptr<PriorPlusGpModel> whole_gp_;         ///< the file's prior + sod_
   std::unique_ptr<GpIntervalModels> interval_models_;  ///< the gp controller's local GPs
   std::unique_ptr<OnlineLearner> learner_;             ///< with gp.online.enabled
+  /// While the gp controller learns (and gp.online.grip.memory > 0): the rear grip the
+  /// measurements show, which the OCPs' rear-grip penalty counts.
+  std::unique_ptr<RearGripEstimate> rear_grip_;
   SpatialDynamics dynamics_;
   Ocp ocp_;
   std::unique_ptr<OcpSolver> solver_;

@@ -49,25 +49,26 @@ RearGrip::RearGrip(const KartParams& params, double use)
   if (!(use > 0.0)) throw std::invalid_argument("rear grip: the use must be > 0");
 }
 
-double RearGrip::excess(const StateVector& x, StateVector* gradient) const {
+double RearGrip::excess(const StateVector& x, double share, StateVector* gradient) const {
   const double acc = x(kAcc);
-  const double share = acc < 0.0 ? brake_share_ : drive_share_;
-  const double ax = share * acc;
+  const double axle_share = acc < 0.0 ? brake_share_ : drive_share_;
+  const double ax = axle_share * acc;
+  const double available = share * available_;
   const double ay = x(kVx) * x(kYawRate);
   const double demand = std::sqrt(ax * ax + ay * ay + kGripSmoothing2);
   if (gradient != nullptr) {
     gradient->setZero();
     (*gradient)(kVx) = ay * x(kYawRate) / demand;
     (*gradient)(kYawRate) = ay * x(kVx) / demand;
-    (*gradient)(kAcc) = ax * share / demand - available_ * transfer_;
+    (*gradient)(kAcc) = ax * axle_share / demand - available * transfer_;
   }
-  return demand - available_ * (1.0 + transfer_ * acc);
+  return demand - available * (1.0 + transfer_ * acc);
 }
 
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
          const ReferenceLine& reference, const KartParams& params,
          const IntervalModels* interval_models, const UncertaintyPenalty& penalty,
-         const SpeedLimit* speed_limit)
+         const SpeedLimit* speed_limit, const RearGripEstimate* rear_grip)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
@@ -75,6 +76,7 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       penalty_(penalty),
       speed_limit_(speed_limit),
       rear_grip_(params, settings.bounds.rear_grip_use),
+      rear_grip_estimate_(rear_grip),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
   if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
@@ -246,7 +248,8 @@ double Ocp::rearGripResidual(int j, const StateVector& x, StateVector* jacobian)
   if (jacobian != nullptr) jacobian->setZero();
   if (j < 1 || j >= intervals() || !penalisesRearGrip()) return 0.0;
   StateVector gradient;
-  const double excess = rear_grip_.excess(x, jacobian != nullptr ? &gradient : nullptr);
+  const double excess =
+      rear_grip_.excess(x, rearGripShare(), jacobian != nullptr ? &gradient : nullptr);
   if (excess <= 0.0) return 0.0;
   const double root = std::sqrt(settings_.weights.rear_grip * lengths_[j]);
   if (jacobian != nullptr) *jacobian = root * gradient;

@@ -15,6 +15,7 @@
 
 #include "common/range.h"
 #include "models/kart_params.h"
+#include "models/rear_grip_estimate.h"
 #include "models/spatial_dynamics.h"
 #include "tracks/reference_line.h"
 
@@ -248,15 +249,17 @@ struct UncertaintyPenalty {
 ///   a_y = vx r                (quasi-steady cornering: each axle carries its part of m a_y),
 /// and its peak is D_r (1 + h acc / (g l_f)), D_r the rear Magic Formula's peak, with the
 /// longitudinal load transfer. The excess is
-///   sqrt(a_x^2 + a_y^2 + eps^2) - use D_r (1 + h acc / (g l_f))   [m/s^2],
-/// eps = 0.1 m/s^2 keeping it differentiable at rest. It depends on vx, r and acc only.
+///   sqrt(a_x^2 + a_y^2 + eps^2) - share use D_r (1 + h acc / (g l_f))   [m/s^2],
+/// eps = 0.1 m/s^2 keeping it differentiable at rest, `share` the part of the kart's rear
+/// grip the plant is believed to have (1, or an online estimate: RearGripEstimate). It
+/// depends on vx, r and acc only.
 class RearGrip {
  public:
   /// `use`: the share of the peak counted as available, > 0.
   RearGrip(const KartParams& params, double use);
-  /// The excess at state x [m/s^2] (negative: grip to spare), with d excess / dx into
-  /// `gradient` if non-null.
-  double excess(const StateVector& x, StateVector* gradient = nullptr) const;
+  /// The excess at state x [m/s^2] (negative: grip to spare) on tyres with `share` (> 0) of
+  /// the kart's rear grip, with d excess / dx into `gradient` if non-null.
+  double excess(const StateVector& x, double share = 1.0, StateVector* gradient = nullptr) const;
 
  private:
   double brake_share_;  ///< share L / l_f when braking
@@ -283,10 +286,12 @@ class Ocp {
   /// penalty with a negative weight or a non-positive scale. With `speed_limit` (which must
   /// outlive it) the bound on vx is the lower of settings.bounds.vx_max and
   /// speed_limit->vxMax() at each stateBounds(), but not below 2 vx_min (a plan keeps room
-  /// above its floor).
+  /// above its floor). With `rear_grip` (which must outlive it, and be on `params`) the
+  /// rear-grip penalty counts its share() of the rear grip at each evaluation, else all of it.
   Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics, const ReferenceLine& reference,
       const KartParams& params, const IntervalModels* interval_models = nullptr,
-      const UncertaintyPenalty& penalty = {}, const SpeedLimit* speed_limit = nullptr);
+      const UncertaintyPenalty& penalty = {}, const SpeedLimit* speed_limit = nullptr,
+      const RearGripEstimate* rear_grip = nullptr);
 
   const OcpSettings& settings() const { return settings_; }
   const SpatialDynamics& dynamics() const { return dynamics_; }
@@ -379,6 +384,10 @@ class Ocp {
                                Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const;
   /// The rear axle's grip (from the settings' rear_grip_use).
   const RearGrip& rearGrip() const { return rear_grip_; }
+  /// The share of it the penalty counts now: the estimate's, or 1.
+  double rearGripShare() const {
+    return rear_grip_estimate_ != nullptr ? rear_grip_estimate_->share() : 1.0;
+  }
   /// Whether the cost has the rear-grip penalty (a weight).
   bool penalisesRearGrip() const { return settings_.weights.rear_grip > 0.0; }
   /// The rear-grip penalty's residual at node j (1 <= j < N; zero otherwise and without the
@@ -425,6 +434,7 @@ class Ocp {
   UncertaintyPenalty penalty_;
   const SpeedLimit* speed_limit_;
   RearGrip rear_grip_;
+  const RearGripEstimate* rear_grip_estimate_;
   double half_width_m_;
   std::vector<double> offsets_;
   std::vector<double> lengths_;

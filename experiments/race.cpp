@@ -60,7 +60,8 @@ nlohmann::json lapsJson(const std::vector<LapFigures>& laps) {
                      {"yaw_rate_truth", l.one_step_rmse_truth(1)},
                      {"predictions", l.predictions}}},
                    {"max_violation_m", l.max_violation_m},
-                   {"plant_phase", l.plant_phase}});
+                   {"plant_phase", l.plant_phase},
+                   {"rear_grip_share", l.rear_grip_share}});
   }
   return out;
 }
@@ -119,7 +120,8 @@ nlohmann::json summaryJson(const RaceOutcome& o, const Track& track, const RaceC
                                                {"points_forgotten", o.online->points_forgotten},
                                                {"points_discounted", o.online->points_discounted},
                                                {"samples_offered", o.online->samples_offered},
-                                               {"samples_dropped", o.online->samples_dropped}}
+                                               {"samples_dropped", o.online->samples_dropped},
+                                               {"rear_grip_share", o.online->rear_grip_share}}
                               : nlohmann::json(nullptr)},
           {"online_points_added", o.online ? o.online->points_added : 0},
           {"sim_time_s", o.sim_time_s},
@@ -267,7 +269,8 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     Eigen::Vector2d squared = Eigen::Vector2d::Zero(), squared_truth = Eigen::Vector2d::Zero();
     int count = 0;
     double max_violation = 0.0;
-    int phase = 0;  ///< the plant's at the lap's end (or the run's)
+    int phase = 0;                 ///< the plant's at the lap's end (or the run's)
+    double rear_grip_share = 1.0;  ///< the penalty's at the lap's end
   };
   std::vector<LapSums> lap_sums(1);
   // The tick's index: one period apart, more when a late command passed some.
@@ -385,6 +388,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         footprintViolation(track, plantNow(params, config.sim, now), pose, laps_counted.s());
     this_lap.max_violation = std::max(this_lap.max_violation, row.footprint_violation_m);
     this_lap.phase = plant_phase;
+    this_lap.rear_grip_share = lap->ocp().rearGripShare();
     if (new_lap) lap_sums.emplace_back();
     outcome.log.push_back(row);
     if (hooks.after_step) hooks.after_step(row, truth);
@@ -426,6 +430,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
     figures.predictions = sums.count;
     figures.max_violation_m = sums.max_violation;
     figures.plant_phase = sums.phase;
+    figures.rear_grip_share = sums.rear_grip_share;
     outcome.laps.push_back(figures);
   }
   if (const GpIntervalModels* models = lap->intervalModels(); models && models->learning()) {
@@ -437,6 +442,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       online.samples_offered = learner->samplesOffered();
       online.samples_dropped = learner->samplesDropped();
     }
+    online.rear_grip_share = lap->ocp().rearGripShare();
     outcome.online = online;
   }
   outcome.sim_log = vehicle.log();

@@ -144,6 +144,9 @@ struct LapFigures {
   int predictions = 0;
   double max_violation_m = 0.0;  ///< the footprint past an edge, at the control steps
   int plant_phase = 0;           ///< the plant's mismatch phase at the lap's end
+  /// The share of the rear grip the rear-grip penalty counted at the lap's end (the online
+  /// estimate's, RearGripEstimate; 1 without one).
+  double rear_grip_share = 1.0;
 };
 
 /// What the LbNMPC's online learning did over a race.
@@ -153,6 +156,7 @@ struct OnlineFigures {
   long points_discounted = 0;  ///< discounts of a point (one point may have several), both
   long samples_offered = 0;
   long samples_dropped = 0;
+  double rear_grip_share = 1.0;  ///< the online estimate's at the end (1 without one)
 };
 
 /// A change of the plant during the race (SimConfig::mismatch_schedule).

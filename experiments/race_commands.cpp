@@ -98,7 +98,8 @@ void runRaceCommand(const RaceOptions& options) {
   if (outcome.online) {
     std::cout << "; online points added " << outcome.online->points_added << ", forgotten "
               << outcome.online->points_forgotten << ", discounted "
-              << outcome.online->points_discounted;
+              << outcome.online->points_discounted << "; rear grip share " << std::setprecision(3)
+              << outcome.online->rear_grip_share;
   }
   std::cout << '\n';
 }

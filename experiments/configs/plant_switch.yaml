@@ -8,8 +8,9 @@
 # cornering share the rear axle's grip in the plan; and with five times the paper's weight on
 # the steering rate, which keeps the plan from flipping its steering from one step to the
 # next into the first hairpin, where the switched plant's braked rear slides (docs/gp.md).
-# The adaptive LbNMPC plans with the penalty by default (gp.online.rear_grip_weight); here
-# the fixed GP, the nominal and the informed NMPC beside it get it too.
+# The adaptive LbNMPC plans with the penalty by default (gp.online.rear_grip_weight), on
+# the share of the rear grip it measures (gp.online.grip); here the fixed GP, the nominal
+# and the informed NMPC beside it get the penalty too, on the kart's parameters.
 sim:
   mismatch_schedule:
     - from_s: 31

@@ -105,7 +105,7 @@ TEST(ControllerStack, TheLbNmpcPlansNoFasterThanItsDataAndFollowsWhatItLearns) {
   EXPECT_DOUBLE_EQ(uncapped.ocp().stateBounds().upper(kVx), settings.ocp.bounds.vx_max);
 }
 
-TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimit) {
+TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimitItMeasures) {
   const Indoor indoor;
   ControllerSettings settings = gpSettings();
   const GpModelFile model = *loadControllerModel(settings);
@@ -116,11 +116,20 @@ TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimit) {
 
   const ControllerStack fixed(indoor.track, indoor.line, KartParams{}, settings, &model);
   EXPECT_FALSE(fixed.ocp().penalisesRearGrip());
+  EXPECT_EQ(fixed.rearGripEstimate(), nullptr);
 
   settings.gp.online.enabled = true;
   const ControllerStack learning(indoor.track, indoor.line, KartParams{}, settings, &model);
   EXPECT_EQ(learning.ocp().settings().weights.rear_grip, online.rear_grip_weight);
   EXPECT_EQ(learning.ocp().settings().weights.d_steer, paper.d_steer);  // the others as set
+  // The penalty counts the grip the measurements show: all of it before the first.
+  ASSERT_NE(learning.rearGripEstimate(), nullptr);
+  EXPECT_EQ(learning.ocp().rearGripShare(), 1.0);
+  settings.gp.online.grip.memory = 0;  // no estimate: always all of it
+  EXPECT_EQ(
+      ControllerStack(indoor.track, indoor.line, KartParams{}, settings, &model).rearGripEstimate(),
+      nullptr);
+  settings.gp.online.grip = online.grip;
 
   settings.ocp.weights.rear_grip = 3.0 * online.rear_grip_weight;  // a stiffer one stays
   const ControllerStack stiffer(indoor.track, indoor.line, KartParams{}, settings, &model);

@@ -198,6 +198,9 @@ TEST(RearGrip, ExcessIsTheRearAxlesFrictionEllipseByHand) {
   // A use of 0.9 counts only 90 % of the peak as there.
   EXPECT_NEAR(RearGrip(p, 0.9).excess(x) - grip.excess(x), 0.1 * peak * (1.0 + h * 1.5 / (g * lf)),
               1e-12);
+  // Tyres with 80 % of the kart's grip: 80 % of the used peak.
+  EXPECT_NEAR(grip.excess(x) - grip.excess(x, 0.8), -0.2 * peak * (1.0 + h * 1.5 / (g * lf)),
+              1e-12);
   EXPECT_THROW(RearGrip(p, 0.0), std::invalid_argument);
 }
 
@@ -205,16 +208,17 @@ TEST(RearGrip, GradientMatchesFiniteDifferences) {
   const RearGrip grip(KartParams{}, 0.9);
   for (const double acc : {-3.0, -0.2, 0.7}) {
     for (const double r : {-0.6, 0.0, 0.9}) {
+      const double share = r > 0.0 ? 0.8 : 1.0;
       StateVector x = stateAt(7.0);
       x(kVy) = 0.3;
       x(kAcc) = acc;
       x(kYawRate) = r;
       x(kSteer) = 0.2;
       StateVector gradient;
-      grip.excess(x, &gradient);
+      grip.excess(x, share, &gradient);
       const Eigen::MatrixXd numeric = centralDifferenceJacobian(
           [&](const Eigen::VectorXd& y) -> Eigen::VectorXd {
-            return Eigen::VectorXd::Constant(1, grip.excess(StateVector(y)));
+            return Eigen::VectorXd::Constant(1, grip.excess(StateVector(y), share));
           },
           x);
       EXPECT_TRUE(

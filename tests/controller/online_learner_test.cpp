@@ -1,7 +1,7 @@
 // Learning in the loop: the learner turns the observations of a drive on a plant that
 // differs from the model (more yaw acceleration) into samples of the GP interval models,
-// which then predict that plant; over a lap's worth of steps neither the learning nor the
-// nodes' neighbour updates allocate.
+// which then predict that plant, and into the rear-grip estimate; over a lap's worth of
+// steps neither the learning nor the nodes' neighbour updates allocate.
 
 #include "controller/online_learner.h"
 
@@ -23,17 +23,19 @@ GpControllerSettings learningSettings() {
 }
 
 /// A drive at 8-10 m/s through alternating turns on a plant whose yaw acceleration is the
-/// shipped model's plus `extra`.
+/// shipped model's plus `extra`, or that is `physics` if set.
 struct Drive {
   GpModelFile model = loadGpModel(std::string(KART_SOURCE_DIR) + "/models/gp/indoor180.json");
   NearestNeighbourGpModel base{model};  ///< what the model file says
   double extra = 1.5;                   ///< [rad/s^2]
+  const AccelerationModel* physics = nullptr;
   double vx = 9.0, vy = 0.0, r = 0.0;
   AccelerationInput input;
 
   Command command(int k) const { return {0.2, 0.1 * std::sin(0.5 * 0.05 * k), 0.0}; }
   AccelerationOutput plant(const AccelerationInput& x) const {
-    return base.evaluate(x) + AccelerationOutput(0.0, extra);
+    return physics != nullptr ? physics->evaluate(x)
+                              : base.evaluate(x) + AccelerationOutput(0.0, extra);
   }
   /// The observation at step k, then the plant's motion to step k + 1 under command(k).
   Observation step(int k) {
@@ -72,13 +74,31 @@ TEST(OnlineLearner, TheModelsLearnThePlantTheyDrive) {
   EXPECT_EQ(learner.samplesDropped(), 0);
 }
 
+TEST(OnlineLearner, ItsSamplesTellTheRearGripEstimateHowMuchGripThePlantHas) {
+  KartParams worn;  // the rear tyres at 80 % of the kart's
+  worn.tyre_rear.d *= 0.8;
+  const NominalModel plant(worn);
+  Drive drive;
+  drive.physics = &plant;
+  GpIntervalModels models(drive.model, learningSettings());
+  RearGripEstimate estimate(KartParams{}, learningSettings().online.grip);
+  OnlineLearner learner(models, learningSettings().online, &estimate);
+  for (int k = 0; k < 1200; ++k) {
+    learner.step(drive.step(k), drive.command(k - 1), std::chrono::steady_clock::now());
+  }
+  EXPECT_GT(estimate.samplesCounted(), 50);
+  // The causal targets' smoothing and the ellipse (driving at 0.2 m/s^2) keep it near, not on.
+  EXPECT_NEAR(estimate.ratio(), 0.8, 0.02);
+}
+
 TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {
   if (!test::countingAllocations()) GTEST_SKIP() << "no allocation counter under ASan";
   Drive drive;
   const int intervals = 8;
   GpIntervalModels models(drive.model, learningSettings());
   const std::unique_ptr<GpIntervalModelsData> nodes = models.createNodes(intervals);
-  OnlineLearner learner(models, learningSettings().online);
+  RearGripEstimate estimate(KartParams{}, learningSettings().online.grip);
+  OnlineLearner learner(models, learningSettings().online, &estimate);
   // The drive first (the plant's model file allocates as it is evaluated), then the loop.
   std::vector<Observation> observations;
   std::vector<AccelerationInput> inputs;
@@ -105,6 +125,7 @@ TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {
   for (int k = 10; k < 600; ++k) stepOnce(k);
   EXPECT_EQ(test::heapAllocations() - before, 0);
   EXPECT_GT(models.pointsAdded(), 20);
+  EXPECT_GT(estimate.samplesCounted(), 20);
 }
 
 }  // namespace
