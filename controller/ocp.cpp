@@ -9,6 +9,7 @@
 #include "common/gravity.h"
 #include "common/input_error.h"
 #include "controller/rk4.h"
+#include "models/rear_grip_estimate.h"
 
 namespace kart {
 
@@ -242,6 +243,10 @@ void Ocp::addUncertaintyCurvature(const OcpData& data, int j, const StateVector&
   UncertaintyJacobian jacobian;
   uncertaintyResidual(data, j, x, &jacobian);
   hessian.noalias() += jacobian.transpose() * jacobian;
+}
+
+double Ocp::rearGripShare() const {
+  return rear_grip_estimate_ != nullptr ? rear_grip_estimate_->share() : 1.0;
 }
 
 double Ocp::rearGripResidual(int j, const StateVector& x, StateVector* jacobian) const {

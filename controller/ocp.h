@@ -15,7 +15,6 @@
 
 #include "common/range.h"
 #include "models/kart_params.h"
-#include "models/rear_grip_estimate.h"
 #include "models/spatial_dynamics.h"
 #include "tracks/reference_line.h"
 
@@ -200,6 +199,7 @@ class SpeedLimit {
 };
 
 class Ocp;
+class RearGripEstimate;
 
 /// The per-solve data of an Ocp (as MuJoCo's mjData to its mjModel, Crocoddyl's
 /// createData(), Drake's Context): what the coming solve adapts to its initial guess, the
@@ -385,9 +385,7 @@ class Ocp {
   /// The rear axle's grip (from the settings' rear_grip_use).
   const RearGrip& rearGrip() const { return rear_grip_; }
   /// The share of it the penalty counts now: the estimate's, or 1.
-  double rearGripShare() const {
-    return rear_grip_estimate_ != nullptr ? rear_grip_estimate_->share() : 1.0;
-  }
+  double rearGripShare() const;
   /// Whether the cost has the rear-grip penalty (a weight).
   bool penalisesRearGrip() const { return settings_.weights.rear_grip > 0.0; }
   /// The rear-grip penalty's residual at node j (1 <= j < N; zero otherwise and without the

@@ -32,9 +32,9 @@ struct RearGripEstimateSettings {
   /// The share is kept in [min_share, 1]: never more grip than the kart's parameters, and
   /// not less than this however far the measurements go.
   double min_share = 0.5;
-  /// The share is the ratio over (1 - tolerance), at most 1: a ratio above 1 - tolerance is
-  /// what the nominal model gets wrong on the kart it describes (0.96-0.99 on the
-  /// simulator's default plant: docs/controller.md), not a loss of grip.
+  /// The share is the ratio over (1 - tolerance), at most 1: a ratio above 1 - tolerance
+  /// counts as the nominal model's own error on the kart it describes, not as lost grip
+  /// (docs/controller.md gives the ratios measured).
   double tolerance = 0.05;
 
   template <class Visitor>
