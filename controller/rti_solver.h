@@ -37,12 +37,12 @@ struct RtiSolverSettings {
   /// SQP iterations per solve without a warm start (the first of a run), with line search.
   int cold_iterations = 30;
   /// Of a prepared solve's iterations (OcpSolver::solvePrepared), the QPs solved after the
-  /// measurement; the rest, up to the warm cap, run after the command is sent
-  /// (refinePrepared) and improve the next step's warm start. The second QP is skipped where
-  /// the first leaves no defect (defect_tolerance). Why two for the nominal model and one
-  /// with the local GPs: docs/controller.md, "Two phases".
+  /// measurement; the command is the last one's. The rest, up to the warm cap, run after the
+  /// command is sent (refinePrepared) and improve the next step's warm start. The second QP
+  /// is skipped where the first leaves no defect (defect_tolerance). Why two, with either
+  /// model: docs/controller.md, "Two phases".
   int feedback_qps = 2;
-  int interval_model_feedback_qps = 1;  ///< the same with per-interval models (the local GPs)
+  int interval_model_feedback_qps = 2;  ///< the same with per-interval models (the local GPs)
   /// Extra iterations stop when the step's largest component is below this.
   double step_tolerance = 1e-6;
   /// > 0: a warm solve's second QP is skipped when the first QP's solution has no shooting
