@@ -1,8 +1,9 @@
 // The RTI SQP: iterated from a cold start it reaches Ipopt's (Gauss-Newton) solution of the
 // OCP; in a receding-horizon loop each step's QP equals Ipopt's solution of that QP to
 // 1e-6 with the same active set; its preparation and feedback allocate nothing, with the
-// nominal model and with the local GPs (their neighbour update included); a QP that cannot
-// be met is a status, not a plan.
+// nominal model and with the local GPs (their neighbour update included); in two phases
+// its command is the plan of a solve of its feedback QPs (two, with either model); a QP that
+// cannot be met is a status, not a plan.
 
 #include "controller/rti_solver.h"
 
@@ -252,6 +253,38 @@ struct GpOcpFixture {
   /// The local GPs of `data`.
   const GpIntervalModelsData& localGps() const { return GpIntervalModelsData::of(data); }
 };
+
+TEST(RtiOcpSolver, TheLbNmpcsCommandComesFromItsSecondQp) {
+  // With per-interval models the feedback is two of the three QPs by default: the command
+  // is the plan of a two-QP solve, to the bit, and the third QP runs after it is sent.
+  GpOcpFixture g;
+  const Ocp& ocp = g.ocp;
+  const StateVector x0 = stateAt(9.0);
+  ocp.prepare(g.data, ocp.coldStart(x0));
+  RtiOcpSolver cold;
+  const SolveResult first = cold.solve(ocp, g.data, 110.0, x0, nullptr);
+  ASSERT_EQ(first.status, SolveStatus::kSolved);
+  const OcpSolution warm = shiftedSolution(ocp, first.solution, 0.45);
+  StateVector x = x0;
+  x(1) += 0.05;  // the measurement off the plan: every QP moves it
+  ocp.prepare(g.data, warm.primal);
+
+  RtiSolverSettings two_qps;
+  two_qps.interval_model_iterations = 2;
+  RtiOcpSolver whole(two_qps);
+  const SolveResult two = whole.solve(ocp, g.data, 110.45, x, &warm);
+  ASSERT_EQ(two.iterations, 2);
+
+  RtiOcpSolver rti;  // the defaults
+  ASSERT_TRUE(rti.prepareSolve(ocp, g.data, 110.45, warm));
+  const SolveResult fed = rti.solvePrepared(ocp, g.data, 110.45, x, warm);
+  EXPECT_EQ(fed.iterations, 2);
+  for (int j = 0; j < ocp.intervals(); ++j) {
+    EXPECT_EQ(fed.solution.primal.u[j], two.solution.primal.u[j]) << j;
+  }
+  OcpSolution refined = fed.solution;
+  EXPECT_EQ(rti.refinePrepared(ocp, g.data, 110.45, refined), 1);
+}
 
 TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   // The LbNMPC's step: the OCP's preparation (the local GPs' neighbour update), then the
