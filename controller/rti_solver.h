@@ -39,8 +39,9 @@ struct RtiSolverSettings {
   /// Of a prepared solve's iterations (OcpSolver::solvePrepared), the QPs solved after the
   /// measurement; the command is the last one's. The rest, up to the warm cap, run after the
   /// command is sent (refinePrepared) and improve the next step's warm start. The second QP
-  /// is skipped where the first leaves no defect (defect_tolerance). Why two, with either
-  /// model: docs/controller.md, "Two phases".
+  /// is skipped where the first leaves no defect (defect_tolerance,
+  /// interval_model_defect_tolerance). Why two, with either model: docs/controller.md, "Two
+  /// phases".
   int feedback_qps = 2;
   int interval_model_feedback_qps = 2;  ///< the same with per-interval models (the local GPs)
   /// Extra iterations stop when the step's largest component is below this.

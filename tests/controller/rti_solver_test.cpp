@@ -252,6 +252,14 @@ struct GpOcpFixture {
   OcpData data = ocp.createData();
   /// The local GPs of `data`.
   const GpIntervalModelsData& localGps() const { return GpIntervalModelsData::of(data); }
+  /// A cold solve by `rti` from x0 at s = 110 m (which sizes `rti`), its plan shifted by
+  /// 0.45 m: the next step's warm start. `solved` says whether the cold solve succeeded.
+  OcpSolution warmStartFrom(RtiOcpSolver& rti, const StateVector& x0, bool& solved) {
+    ocp.prepare(data, ocp.coldStart(x0));
+    const SolveResult first = rti.solve(ocp, data, 110.0, x0, nullptr);
+    solved = first.status == SolveStatus::kSolved;
+    return shiftedSolution(ocp, first.solution, 0.45);
+  }
 };
 
 TEST(RtiOcpSolver, TheLbNmpcsCommandComesFromItsSecondQp) {
@@ -260,11 +268,10 @@ TEST(RtiOcpSolver, TheLbNmpcsCommandComesFromItsSecondQp) {
   GpOcpFixture g;
   const Ocp& ocp = g.ocp;
   const StateVector x0 = stateAt(9.0);
-  ocp.prepare(g.data, ocp.coldStart(x0));
   RtiOcpSolver cold;
-  const SolveResult first = cold.solve(ocp, g.data, 110.0, x0, nullptr);
-  ASSERT_EQ(first.status, SolveStatus::kSolved);
-  const OcpSolution warm = shiftedSolution(ocp, first.solution, 0.45);
+  bool solved = false;
+  const OcpSolution warm = g.warmStartFrom(cold, x0, solved);
+  ASSERT_TRUE(solved);
   StateVector x = x0;
   x(1) += 0.05;  // the measurement off the plan: every QP moves it
   ocp.prepare(g.data, warm.primal);
@@ -293,11 +300,10 @@ TEST(RtiOcpSolver, AGpStepAllocatesNothingEither) {
   GpOcpFixture g;
   const Ocp& ocp = g.ocp;
   const StateVector x0 = stateAt(9.0);
-  ocp.prepare(g.data, ocp.coldStart(x0));
   RtiOcpSolver rti;
-  const SolveResult first = rti.solve(ocp, g.data, 110.0, x0, nullptr);  // sizes everything
-  ASSERT_EQ(first.status, SolveStatus::kSolved);
-  const OcpSolution warm = shiftedSolution(ocp, first.solution, 0.45);
+  bool solved = false;
+  const OcpSolution warm = g.warmStartFrom(rti, x0, solved);  // sizes everything
+  ASSERT_TRUE(solved);
   const long before = test::heapAllocations();
   ocp.prepare(g.data, warm.primal);
   const bool prepared = rti.prepare(ocp, g.data, 110.45, warm.primal);
