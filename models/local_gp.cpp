@@ -295,11 +295,13 @@ NearestNeighbourGp::NearestNeighbourGp(const Eigen::MatrixXd& inputs,
   }
 }
 
-void NearestNeighbourGp::squaredDistances(const double* x, double* out) const {
-  const Eigen::Index d = inputs_.cols();
-  double z[kMaxInputs];
-  for (Eigen::Index i = 0; i < d; ++i) z[i] = x[i] * inverse_lengthscales_(i);
-  squaredDistancesOfRows(scaled_inputs_, z, out, size_);
+double NearestNeighbourGp::squaredDistance(const double* x, Eigen::Index row) const {
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < inputs_.cols(); ++i) {
+    const double difference = x[i] * inverse_lengthscales_(i) - scaled_inputs_(row, i);
+    sum += difference * difference;
+  }
+  return sum;
 }
 
 Eigen::Index NearestNeighbourGp::insert(const double* x, double y) {

@@ -137,9 +137,8 @@ class NearestNeighbourGp {
   /// A number that changes whenever row `row` is written (insert(), discount(), or remove()
   /// moving the last row into it): a workspace holding the row factorises again.
   std::uint64_t version(Eigen::Index row) const { return versions_[static_cast<std::size_t>(row)]; }
-  /// The squared scaled distance sum_i ((x_i - input_i) / l_i)^2 from x to every row, into
-  /// `out` (size() entries).
-  void squaredDistances(const double* x, double* out) const;
+  /// The squared scaled distance sum_i ((x_i - input_i) / l_i)^2 from x to row `row`.
+  double squaredDistance(const double* x, Eigen::Index row) const;
 
   /// Neighbours per query (the requested T_NN, or the set's size if smaller).
   int neighbourCount() const { return static_cast<int>(std::min<Eigen::Index>(t_nn_, size_)); }

@@ -21,7 +21,7 @@ OnlineGp::OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings)
     throw std::invalid_argument("online GP: the local GP has less room than max_points");
   }
   doomed_.reserve(static_cast<std::size_t>(settings.max_forgotten));
-  distances_.setZero(gp.capacity());
+  drift_.setZero(gp.capacity());
   gp.reserve(probe_);
 }
 
@@ -30,13 +30,52 @@ void OnlineGp::add(const double* x, double y) {
   // forgetting that changed them left room), so that the dictionary's budget does not
   // open holes far from where the kart drives.
   if (gp_.size() == gp_.capacity()) forgetOldestOf(probe_.rows);
-  gp_.insert(x, y);
+  drift_(gp_.insert(x, y)) = 0.0;
   ++added_;
 }
 
 void OnlineGp::forget(Eigen::Index row) {
+  const Eigen::Index last = gp_.size() - 1;
   gp_.remove(row);
+  drift_(row) = drift_(last);  // the last row moved into it
   ++forgotten_;
+}
+
+void OnlineGp::retire(Eigen::Index row, double distance_squared) {
+  const double forget = settings_.forget_radius, discount = settings_.discount_radius;
+  if (distance_squared <= forget * forget &&
+      static_cast<int>(doomed_.size()) < settings_.max_forgotten) {
+    doomed_.push_back(row);
+  } else if (distance_squared <= discount * discount) {
+    gp_.discount(row, settings_.discount_factor, settings_.max_noise_scale);
+    ++discounted_;
+  }
+}
+
+void OnlineGp::forgetRetired() {
+  // From the highest row down: a row's removal moves only the last row, then none of those
+  // left.
+  std::sort(doomed_.begin(), doomed_.end(), std::greater<>());
+  for (const Eigen::Index row : doomed_) forget(row);
+  doomed_.clear();
+}
+
+int OnlineGp::updateDrift(const double* x, double z) {
+  if (settings_.drift_rate <= 0.0) return 0;
+  const double radius_squared = settings_.discount_radius * settings_.discount_radius;
+  int drifted = 0;
+  for (const Eigen::Index row : probe_.rows) {  // not sorted by distance after an update
+    const double distance_squared = gp_.squaredDistance(x, row);
+    if (distance_squared > radius_squared) continue;
+    double& drift = drift_(row);
+    drift += settings_.drift_rate * (z - drift);
+    if (std::abs(drift) <= settings_.drift_sigmas || drift * z <= 0.0) continue;
+    drift = 0.0;
+    ++drifted;
+    retire(row, distance_squared);
+  }
+  forgetRetired();
+  return drifted;
 }
 
 void OnlineGp::forgetOldestOf(const std::vector<Eigen::Index>& rows) {
@@ -57,33 +96,26 @@ OnlineUpdate OnlineGp::offer(const double* x, double y) {
   const double mean = probe_.mean(x);
   const double variance = probe_.variance(x);
   const double kappa = settings_.contradiction_sigmas;
-  if (std::abs(y - mean) <= kappa * std::sqrt(variance + noise_variance_)) {
+  const double error = (y - mean) / std::sqrt(variance + noise_variance_);
+  if (std::abs(error) <= kappa) {
+    if (updateDrift(x, error) > 0) {
+      add(x, y);
+      return OnlineUpdate::kDrifted;
+    }
     if (variance <= settings_.sod_threshold * noise_variance_) return OnlineUpdate::kRejected;
     add(x, y);
     return OnlineUpdate::kAdded;
   }
-  // It contradicts the points near it: those whose targets disagree with its own go (from
-  // the highest row down: a row's removal moves only the last row, then none of those left),
-  // or, a little farther, weigh less.
-  const double forget_squared = settings_.forget_radius * settings_.forget_radius;
-  const double discount_squared = settings_.discount_radius * settings_.discount_radius;
+  // It contradicts the points near it: those whose targets disagree with its own go or, a
+  // little farther, weigh less.
+  const double reach = std::max(settings_.forget_radius, settings_.discount_radius);
   const double disagreement = kappa * std::sqrt(2.0 * noise_variance_);
-  gp_.squaredDistances(x, distances_.data());
-  doomed_.clear();
-  for (const Eigen::Index row : probe_.rows) {  // nearest first
-    const double distance_squared = distances_(row);
-    if (distance_squared > std::max(forget_squared, discount_squared)) break;
+  for (const Eigen::Index row : probe_.rows) {
     if (std::abs(gp_.target(row) - y) <= disagreement) continue;
-    if (distance_squared <= forget_squared &&
-        static_cast<int>(doomed_.size()) < settings_.max_forgotten) {
-      doomed_.push_back(row);
-    } else if (distance_squared <= discount_squared) {
-      gp_.discount(row, settings_.discount_factor, settings_.max_noise_scale);
-      ++discounted_;
-    }
+    const double distance_squared = gp_.squaredDistance(x, row);
+    if (distance_squared <= reach * reach) retire(row, distance_squared);
   }
-  std::sort(doomed_.begin(), doomed_.end(), std::greater<>());
-  for (const Eigen::Index row : doomed_) forget(row);
+  forgetRetired();
   add(x, y);
   return OnlineUpdate::kReplaced;
 }

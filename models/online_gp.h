@@ -4,9 +4,12 @@
 // sample's T_NN nearest points (which bounds the variance given all points from above, and
 // is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
 // plant that changed) makes the dictionary forget those points and discount (weigh less)
-// those a little farther away; a full dictionary forgets the oldest of the sample's
-// neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of the whole set is
-// kept: docs/gp.md). The hyperparameters stay the offline training's.
+// those a little farther away; a bias too small for any one sample to contradict shows in the
+// running mean of the standardised errors of the samples near a point, and points whose mean
+// drifts past a bound are forgotten or discounted in the same way and the sample joins; a full
+// dictionary forgets the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for
+// n points (no factor of the whole set is kept: docs/gp.md). The hyperparameters stay the
+// offline training's.
 
 #include <algorithm>
 #include <cstdint>
@@ -45,6 +48,14 @@ struct OnlineGpSettings {
   double discount_radius = 1.5;
   double discount_factor = 4.0;
   double max_noise_scale = 100.0;
+  /// Each point keeps a running mean of the standardised errors (y - mean) / predictive std
+  /// of the samples offered within discount_radius of it, each sample weighing drift_rate
+  /// (an exponential moving average; 0: none kept). A point whose mean passes drift_sigmas,
+  /// the same sign as the sample's error, is biased by the plant, not by the noise: it is
+  /// forgotten within forget_radius (up to max_forgotten) or discounted beyond, as a
+  /// contradicted one, its mean reset, and the sample joins.
+  double drift_rate = 0.05;
+  double drift_sigmas = 0.5;
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;
   double min_speed_m_per_s = 3.0;  ///< samples slower than this are not offered [m/s]
@@ -86,6 +97,12 @@ struct OnlineGpSettings {
       Range{1, 1e6});
     v("max_noise_scale", max_noise_scale, "a point's noise variance at most [sigma_n^2]",
       Range{1, 1e6});
+    v("drift_rate", drift_rate,
+      "weight of a sample in its neighbours' running mean of standardised errors; 0: none",
+      Range{0, 1});
+    v("drift_sigmas", drift_sigmas,
+      "a point whose running mean passes this is forgotten or discounted; the sample joins",
+      Range::above(0, 100));
     v("lag_steps", lag_steps, "lag of the causal target estimate [control periods]", Range{0, 100});
     v("min_speed_m_per_s", min_speed_m_per_s, "samples slower than this are not learnt [m/s]",
       Range{0, 50});
@@ -114,6 +131,7 @@ enum class OnlineUpdate : std::uint8_t {
   kRejected,  ///< the points already explain it
   kAdded,     ///< kept: the posterior variance there was above the threshold
   kReplaced,  ///< kept: it contradicted the points near it, which were forgotten
+  kDrifted,   ///< kept: the errors near points close to it had drifted; those went or weigh less
 };
 
 /// One output's dictionary. Not thread-safe; the GP's workspaces see the change at their
@@ -135,6 +153,17 @@ class OnlineGp {
  private:
   void add(const double* x, double y);
   void forget(Eigen::Index row);
+  /// Marks `row`, at squared scaled distance `distance_squared` from the sample, to be
+  /// forgotten if within forget_radius and fewer than max_forgotten are marked, else
+  /// discounts it if within discount_radius.
+  void retire(Eigen::Index row, double distance_squared);
+  /// Forgets the rows marked.
+  void forgetRetired();
+  /// Moves the running error means of the probe's points within discount_radius of the
+  /// sample x towards its standardised error z;
+  /// forgets or discounts those whose mean passed drift_sigmas with z's sign. Returns how
+  /// many.
+  int updateDrift(const double* x, double z);
   /// Forgets the one of `rows` that came first (the smallest stamp).
   void forgetOldestOf(const std::vector<Eigen::Index>& rows);
 
@@ -142,7 +171,7 @@ class OnlineGp {
   OnlineGpSettings settings_;
   double noise_variance_;
   LocalGpWorkspace probe_;  ///< the local GP at the sample
-  Eigen::VectorXd distances_;
+  Eigen::VectorXd drift_;   ///< per row: the running mean of the standardised errors near it
   std::vector<Eigen::Index> doomed_;
   long added_ = 0, forgotten_ = 0, discounted_ = 0;
 };

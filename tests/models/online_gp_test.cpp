@@ -3,8 +3,10 @@
 // the local GP is uncertain and drops one it already explains; a plant that changed makes the
 // dictionary forget what the new samples contradict, so that its mean follows the new plant;
 // contradicted points a little farther away weigh less (the GP with their own noise
-// variance); a full dictionary forgets the oldest of a new point's neighbours; and offering samples
-// allocates nothing.
+// variance); a bias too small for any one sample to contradict is found by the running mean
+// of the errors near each point, while the noise of an unchanged plant is not; a full
+// dictionary forgets the oldest of a new point's neighbours; and offering samples allocates
+// nothing.
 
 #include "models/online_gp.h"
 
@@ -98,8 +100,9 @@ std::pair<double, double> heteroscedasticGp(const Eigen::MatrixXd& x, const Eige
   Eigen::VectorXd k_star(n);
   for (Eigen::Index a = 0; a < n; ++a) {
     k_star(a) = kernel(x.row(a).transpose(), query);
-    for (Eigen::Index b = 0; b < n; ++b)
+    for (Eigen::Index b = 0; b < n; ++b) {
       k(a, b) = kernel(x.row(a).transpose(), x.row(b).transpose());
+    }
   }
   k.diagonal() += noise;
   const Eigen::LDLT<Eigen::MatrixXd> factor(k);
@@ -168,6 +171,17 @@ OnlineGpSettings learning() {
   return s;
 }
 
+// The worst error of the GP's mean against plant(q, offset) at four points inside the data.
+double worstError(const NearestNeighbourGp& gp, double offset) {
+  LocalGpWorkspace w;
+  double worst = 0.0;
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(-0.6, 0.4),
+                                   Eigen::Vector2d(0.7, -0.7), Eigen::Vector2d(-0.3, -0.8)}) {
+    worst = std::max(worst, std::abs(gp.mean(q, w) - plant(q, offset)));
+  }
+  return worst;
+}
+
 TEST(OnlineGp, KeepsASampleWhereTheGpIsUncertainAndDropsOneItExplains) {
   const Eigen::MatrixXd x = randomInputs(200, 3) * 0.5;  // inputs in [-1, 1]^2
   NearestNeighbourGp gp(x, targetsOf(x), hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
@@ -199,13 +213,7 @@ TEST(OnlineGp, FollowsAPlantThatChangedByForgettingWhatItContradicts) {
   }
   EXPECT_GT(replaced, 10);
   EXPECT_GT(online.forgotten(), 100);
-  LocalGpWorkspace w;
-  double worst = 0.0;
-  for (const Eigen::Vector2d& q : {Eigen::Vector2d(0.1, 0.1), Eigen::Vector2d(-0.6, 0.4),
-                                   Eigen::Vector2d(0.7, -0.7), Eigen::Vector2d(-0.3, -0.8)}) {
-    worst = std::max(worst, std::abs(gp.mean(q, w) - plant(q, 0.5)));
-  }
-  EXPECT_LT(worst, 0.1);  // within two sigma_n of the new plant (the old is 0.5 away)
+  EXPECT_LT(worstError(gp, 0.5), 0.1);  // within two sigma_n of the new plant (0.5 from the old)
 }
 
 TEST(OnlineGp, ContradictedPointsBeyondTheForgetRadiusWeighLessButStay) {
@@ -236,6 +244,72 @@ TEST(OnlineGp, ContradictedPointsBeyondTheForgetRadiusWeighLessButStay) {
     }
   }
   EXPECT_EQ(discounted, 10);
+}
+
+/// What offering samples to a dictionary did.
+struct Offered {
+  long drifted = 0, replaced = 0;
+  double rms = 0.0;  ///< the mean's RMS error over a grid inside the data, after
+};
+
+/// Offers `samples` inputs in [-1, 1]^2 of plant(x, offset) plus noise of `noise_std`
+/// (seeded) to a dictionary of 250 points of plant(x) with the same noise, with the drift
+/// rule (the defaults) or without it.
+Offered offerToOldPlant(int samples, double offset, double noise_std, bool drift) {
+  OnlineGpSettings s = learning();
+  if (!drift) s.drift_rate = 0.0;
+  std::mt19937 random(9);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Eigen::MatrixXd x = randomInputs(250, 4) * 0.5;
+  Eigen::VectorXd y = targetsOf(x);
+  for (double& target : y) target += noise_std * noise(random);
+  NearestNeighbourGp gp(x, y, hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
+                        onlineCapacity(250, s));
+  OnlineGp online(gp, s);
+  const Eigen::MatrixXd driven = randomInputs(samples, 5) * 0.5;
+  Offered offered;
+  for (Eigen::Index i = 0; i < driven.rows(); ++i) {
+    const Eigen::Vector2d p = driven.row(i).transpose();
+    const OnlineUpdate update =
+        online.offer(p.data(), plant(p, offset) + noise_std * noise(random));
+    offered.drifted += update == OnlineUpdate::kDrifted ? 1 : 0;
+    offered.replaced += update == OnlineUpdate::kReplaced ? 1 : 0;
+  }
+  LocalGpWorkspace w;
+  double sum = 0.0;
+  for (int a = 0; a <= 20; ++a) {
+    for (int b = 0; b <= 20; ++b) {
+      const Eigen::Vector2d q(-0.9 + 0.09 * a, -0.9 + 0.09 * b);
+      sum += std::pow(gp.mean(q, w) - plant(q, offset), 2);
+    }
+  }
+  offered.rms = std::sqrt(sum / 441.0);
+  return offered;
+}
+
+TEST(OnlineGp, FollowsABiasNoSampleContradictsByTheDriftOfTheErrorsNearItsPoints) {
+  // The new plant is the old one plus 1.5 sigma_n: every sample is within two predictive
+  // stds of the old points' mean, so none contradicts them, and where they are dense SoD's
+  // rule finds nothing to add.
+  const double bias = 1.5 * hyper().noise_std;
+  const Offered without = offerToOldPlant(600, bias, 0.0, false);
+  EXPECT_EQ(without.replaced, 0);
+  EXPECT_EQ(without.drifted, 0);
+  EXPECT_GT(without.rms, 0.8 * bias);  // the old plant's mean, nearly
+  const Offered with = offerToOldPlant(600, bias, 0.0, true);
+  EXPECT_EQ(with.replaced, 0);
+  EXPECT_GT(with.drifted, 20);
+  EXPECT_LT(with.rms, 0.5 * bias);
+}
+
+TEST(OnlineGp, TheNoiseOfAnUnchangedPlantSeldomDrifts) {
+  // Samples of the same plant with noise of sigma_n: the running means seldom pass the
+  // bound (a few in a hundred samples at most), and the GP ends no worse than without the
+  // rule.
+  const Offered without = offerToOldPlant(2000, 0.0, hyper().noise_std, false);
+  const Offered with = offerToOldPlant(2000, 0.0, hyper().noise_std, true);
+  EXPECT_LE(with.drifted, 2000 / 50);
+  EXPECT_LT(with.rms, without.rms + 0.1 * hyper().noise_std);
 }
 
 TEST(OnlineGp, AFullDictionaryForgetsTheOldestOfTheNewPointsNeighbours) {
