@@ -108,12 +108,9 @@ OnlineUpdate OnlineGp::offer(const double* x, double y) {
   }
   // It contradicts the points near it: those whose targets disagree with its own go or, a
   // little farther, weigh less.
-  const double reach = std::max(settings_.forget_radius, settings_.discount_radius);
   const double disagreement = kappa * std::sqrt(2.0 * noise_variance_);
   for (const Eigen::Index row : probe_.rows) {
-    if (std::abs(gp_.target(row) - y) <= disagreement) continue;
-    const double distance_squared = gp_.squaredDistance(x, row);
-    if (distance_squared <= reach * reach) retire(row, distance_squared);
+    if (std::abs(gp_.target(row) - y) > disagreement) retire(row, gp_.squaredDistance(x, row));
   }
   forgetRetired();
   add(x, y);

@@ -131,7 +131,7 @@ enum class OnlineUpdate : std::uint8_t {
   kRejected,  ///< the points already explain it
   kAdded,     ///< kept: the posterior variance there was above the threshold
   kReplaced,  ///< kept: it contradicted the points near it, which were forgotten
-  kDrifted,   ///< kept: the errors near points close to it had drifted; those went or weigh less
+  kDrifted,   ///< kept: points near it had drifted running error means; they were retired
 };
 
 /// One output's dictionary. Not thread-safe; the GP's workspaces see the change at their
@@ -155,14 +155,13 @@ class OnlineGp {
   void forget(Eigen::Index row);
   /// Marks `row`, at squared scaled distance `distance_squared` from the sample, to be
   /// forgotten if within forget_radius and fewer than max_forgotten are marked, else
-  /// discounts it if within discount_radius.
+  /// discounts it if within discount_radius; farther, leaves it be.
   void retire(Eigen::Index row, double distance_squared);
   /// Forgets the rows marked.
   void forgetRetired();
   /// Moves the running error means of the probe's points within discount_radius of the
-  /// sample x towards its standardised error z;
-  /// forgets or discounts those whose mean passed drift_sigmas with z's sign. Returns how
-  /// many.
+  /// sample x towards its standardised error z, and retires those whose mean passed
+  /// drift_sigmas with z's sign. Returns how many it retired.
   int updateDrift(const double* x, double z);
   /// Forgets the one of `rows` that came first (the smallest stamp).
   void forgetOldestOf(const std::vector<Eigen::Index>& rows);
