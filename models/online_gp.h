@@ -50,11 +50,12 @@ struct OnlineGpSettings {
   double max_noise_scale = 100.0;
   /// Each point keeps a running mean of the standardised errors (y - mean) / predictive std
   /// of the samples offered within discount_radius of it, each sample weighing drift_rate
-  /// (an exponential moving average; 0: none kept). A point whose mean passes drift_sigmas,
-  /// the same sign as the sample's error, is biased by the plant, not by the noise: it is
-  /// forgotten within forget_radius (up to max_forgotten) or discounted beyond, as a
-  /// contradicted one, its mean reset, and the sample joins.
-  double drift_rate = 0.05;
+  /// (an exponential moving average; 0: none kept, the default). A point whose mean passes
+  /// drift_sigmas, the same sign as the sample's error, is biased by the plant, not by the
+  /// noise: it is forgotten within forget_radius (up to max_forgotten) or discounted beyond,
+  /// as a contradicted one, its mean reset, and the sample joins. It learns a small bias
+  /// faster, and it churns the points under the plans: off unless asked for (docs/gp.md).
+  double drift_rate = 0.0;
   double drift_sigmas = 0.5;
   /// The causal target estimate: smoothed over this many control periods after the sample.
   int lag_steps = 4;

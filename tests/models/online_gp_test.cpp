@@ -254,10 +254,10 @@ struct Offered {
 
 /// Offers `samples` inputs in [-1, 1]^2 of plant(x, offset) plus noise of `noise_std`
 /// (seeded) to a dictionary of 250 points of plant(x) with the same noise, with the drift
-/// rule (the defaults) or without it.
+/// rule (rate 0.05, the default bound) or without it.
 Offered offerToOldPlant(int samples, double offset, double noise_std, bool drift) {
   OnlineGpSettings s = learning();
-  if (!drift) s.drift_rate = 0.0;
+  s.drift_rate = drift ? 0.05 : 0.0;
   std::mt19937 random(9);
   std::normal_distribution<double> noise(0.0, 1.0);
   const Eigen::MatrixXd x = randomInputs(250, 4) * 0.5;
