@@ -21,6 +21,9 @@ OnlineGp::OnlineGp(NearestNeighbourGp& gp, const OnlineGpSettings& settings)
     throw std::invalid_argument("online GP: the local GP has less room than max_points");
   }
   doomed_.reserve(static_cast<std::size_t>(settings.max_forgotten));
+  for (Eigen::Index row = 0; row < gp.size(); ++row) {
+    first_learnt_ = std::max(first_learnt_, gp.stamp(row) + 1);
+  }
   drift_.setZero(gp.capacity());
   gp.reserve(probe_);
 }
@@ -66,7 +69,7 @@ int OnlineGp::updateDrift(const double* x, double z) {
   int drifted = 0;
   for (const Eigen::Index row : probe_.rows) {  // not sorted by distance after an update
     const double distance_squared = gp_.squaredDistance(x, row);
-    if (distance_squared > radius_squared) continue;
+    if (distance_squared > radius_squared || gp_.stamp(row) >= first_learnt_) continue;
     double& drift = drift_(row);
     drift += settings_.drift_rate * (z - drift);
     if (std::abs(drift) <= settings_.drift_sigmas || drift * z <= 0.0) continue;

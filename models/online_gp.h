@@ -4,12 +4,12 @@
 // sample's T_NN nearest points (which bounds the variance given all points from above, and
 // is the uncertainty the LbNMPC plans with); a sample that the points near it contradict (a
 // plant that changed) makes the dictionary forget those points and discount (weigh less)
-// those a little farther away; a bias too small for any one sample to contradict shows in the
-// running mean of the standardised errors of the samples near a point, and points whose mean
-// drifts past a bound are forgotten or discounted in the same way and the sample joins; a full
-// dictionary forgets the oldest of the sample's neighbours. Each offer costs O(n + T_NN^3) for
-// n points (no factor of the whole set is kept: docs/gp.md). The hyperparameters stay the
-// offline training's.
+// those a little farther away; optionally, a bias too small for any one sample to contradict
+// shows in the running mean of the standardised errors of the samples near a point it started
+// with (the offline data), and such points whose mean drifts past a bound are forgotten or
+// discounted in the same way and the sample joins; a full dictionary forgets the oldest of
+// the sample's neighbours. Each offer costs O(n + T_NN^3) for n points (no factor of the
+// whole set is kept: docs/gp.md). The hyperparameters stay the offline training's.
 
 #include <algorithm>
 #include <cstdint>
@@ -48,13 +48,15 @@ struct OnlineGpSettings {
   double discount_radius = 1.5;
   double discount_factor = 4.0;
   double max_noise_scale = 100.0;
-  /// Each point keeps a running mean of the standardised errors (y - mean) / predictive std
-  /// of the samples offered within discount_radius of it, each sample weighing drift_rate
-  /// (an exponential moving average; 0: none kept, the default). A point whose mean passes
+  /// Each point the dictionary started with (the offline data, of another plant or time)
+  /// keeps a running mean of the standardised errors (y - mean) / predictive std of the
+  /// samples offered within discount_radius of it, each sample weighing drift_rate (an
+  /// exponential moving average; 0: none kept, the default). A point whose mean passes
   /// drift_sigmas, the same sign as the sample's error, is biased by the plant, not by the
   /// noise: it is forgotten within forget_radius (up to max_forgotten) or discounted beyond,
-  /// as a contradicted one, its mean reset, and the sample joins. It learns a small bias
-  /// faster, and it churns the points under the plans: off unless asked for (docs/gp.md).
+  /// as a contradicted one, its mean reset, and the sample joins. Points learnt online hold
+  /// the plant as driven and are not questioned so. It learns a small bias faster but costs
+  /// clean races: off unless asked for (docs/gp.md).
   double drift_rate = 0.0;
   double drift_sigmas = 0.5;
   /// The causal target estimate: smoothed over this many control periods after the sample.
@@ -160,8 +162,8 @@ class OnlineGp {
   void retire(Eigen::Index row, double distance_squared);
   /// Forgets the rows marked.
   void forgetRetired();
-  /// Moves the running error means of the probe's points within discount_radius of the
-  /// sample x towards its standardised error z, and retires those whose mean passed
+  /// Moves the running error means of the probe's offline points within discount_radius of
+  /// the sample x towards its standardised error z, and retires those whose mean passed
   /// drift_sigmas with z's sign. Returns how many it retired.
   int updateDrift(const double* x, double z);
   /// Forgets the one of `rows` that came first (the smallest stamp).
@@ -174,6 +176,7 @@ class OnlineGp {
   Eigen::VectorXd drift_;   ///< per row: the running mean of the standardised errors near it
   std::vector<Eigen::Index> doomed_;
   long added_ = 0, forgotten_ = 0, discounted_ = 0;
+  std::uint64_t first_learnt_ = 0;  ///< stamps from here on are of points learnt online
 };
 
 }  // namespace kart

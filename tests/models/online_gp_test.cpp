@@ -312,6 +312,40 @@ TEST(OnlineGp, TheNoiseOfAnUnchangedPlantSeldomDrifts) {
   EXPECT_LT(with.rms, without.rms + 0.1 * hyper().noise_std);
 }
 
+TEST(OnlineGp, OnlyTheOfflinePointsAreRetiredForADrift) {
+  // Offline points with x in [-2, -1] x [-2, 2]; samples with x in [1, 2] x [-2, 2], four
+  // lengthscales (more than discount_radius) away, where the GP is unsure: they join by
+  // SoD's rule. Then samples of the plant plus 1.5 sigma_n in both regions. The learnt points
+  // hold the plant the kart drives, and only the offline ones, another plant's, may drift.
+  OnlineGpSettings s = learning();
+  s.drift_rate = 0.05;
+  const auto in_region = [](Eigen::MatrixXd x, double side) {
+    for (Eigen::Index i = 0; i < x.rows(); ++i) x(i, 0) = side * (1.0 + 0.5 * std::abs(x(i, 0)));
+    return x;
+  };
+  const Eigen::MatrixXd offline = in_region(randomInputs(250, 4), -1.0);
+  NearestNeighbourGp gp(offline, targetsOf(offline), hyper(), 0.0, 20, NeighbourSearch::kExhaustive,
+                        onlineCapacity(250, s));
+  OnlineGp online(gp, s);
+  const Eigen::MatrixXd learnt = in_region(randomInputs(400, 5), 1.0);
+  for (Eigen::Index i = 0; i < learnt.rows(); ++i) {
+    const Eigen::Vector2d p = learnt.row(i).transpose();
+    online.offer(p.data(), plant(p));
+  }
+  ASSERT_GT(online.added(), 50);
+  const double bias = 1.5 * hyper().noise_std;
+  const auto drifts_of = [&](const Eigen::MatrixXd& x) {
+    long drifted = 0;
+    for (Eigen::Index i = 0; i < x.rows(); ++i) {
+      const Eigen::Vector2d p = x.row(i).transpose();
+      drifted += online.offer(p.data(), plant(p, bias)) == OnlineUpdate::kDrifted ? 1 : 0;
+    }
+    return drifted;
+  };
+  EXPECT_EQ(drifts_of(in_region(randomInputs(600, 6), 1.0)), 0);
+  EXPECT_GT(drifts_of(in_region(randomInputs(600, 7), -1.0)), 20);
+}
+
 TEST(OnlineGp, AFullDictionaryForgetsTheOldestOfTheNewPointsNeighbours) {
   // 50 points along x, in the order they came; a new one past the right end.
   Eigen::MatrixXd x = Eigen::MatrixXd::Zero(50, 2);
