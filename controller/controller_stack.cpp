@@ -110,8 +110,10 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step
   if (interval_models_ && interval_models_->learning()) {
+    const bool grip_prior = settings.gp.online.grip_prior && gp->prior == GpPrior::kNominal;
     learner_ =
-        std::make_unique<OnlineLearner>(*interval_models_, settings.gp.online, rear_grip_.get());
+        std::make_unique<OnlineLearner>(*interval_models_, settings.gp.online, rear_grip_.get(),
+                                        TargetSmoothing{}, grip_prior ? &nominal_ : nullptr);
     controller_.setLearner(*learner_);
   }
   if (gp && settings.gp.nominal_backup) {

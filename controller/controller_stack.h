@@ -118,7 +118,8 @@ class ControllerStack {
   /// caller gives the plant's). `wrap`, if given, wraps each solver the stack makes (the
   /// NMPC's and its backup's). While the gp controller learns (gp.online.enabled) its OCP
   /// weighs the rear-grip penalty at least gp.online.rear_grip_weight, and the penalty
-  /// counts the share of the rear grip estimated online (gp.online.grip). Throws
+  /// counts the share of the rear grip estimated online (gp.online.grip), as does a grey
+  /// box's prior with gp.online.grip_prior. Throws
   /// InputError for invalid settings.
   ControllerStack(const Track& track, const ReferenceLine& optimal, const KartParams& params,
                   const ControllerSettings& settings, const GpModelFile* gp,

@@ -5,11 +5,13 @@
 namespace kart {
 
 OnlineLearner::OnlineLearner(GpIntervalModels& models, const OnlineGpSettings& settings,
-                             RearGripEstimate* rear_grip, const TargetSmoothing& smoothing)
+                             RearGripEstimate* rear_grip, const TargetSmoothing& smoothing,
+                             NominalModel* grip_prior)
     : estimator_((validateOnlineGpSettings(settings, "online GP settings"), smoothing),
                  settings.lag_steps),
       models_(models),
       rear_grip_(rear_grip),
+      grip_prior_(grip_prior),
       queue_(static_cast<std::size_t>(settings.queue_length)),
       settings_(settings) {
   if (!models.learning()) throw std::invalid_argument("online learner: the models do not learn");
@@ -22,7 +24,10 @@ double OnlineLearner::step(const Observation& o, const Command& in_force,
                       in_force.tv)) {
     const GpSample& sample = estimator_.sample();
     if (sample.input(kInputVx) >= settings_.min_speed_m_per_s) {
-      if (rear_grip_ != nullptr) rear_grip_->offer(sample);
+      if (rear_grip_ != nullptr) {
+        rear_grip_->offer(sample);
+        if (grip_prior_ != nullptr) grip_prior_->setRearGripShare(rear_grip_->share());
+      }
       if (waiting_ == queue_.size()) {  // the oldest goes
         head_ = (head_ + 1) % queue_.size();
         --waiting_;

@@ -11,6 +11,7 @@
 #include "controller/vehicle_interface.h"
 #include "models/causal_targets.h"
 #include "models/dataset.h"
+#include "models/nominal_model.h"
 #include "models/rear_grip_estimate.h"
 
 namespace kart {
@@ -21,9 +22,11 @@ class OnlineLearner {
  public:
   /// Learns into `models` (which must learn(), and outlive this) with `settings` (those of
   /// the models' GP settings) and the target pipeline `smoothing`; offers every sample it
-  /// makes to `rear_grip` too, if given (which must outlive this).
+  /// makes to `rear_grip` too, if given, and then gives its share to `grip_prior`, if given
+  /// (the models' prior; both must outlive this).
   OnlineLearner(GpIntervalModels& models, const OnlineGpSettings& settings,
-                RearGripEstimate* rear_grip = nullptr, const TargetSmoothing& smoothing = {});
+                RearGripEstimate* rear_grip = nullptr, const TargetSmoothing& smoothing = {},
+                NominalModel* grip_prior = nullptr);
 
   /// One control period: `observation` and the commands `in_force` at it. Offers the samples
   /// waiting while the step begun at `step_begin` has used less than settings.max_step_ms
@@ -39,6 +42,7 @@ class OnlineLearner {
   CausalTargetEstimator estimator_;
   GpIntervalModels& models_;
   RearGripEstimate* rear_grip_;
+  NominalModel* grip_prior_;
   std::vector<GpSample> queue_;  ///< a ring of queue_length
   std::size_t head_ = 0, waiting_ = 0;
   long offered_ = 0, dropped_ = 0;

@@ -1,6 +1,7 @@
 #include "models/nominal_model.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "common/gravity.h"
 #include "models/scalar_math.h"
@@ -24,6 +25,13 @@ Scalar magicFormula(const PacejkaParams& p, const Scalar& slip) {
 
 NominalModel::NominalModel(const KartParams& params) : params_(params) {
   validateKartParams(params_, "nominal model parameters");
+}
+
+void NominalModel::setRearGripShare(double share) {
+  if (!(share > 0.0 && share <= 1.0)) {
+    throw std::invalid_argument("nominal model: a rear grip share outside (0, 1]");
+  }
+  rear_grip_share_ = share;
 }
 
 template <class Scalar>
@@ -55,7 +63,8 @@ void NominalModel::lateralForces(const Scalar* x, Scalar& front_lateral, Scalar&
   const Scalar force_front = load_front / kGravity * magicFormula(params_.tyre_front, alpha_front);
   // The driven rear wheels: their longitudinal force takes its share of the friction ellipse.
   const double rear_share = acc < 0.0 ? 1.0 - params_.drive.brake_front_share : 1.0;
-  const Scalar friction_rear = load_rear_wheel * (params_.tyre_rear.d / kGravity);
+  const double rear_peak = rear_grip_share_ * params_.tyre_rear.d;
+  const Scalar friction_rear = load_rear_wheel * (rear_peak / kGravity);
   auto ellipse = [&](const Scalar& longitudinal) -> Scalar {  // not auto: sqrt is lazy
     const Scalar ratio = longitudinal / friction_rear;
     Scalar remaining = 1.0 - ratio * ratio;
@@ -64,10 +73,10 @@ void NominalModel::lateralForces(const Scalar* x, Scalar& front_lateral, Scalar&
   };
   const Scalar longitudinal_left = 0.5 * m * (rear_share * acc - 0.5 * tv);
   const Scalar longitudinal_right = 0.5 * m * (rear_share * acc + 0.5 * tv);
-  const Scalar force_left = load_rear_wheel / kGravity *
+  const Scalar force_left = rear_grip_share_ * load_rear_wheel / kGravity *
                             magicFormula(params_.tyre_rear, alpha_left) *
                             ellipse(longitudinal_left);
-  const Scalar force_right = load_rear_wheel / kGravity *
+  const Scalar force_right = rear_grip_share_ * load_rear_wheel / kGravity *
                              magicFormula(params_.tyre_rear, alpha_right) *
                              ellipse(longitudinal_right);
 

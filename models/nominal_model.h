@@ -34,6 +34,13 @@ class NominalModel final : public AccelerationModel {
   /// positive]: F_yrl + F_yrr of the formulas above, over m.
   double rearLateralAcceleration(const AccelerationInput& input) const;
 
+  /// From now on the rear tyres have `share` (in (0, 1]) of the parameters' peak force D
+  /// (the magic formula's other factors kept: every rear lateral force, and the friction
+  /// ellipse's room, scaled by it); 1 restores the parameters. For a plant measured to have
+  /// lost rear grip (RearGripEstimate). Throws std::invalid_argument outside (0, 1].
+  void setRearGripShare(double share);
+  double rearGripShare() const { return rear_grip_share_; }
+
  private:
   /// The front wheel's lateral force in the body frame, F_yf cos(delta), and the rear
   /// wheels', F_yrl and F_yrr [N].
@@ -42,6 +49,7 @@ class NominalModel final : public AccelerationModel {
                      Scalar& rear_right) const;
 
   KartParams params_;
+  double rear_grip_share_ = 1.0;
 };
 
 }  // namespace kart

@@ -74,6 +74,13 @@ struct OnlineGpSettings {
   /// While learning, the rear-grip penalty counts the share of the rear tyres' peak that
   /// this estimate finds in the measurements (RearGripEstimate), not all of it.
   RearGripEstimateSettings grip;
+  /// While learning, a grey box's prior (the nominal model) has that share of the rear
+  /// tyres' peak too (NominalModel::setRearGripShare): where the GPs have no data (a slide,
+  /// a corner exit under drive) the model reverts to the rear grip measured, not the
+  /// parameters', and a sample's target is the residual on that prior. It learns a plant
+  /// with less grip sooner but moves the model where the plant did not change: off unless
+  /// asked for (docs/gp.md).
+  bool grip_prior = false;
   /// Updates start only while the control step (its solve included) has used less than this
   /// [ms]; samples not reached wait for a later period (up to queue_length, the oldest
   /// dropped beyond). 0: no limit (every sample at once: deterministic, for simulations).
@@ -115,6 +122,7 @@ struct OnlineGpSettings {
     v("rear_grip_weight", rear_grip_weight,
       "while learning, the OCP's rear-grip weight at least this [1/(m (m/s^2)^2)]", Range{0, 1e8});
     v("grip", grip, "the online estimate of the rear tyres' grip the rear-grip penalty counts");
+    v("grip_prior", grip_prior, "a grey box's prior counts the rear grip estimated too");
     v("max_step_ms", max_step_ms, "updates start only before the step has used this [ms]; 0: any",
       Range{0, 1e4});
     v("queue_length", queue_length, "samples waiting for update time at most", Range{1, 1000});

@@ -82,13 +82,16 @@ TEST(OnlineLearner, ItsSamplesTellTheRearGripEstimateHowMuchGripThePlantHas) {
   drive.physics = &plant;
   GpIntervalModels models(drive.model, learningSettings());
   RearGripEstimate estimate(KartParams{}, learningSettings().online.grip);
-  OnlineLearner learner(models, learningSettings().online, &estimate);
+  NominalModel prior{KartParams{}};  // a grey box's, told the share
+  OnlineLearner learner(models, learningSettings().online, &estimate, TargetSmoothing{}, &prior);
   for (int k = 0; k < 1200; ++k) {
     learner.step(drive.step(k), drive.command(k - 1), std::chrono::steady_clock::now());
+    EXPECT_EQ(prior.rearGripShare(), estimate.share());
   }
   EXPECT_GT(estimate.samplesCounted(), 50);
   // The causal targets' smoothing and the ellipse (driving at 0.2 m/s^2) keep it near, not on.
   EXPECT_NEAR(estimate.ratio(), 0.8, 0.02);
+  EXPECT_LT(prior.rearGripShare(), 0.9);
 }
 
 TEST(OnlineLearner, LearningAndTheNeighbourUpdatesAllocateNothing) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 
 #include "common/finite_difference.h"
 #include "tests/test_util/numeric_assertions.h"
@@ -114,6 +115,53 @@ TEST(NominalModel, DrivingHardLeavesTheRearLessSideForce) {
   EXPECT_LT(expected, 1.0);
   EXPECT_NEAR(rear_force(acc) / rear_force(0.0), expected, 1e-3);  // the wheels' w_r r differ
   EXPECT_GT(rear_force(0.0), 0.0);
+}
+
+TEST(NominalModel, ARearGripShareScalesTheRearForcesAndTheirRoomForDrive) {
+  const KartParams params;
+  const NominalModel full{params};
+  NominalModel worn{params};
+  EXPECT_EQ(worn.rearGripShare(), 1.0);
+  const double share = 0.8;
+  worn.setRearGripShare(share);
+  const double lf = params.chassis.cog_to_front_m, lr = params.chassis.cog_to_rear_m;
+  const double m = params.chassis.mass_kg, iz = params.chassis.yaw_inertia_kgm2;
+  const double vx = 6.0, r = 0.4, vy = -lf * r;  // the front wheel does not slip
+  // Coasting (no ellipse): every rear force is `share` of the full one, the front's as was.
+  const AccelerationInput coast = input(vx, vy, r, 0.0, 0.0, 0.0);
+  const double rear = full.rearLateralAcceleration(coast);
+  EXPECT_GT(rear, 0.5);
+  EXPECT_NEAR(worn.rearLateralAcceleration(coast), share * rear, 1e-12);
+  const AccelerationOutput change = worn.evaluate(coast) - full.evaluate(coast);
+  EXPECT_NEAR(change(0), (share - 1.0) * rear, 1e-12);
+  EXPECT_NEAR(change(1), -lr * m * (share - 1.0) * rear / iz, 1e-12);
+  // Driving, the ellipse leaves less of the smaller peak: the force falls by more than
+  // `share`, as the hand formula of DrivingHardLeavesTheRearLessSideForce on a peak share D.
+  const double acc = 2.0;
+  const AccelerationInput drive = input(vx, vy, r, acc, 0.0, 0.0);
+  const double load = 0.5 * m * (kG * lf + acc * params.chassis.cog_height_m) / (lf + lr);
+  const auto ellipse = [&](double peak) {
+    const double ratio = 0.5 * m * acc / (peak / kG * load);
+    return std::sqrt(1.0 - ratio * ratio);
+  };
+  const double d = params.tyre_rear.d;
+  EXPECT_NEAR(worn.rearLateralAcceleration(drive) / full.rearLateralAcceleration(drive),
+              share * ellipse(share * d) / ellipse(d), 1e-3);  // the wheels' w_r r differ
+  // Its Jacobian is the model's.
+  const AccelerationInput x = input(7.0, 0.3, 0.6, 1.2, 0.12, 0.4);
+  AccelerationJacobian jacobian;
+  static_cast<void>(worn.evaluate(x, &jacobian));
+  const Eigen::MatrixXd numeric = centralDifferenceJacobian(
+      [&](const Eigen::VectorXd& z) -> Eigen::VectorXd {
+        return worn.evaluate(AccelerationInput(z));
+      },
+      Eigen::VectorXd(x));
+  EXPECT_TRUE(test::compareMatrices(jacobian, numeric, test::kFiniteDifferenceTolerance));
+  EXPECT_THROW(worn.setRearGripShare(0.0), std::invalid_argument);
+  EXPECT_THROW(worn.setRearGripShare(1.1), std::invalid_argument);
+  EXPECT_THROW(worn.setRearGripShare(std::nan("")), std::invalid_argument);
+  worn.setRearGripShare(1.0);
+  EXPECT_EQ(worn.evaluate(drive), full.evaluate(drive));
 }
 
 }  // namespace
