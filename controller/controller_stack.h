@@ -137,6 +137,8 @@ class ControllerStack {
   const ReferenceLine& line() const { return line_; }
   /// The online rear-grip estimate, or null (not learning, or gp.online.grip.memory 0).
   const RearGripEstimate* rearGripEstimate() const { return rear_grip_.get(); }
+  /// The nominal model: the nominal controller's, a grey box's prior, the backup's.
+  const NominalModel& nominalModel() const { return nominal_; }
 
  private:
   /// The model of the whole horizon: the nominal one, the SoD GP, or the nominal plus it.

@@ -157,6 +157,7 @@ class NmpcController {
   /// is known, hands it the observation and the commands in force at it.
   void setLearner(OnlineLearner& learner) { learner_ = &learner; }
   const OnlineLearner* learner() const { return learner_; }
+  OnlineLearner* learner() { return learner_; }
 
   /// Failures so far, in a row, and whether the safe stop is latched.
   int failures() const { return failures_; }

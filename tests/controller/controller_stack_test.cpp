@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
@@ -145,6 +146,49 @@ TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimitItMeasures)
   settings.gp.online.enabled = true;
   const ControllerStack nominal(indoor.track, indoor.line, KartParams{}, settings, nullptr);
   EXPECT_FALSE(nominal.ocp().penalisesRearGrip());
+}
+
+TEST(ControllerStack, WithGripPriorAGreyBoxsPriorHasTheRearGripMeasured) {
+  const Indoor indoor;
+  ControllerSettings settings = gpSettings();
+  GpModelFile model = *loadControllerModel(settings);
+  model.prior = GpPrior::kNominal;
+  settings.gp.online.enabled = true;
+  KartParams worn;  // the plant: the rear tyres at 80 % of the kart's
+  worn.tyre_rear.d *= 0.8;
+  const NominalModel plant(worn);
+  // A steady left turn at 8 m/s on the worn plant, its state carried by the plant's model.
+  const auto drive = [&](ControllerStack& stack) {
+    const Command turn{0.0, 0.12, 0.0};
+    AccelerationInput x;
+    double vy = 0.0, r = 0.0;
+    for (int k = 0; k < 400; ++k) {
+      x << 8.0, vy, r, turn.acc, turn.steer, turn.tv;
+      const AccelerationOutput a = plant.evaluate(x);
+      Observation o;
+      o.time = 0.05 * k, o.vx = 8.0, o.vy = vy, o.yaw_rate = r, o.ay = a(0) + r * 8.0;
+      stack.controller().learner()->step(o, turn, std::chrono::steady_clock::now());
+      vy += 0.05 * a(0);
+      r += 0.05 * a(1);
+    }
+  };
+  ControllerStack parameters(indoor.track, indoor.line, KartParams{}, settings, &model);
+  drive(parameters);
+  ASSERT_NE(parameters.rearGripEstimate(), nullptr);
+  EXPECT_LT(parameters.rearGripEstimate()->share(), 0.9);     // measured
+  EXPECT_EQ(parameters.nominalModel().rearGripShare(), 1.0);  // but not in the prior
+
+  settings.gp.online.grip_prior = true;
+  ControllerStack measured(indoor.track, indoor.line, KartParams{}, settings, &model);
+  drive(measured);
+  EXPECT_LT(measured.rearGripEstimate()->share(), 0.9);
+  EXPECT_EQ(measured.nominalModel().rearGripShare(), measured.rearGripEstimate()->share());
+
+  model.prior = GpPrior::kZero;  // a black box has no prior to tell
+  ControllerStack black(indoor.track, indoor.line, KartParams{}, settings, &model);
+  drive(black);
+  EXPECT_LT(black.rearGripEstimate()->share(), 0.9);
+  EXPECT_EQ(black.nominalModel().rearGripShare(), 1.0);
 }
 
 }  // namespace
