@@ -67,9 +67,10 @@ int OnlineGp::updateDrift(const double* x, double z) {
   if (settings_.drift_rate <= 0.0) return 0;
   const double radius_squared = settings_.discount_radius * settings_.discount_radius;
   int drifted = 0;
-  for (const Eigen::Index row : probe_.rows) {  // not sorted by distance after an update
+  for (const Eigen::Index row : probe_.rows) {      // not sorted by distance after an update
+    if (gp_.stamp(row) >= first_learnt_) continue;  // learnt online: not questioned
     const double distance_squared = gp_.squaredDistance(x, row);
-    if (distance_squared > radius_squared || gp_.stamp(row) >= first_learnt_) continue;
+    if (distance_squared > radius_squared) continue;
     double& drift = drift_(row);
     drift += settings_.drift_rate * (z - drift);
     if (std::abs(drift) <= settings_.drift_sigmas || drift * z <= 0.0) continue;

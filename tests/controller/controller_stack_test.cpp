@@ -10,6 +10,7 @@
 #include <string>
 
 #include "models/online_gp.h"
+#include "tests/controller/learning_drive.h"
 #include "tests/test_util/input_error_assertions.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
@@ -157,19 +158,12 @@ TEST(ControllerStack, WithGripPriorAGreyBoxsPriorHasTheRearGripMeasured) {
   KartParams worn;  // the plant: the rear tyres at 80 % of the kart's
   worn.tyre_rear.d *= 0.8;
   const NominalModel plant(worn);
-  // A steady left turn at 8 m/s on the worn plant, its state carried by the plant's model.
   const auto drive = [&](ControllerStack& stack) {
-    const Command turn{0.0, 0.12, 0.0};
-    AccelerationInput x;
-    double vy = 0.0, r = 0.0;
+    test::Drive turns;  // alternating turns at 8-10 m/s
+    turns.physics = &plant;
     for (int k = 0; k < 400; ++k) {
-      x << 8.0, vy, r, turn.acc, turn.steer, turn.tv;
-      const AccelerationOutput a = plant.evaluate(x);
-      Observation o;
-      o.time = 0.05 * k, o.vx = 8.0, o.vy = vy, o.yaw_rate = r, o.ay = a(0) + r * 8.0;
-      stack.controller().learner()->step(o, turn, std::chrono::steady_clock::now());
-      vy += 0.05 * a(0);
-      r += 0.05 * a(1);
+      stack.controller().learner()->step(turns.step(k), turns.command(k - 1),
+                                         std::chrono::steady_clock::now());
     }
   };
   ControllerStack parameters(indoor.track, indoor.line, KartParams{}, settings, &model);
