@@ -12,7 +12,8 @@ track.csv, race_config.yaml, kart.yaml) and writes into DIR:
   corner.png     e_y with its shrunk bounds, and the plan's slack eta, through a corner
   gp_fit.png     (with --model and --data) both accelerations against the data, SoD and NN
   runs.md/.csv   laps, lap times, violation, one-step RMSE and solve times per run
-  laps.png/.md   lap time and one-step RMSE lap by lap (runs whose summary has `laps`)
+  laps.png/.md   lap time and one-step RMSE lap by lap (runs whose summary has `laps`);
+                 where the plant changed, laps.md adds what learning removed of its error
 Exit status 2 on bad input, with one line naming the file and what is wrong.
 """
 import argparse
@@ -295,9 +296,64 @@ def per_lap(runs, out):
             cells.append(f"{time}, {rmse['vy']:.4f}, {rmse['yaw_rate']:.4f}")
         cells += [""] * (count + 1 - len(cells))
         lines.append("| " + " | ".join(cells) + " |")
+    lines += learning_table(runs)
     with open(os.path.join(out, "laps.md.tmp"), "w") as f:
         f.write("\n".join(lines) + "\n")
     os.replace(os.path.join(out, "laps.md.tmp"), os.path.join(out, "laps.md"))
+
+
+def pooled_rmse(laps, output):
+    """The one-step RMSE of `output` over several laps, each weighted by its predictions."""
+    count = sum(l["one_step_rmse"]["predictions"] for l in laps)
+    if count == 0:
+        return math.nan
+    return math.sqrt(sum(l["one_step_rmse"][output] ** 2 * l["one_step_rmse"]["predictions"]
+                         for l in laps) / count)
+
+
+def learning_table(runs):
+    """What learning removed of a plant change's error: for each run whose plant changed,
+    the one-step RMSE of its first lap on the last plant (the first lap that ends on it) and
+    of its laps from two after that one on, that over the first lap's, and that over the
+    first lap's of the fixed GP beside it (the first run of the GP controller that does not
+    learn and has the same prior): the error the change caused before any learning. Empty
+    when no run's plant changed or none drove three laps past the change."""
+    def split(run):
+        laps = run.summary["laps"]
+        last = laps[-1]["plant_phase"] if laps else 0
+        first = next((i for i, l in enumerate(laps) if l["plant_phase"] == last), None)
+        if last == 0 or first is None or len(laps) < first + 3:
+            return None
+        return laps[first], laps[first + 2:]
+
+    fixed = [r for r in runs if r.summary["controller"] == "gp" and not r.summary.get("online")]
+    rows = []
+    for r in runs:
+        parts = split(r)
+        if parts is None:
+            continue
+        first, late = parts
+        base = next((f for f in fixed if f.summary.get("gp_prior") == r.summary.get("gp_prior")
+                     and split(f) is not None), None)
+        cells = [r.label]
+        for output in ("vy", "yaw_rate"):
+            before, after = first["one_step_rmse"][output], pooled_rmse(late, output)
+            against = "-"
+            if base is not None:
+                against = f"{after / split(base)[0]['one_step_rmse'][output]:.2f}"
+            cells += [f"{before:.4f}", f"{after:.4f}", f"{after / before:.2f}", against]
+        rows.append((first["lap"], late[0]["lap"], late[-1]["lap"], cells))
+    if not rows:
+        return []
+    header = ["run"]
+    for output in ("vy", "yaw rate"):
+        header += [f"{output}: first lap on the new plant", "the laps from two after it",
+                   "their ratio", "ratio to the fixed GP's first lap"]
+    laps = "; ".join(f"{r[3][0]}: lap {r[0]}, then laps {r[1]}-{r[2]}" for r in rows)
+    table = ["", f"One-step RMSE after the plant's last change ({laps}):", "",
+             "| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    table += ["| " + " | ".join(r[3]) + " |" for r in rows]
+    return table
 
 
 def corner_of(track):

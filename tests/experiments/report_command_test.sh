@@ -23,6 +23,35 @@ expect 0 "gp_fit.png" -- "$kart" report --runs "$work/a" --out "$work/g" --corne
   --model "$root/models/gp/indoor180.json" --data "$work/data/dataset.csv"
 file "$work/g/gp_fit.png" | grep -q "PNG image data" || fail "gp_fit.png is not a PNG"
 
+# What learning removed of a plant change's error: per-lap figures of an adaptive and a
+# fixed GP run whose plant changed in lap 2, against the hand-computed ratios.
+for run in adaptive fixed; do cp -r "$work/a" "$work/$run"; done
+python3 - "$work/adaptive/summary.json" "$work/fixed/summary.json" <<'PY' || fail "could not write the summaries"
+import json, sys
+def lap(n, phase, vy, yaw, count):
+    return {"lap": n, "time_s": 30.0, "max_violation_m": 0.0, "plant_phase": phase,
+            "one_step_rmse": {"predictions": count, "vy": vy, "yaw_rate": yaw}}
+for path, online, laps in (
+        (sys.argv[1], {"points_added": 1},
+         [lap(1, 0, 0.01, 0.02, 100), lap(2, 1, 0.04, 0.08, 100), lap(3, 1, 0.03, 0.06, 100),
+          lap(4, 1, 0.02, 0.03, 100), lap(5, 1, 0.02, 0.05, 300)]),
+        (sys.argv[2], None,
+         [lap(1, 0, 0.01, 0.02, 100), lap(2, 1, 0.05, 0.10, 100), lap(3, 1, 0.05, 0.10, 100),
+          lap(4, 1, 0.05, 0.10, 100)])):
+    summary = json.load(open(path))
+    summary.update(controller="gp", gp_prior="nominal", online=online, laps=laps)
+    json.dump(summary, open(path, "w"))
+PY
+expect 0 "laps.md" -- "$kart" report --runs "$work/adaptive" "$work/fixed" --labels adaptive fixed --out "$work/l"
+# Adaptive, laps 4-5 pooled: vy 0.02, yaw rate sqrt((0.03^2 100 + 0.05^2 300) / 400) = 0.0458.
+grep -q "adaptive: lap 2, then laps 4-5; fixed: lap 2, then laps 4-4" "$work/l/laps.md" ||
+  fail "laps.md names the wrong laps: $(cat "$work/l/laps.md")"
+grep -q "| adaptive | 0.0400 | 0.0200 | 0.50 | 0.40 | 0.0800 | 0.0458 | 0.57 | 0.46 |" "$work/l/laps.md" ||
+  fail "laps.md's learning row: $(cat "$work/l/laps.md")"
+grep -q "| fixed | 0.0500 | 0.0500 | 1.00 | 1.00 | 0.1000 | 0.1000 | 1.00 | 1.00 |" "$work/l/laps.md" ||
+  fail "laps.md's fixed row: $(cat "$work/l/laps.md")"
+if grep -q "plant's last change" "$work/r/laps.md"; then fail "a race on one plant has a learning table"; fi
+
 # Bad input: exit 2, one line.
 mkdir -p "$work/empty"
 expect 2 "empty/summary.json: missing" -- "$kart" report --runs "$work/empty" --out "$work/x"
