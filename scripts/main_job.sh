@@ -195,7 +195,7 @@ Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after t
 | iterative learning, per round: data, SoD, lap time against the nominal and informed NMPC, violation, one-step RMSE, solve times, coverage | learn/*/rounds.md, learn/*/rounds.png |
 | the learned controllers' last rounds beside the nominal and informed NMPC, default plant and large mismatch | compare_learning_default.md, compare_learning_large.md |
 | the same races with Ipopt against the real-time iteration | compare_solvers_indoor180.md |
-| learning while driving: lap times and one-step RMSE lap by lap, adaptive / fixed GP / nominal / informed on a plant that loses grip after lap 1, and on another track | adapt/report_switch/laps.md, adapt/report_switch/laps.png, adapt/report_technical/laps.md |
+| learning while driving: lap times and one-step RMSE lap by lap, adaptive / fixed GP / nominal / informed on a plant that loses grip after lap 1 (with what learning removed of the change's error), and on another track | adapt/report_switch/laps.md, adapt/report_switch/laps.png, adapt/report_technical/laps.md |
 | the paper's figures (lines, speed, sideslip, commands, gg, a corner, the GP's fit) and tables | report_indoor180/ |
 | lap videos: the LbNMPC (ours, trained now, and the shipped model), the nominal NMPC | race_gp_indoor180/laps.mp4, race_gp_shipped_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
 | the races (logs, plans, summaries) | race_*_indoor180/ |
