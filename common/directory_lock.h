@@ -60,9 +60,10 @@ class DirectoryLock {
   DirectoryLock(const DirectoryLock&) = delete;
   DirectoryLock& operator=(const DirectoryLock&) = delete;
 
- private:
-  /// Set by a campaign for its runs: the directory it holds.
+  /// Set by a campaign for its runs: the directory it holds (absolute, canonical).
   static constexpr const char* kOwnerVariable = "KART_CAMPAIGN_DIRECTORY";
+
+ private:
   int fd_ = -1;
 };
 

@@ -13,7 +13,6 @@ if(KART_HAVE_BULLET)
   kart_add_library(kart_experiments
     SOURCES race.cpp collect.cpp train.cpp learn.cpp experiment.cpp campaign.cpp local_campaign.cpp
             slurm_campaign.cpp
-            child_process.cpp
     DEPS kart_compare kart_sim kart_controller kart_models kart_tracks kart_common
     PRIVATE_DEPS nlohmann_json::nlohmann_json)
   target_sources(kart PRIVATE sim_commands.cpp race_commands.cpp collect_commands.cpp

@@ -14,6 +14,7 @@
 #include "common/config.h"
 #include "common/input_error.h"
 #include "common/json_file.h"
+#include "common/output_directory.h"
 #include "experiments/compare.h"
 #include "experiments/experiment.h"
 #include "models/gp_model_file.h"
@@ -121,9 +122,9 @@ std::vector<Setting> readSettings(const YAML::Node& map, const std::set<std::str
 
 std::string CampaignRun::label() const {
   std::string detail = name;
-  for (const auto& [key, value] : settings) {
+  for (const auto& [setting, value] : settings) {
     if (!detail.empty()) detail += ", ";
-    detail += key;
+    detail += setting;
     detail += '=';
     detail += value;
   }
@@ -250,6 +251,7 @@ Campaign loadCampaign(const std::string& path) {
   const std::size_t total = cases.size() * combinations;
   const int digits = std::max<int>(3, static_cast<int>(std::to_string(total - 1).size()));
   FileChecker files;
+  FileKeyCache file_keys;
   for (const auto& [name, case_settings] : cases) {
     for (std::size_t c = 0; c < combinations; ++c) {
       // The sweep's pick for this combination: the last key changes fastest.
@@ -293,6 +295,7 @@ Campaign loadCampaign(const std::string& path) {
       config.race.gp_model = absolutePath(config.race.gp_model);
       files.check(config);
       run.spec = configToYaml(config);
+      run.key = experimentKey(config, &file_keys);
       campaign.runs.push_back(std::move(run));
     }
   }
@@ -370,9 +373,21 @@ Campaign loadCampaignOf(const std::string& out_dir) {
 std::vector<std::string> prepareRun(const std::string& out_dir, const CampaignRun& run,
                                     const std::string& kart_executable) {
   const fs::path dir(runDirectory(out_dir, run));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
   const std::string spec_path = (dir / "run.yaml").string();
+  std::error_code error;
+  if (fs::exists(dir, error)) {
+    if (outputKindOf(dir) != OutputKind::kExperiment) {
+      throw InputError(dir.string(), 0, "",
+                       "holds files that no kart campaign wrote: move them out of the campaign");
+    }
+    // The same spec: the experiment resumes the steps it finished; another: a new run.
+    std::ifstream recorded(spec_path);
+    std::stringstream text;
+    text << recorded.rdbuf();
+    if (text.str() != run.spec) removeOutputTree(dir);
+  }
+  fs::create_directories(dir);
+  writeOutputMarker(dir, OutputKind::kExperiment);
   writeFileAtomically(spec_path, [&](std::ostream& out) { out << run.spec; });
   return {kart_executable, "experiment", "--config", spec_path, "--out", dir.string()};
 }
@@ -407,6 +422,8 @@ RunRecord readRunRecord(const std::string& out_dir, const CampaignRun& run) {
     record.wall_time_s = result["wall_time_s"].get<double>();
   }
   if (result["status"] == "ok") {
+    // Done only with the key of the run's inputs as they are now (an edited track is not).
+    if (!result.contains("key") || result["key"] != run.key) return record;
     record.state = RunRecord::State::kDone;
   } else if (result["status"] == "failed") {
     record.state = RunRecord::State::kFailed;
@@ -521,10 +538,13 @@ std::string markdownField(const std::string& text) {
 
 }  // namespace
 
-void writeCampaignTable(const Campaign& campaign, const std::string& out_dir) {
+bool writeCampaignTable(const Campaign& campaign, const std::string& out_dir,
+                        const CampaignFigures& figures) {
   std::vector<TableRow> rows;
   for (const CampaignRun& run : campaign.runs) rows.push_back(tableRow(campaign, out_dir, run));
-  writeFileAtomically((fs::path(out_dir) / "table.csv").string(), [&](std::ostream& out) {
+  ResultSet result(out_dir, OutputKind::kCampaign);
+  const fs::path into(result.path());
+  writeFileAtomically((into / "table.csv").string(), [&](std::ostream& out) {
     for (std::size_t c = 0; c < rows.front().size(); ++c) {
       out << (c ? "," : "") << csvField(rows.front()[c].first);
     }
@@ -534,7 +554,7 @@ void writeCampaignTable(const Campaign& campaign, const std::string& out_dir) {
       out << '\n';
     }
   });
-  writeFileAtomically((fs::path(out_dir) / "table.md").string(), [&](std::ostream& out) {
+  writeFileAtomically((into / "table.md").string(), [&](std::ostream& out) {
     out << "# Campaign " << campaign.name << "\n\n"
         << campaign.runs.size() << " runs of " << campaign.source << ".\n\n|";
     for (const auto& [name, value] : rows.front()) out << ' ' << markdownField(name) << " |";
@@ -547,6 +567,13 @@ void writeCampaignTable(const Campaign& campaign, const std::string& out_dir) {
       out << '\n';
     }
   });
+  bool figures_ok = true;
+  if (figures) {
+    figures_ok = figures(result.path());
+    if (!figures_ok) removeOutputTree(into / "figures");
+  }
+  result.commit();
+  return figures_ok;
 }
 
 }  // namespace kart::experiments

@@ -11,6 +11,7 @@
 // The runs are the cases (one empty case if there are none) times the product of the sweep
 // lists, in that order; dotted keys address the experiment's settings.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <utility>
@@ -33,6 +34,9 @@ struct CampaignRun {
   /// The experiment config in full (DIR/runs/ID/run.yaml), paths made absolute. A run on
   /// disk belongs to this campaign only if its run.yaml is this text.
   std::string spec;
+  /// The key of its inputs (experimentKey: the spec with the files it names counted by their
+  /// contents); a result on disk is this run's only if it records this key.
+  std::string key;
 
   /// "name, key=value, ..." for messages.
   std::string label() const;
@@ -204,8 +208,15 @@ struct CampaignStatus {
 };
 CampaignStatus campaignStatus(const Campaign& campaign, const std::string& out_dir);
 
-/// Writes DIR/table.csv and DIR/table.md (atomically): one row per run with its settings,
-/// status, laps, lap times, violation, one-step RMSE, solve times, GP RMSE and wall time.
-void writeCampaignTable(const Campaign& campaign, const std::string& out_dir);
+/// Draws a result's figures: from RESULT/table.csv into RESULT/figures; false if it failed
+/// (it said why).
+using CampaignFigures = std::function<bool(const std::string& result_dir)>;
+
+/// Writes the campaign's result, whole (a ResultSet, common/output_directory.h): table.csv
+/// and table.md, one row per run with its settings, status, laps, lap times, violation,
+/// one-step RMSE, solve times, GP RMSE and wall time; with `figures` also figures/ of the
+/// same table. False if the figures failed (the table is then written without them).
+bool writeCampaignTable(const Campaign& campaign, const std::string& out_dir,
+                        const CampaignFigures& figures = {});
 
 }  // namespace kart::experiments

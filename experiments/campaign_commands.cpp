@@ -11,10 +11,10 @@
 #include <thread>
 #include <vector>
 
+#include "common/child_process.h"
 #include "common/config.h"
 #include "common/input_error.h"
 #include "experiments/campaign.h"
-#include "experiments/child_process.h"
 #include "experiments/commands.h"
 #include "experiments/experiment.h"
 
@@ -61,16 +61,19 @@ std::string figureScript() {
   return KART_CAMPAIGN_SCRIPT;
 }
 
-/// Draws DIR/figures/ from DIR/table.csv; false if the script failed (it said why).
-bool drawFigures(const experiments::Campaign& campaign, const std::string& out_dir) {
-  std::vector<std::string> args = {figurePython()};
-  args.insert(args.end(), {figureScript(), "--table", out_dir + "/table.csv", "--out",
-                           out_dir + "/figures", "--keys"});
-  args.insert(args.end(), campaign.swept_keys.begin(), campaign.swept_keys.end());
-  args.emplace_back("--sweep-keys");
-  args.insert(args.end(), campaign.sweep_keys.begin(), campaign.sweep_keys.end());
-  experiments::ChildProcess script(args, "");
-  return script.wait().success();
+/// Writes the campaign's result again with its figures (drawn from its table); false if
+/// the figures failed (the script said why; the table is written).
+bool writeResultWithFigures(const experiments::Campaign& campaign, const std::string& out_dir) {
+  return experiments::writeCampaignTable(campaign, out_dir, [&](const std::string& result) {
+    std::vector<std::string> args = {figurePython()};
+    args.insert(args.end(), {figureScript(), "--table", result + "/table.csv", "--out",
+                             result + "/figures", "--keys"});
+    args.insert(args.end(), campaign.swept_keys.begin(), campaign.swept_keys.end());
+    args.emplace_back("--sweep-keys");
+    args.insert(args.end(), campaign.sweep_keys.begin(), campaign.sweep_keys.end());
+    ChildProcess script(args, "");
+    return script.waitInterruptibly().success();
+  });
 }
 
 /// The summary line of a finished campaign and its exit status: 1 if runs failed or the
@@ -157,7 +160,8 @@ void runCampaign(const CampaignOptions& options) {
   if (!options.finish_dir.empty()) {
     const experiments::Campaign campaign = experiments::loadCampaignOf(options.finish_dir);
     const int failed = experiments::finishSlurmCampaign(campaign, options.finish_dir);
-    const bool figures_ok = !options.figures || drawFigures(campaign, options.finish_dir);
+    const bool figures_ok =
+        !options.figures || writeResultWithFigures(campaign, options.finish_dir);
     finishMessage(campaign, options.finish_dir, failed, "gathered", options.figures, figures_ok);
     return;
   }
@@ -177,7 +181,7 @@ void runCampaign(const CampaignOptions& options) {
   const experiments::LocalRunSummary summary =
       experiments::runCampaignLocally(campaign, options.out, run);
   if (summary.interrupted) throw ExitCode{130};
-  const bool figures_ok = !options.figures || drawFigures(campaign, options.out);
+  const bool figures_ok = !options.figures || writeResultWithFigures(campaign, options.out);
   finishMessage(campaign, options.out, summary.failed,
                 std::to_string(summary.ran) + " run now, " + std::to_string(summary.already_done) +
                     " found done or failed",

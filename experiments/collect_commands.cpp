@@ -24,7 +24,7 @@ struct CollectOptions {
 };
 
 void runCollect(const CollectOptions& options) {
-  OutputDirectory out(options.out);
+  OutputDirectory out(options.out, OutputKind::kCollect);
   const Track track = loadTrack(options.track);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   experiments::CollectConfig config;

@@ -6,6 +6,7 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 #include "experiments/compare.h"
 
@@ -18,21 +19,30 @@ struct CompareOptions {
 };
 
 void runCompare(const CompareOptions& options) {
+  std::filesystem::path json = options.out;
+  json.replace_extension(".json");
+  if (!options.out.empty()) {
+    if (json == std::filesystem::path(options.out)) {
+      throw InputError("--out", 0, "", "must not end in .json (the JSON goes beside it)");
+    }
+    checkOutputFile(options.out, "--out");
+    checkOutputFile(json, "--out");
+  }
   std::vector<experiments::RunSummary> runs;
   for (const std::string& run : options.runs) runs.push_back(experiments::loadRunSummary(run));
   const std::string markdown = experiments::comparisonMarkdown(runs);
   std::cout << markdown;
   if (options.out.empty()) return;
-  std::filesystem::path json = options.out;
-  json.replace_extension(".json");
-  if (json == std::filesystem::path(options.out)) {
-    throw InputError("--out", 0, "", "must not end in .json (the JSON goes beside it)");
-  }
   if (json.has_parent_path()) std::filesystem::create_directories(json.parent_path());
-  writeFileAtomically(options.out, [&](std::ostream& file) { file << markdown; });
-  writeFileAtomically(json.string(), [&](std::ostream& file) {
-    file << experiments::comparisonJson(runs).dump(2) << '\n';
-  });
+  // Both complete before either takes its name: the pair is replaced as one, but for the
+  // instant between two renames.
+  PendingFile markdown_file(options.out);
+  PendingFile json_file(json.string());
+  markdown_file.write([&](std::ostream& file) { file << markdown; });
+  json_file.write(
+      [&](std::ostream& file) { file << experiments::comparisonJson(runs).dump(2) << '\n'; });
+  json_file.commit();
+  markdown_file.commit();
 }
 
 }  // namespace

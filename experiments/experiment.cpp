@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 
 #include "common/atomic_file.h"
 #include "common/config.h"
+#include "common/content_hash.h"
 #include "common/input_error.h"
 #include "common/output_directory.h"
 #include "experiments/learn.h"
@@ -72,44 +74,80 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
   }
 }
 
+std::string experimentKey(const ExperimentConfig& config, FileKeyCache* cache) {
+  FileKeyCache own;
+  FileKeyCache& keys = cache != nullptr ? *cache : own;
+  ExperimentConfig settings = config;
+  settings.track.clear();  // files count by their contents, not their names
+  settings.kart.clear();
+  settings.race.gp_model.clear();
+  return ContentHash()
+      .add(configToYaml(settings))
+      .add(keys(config.track))
+      .add(keys(config.kart))
+      .add(keys(config.race.gp_model))
+      .hex();
+}
+
+namespace {
+
+/// Copies the complete step `from` to the step `to` of the experiment `out`, whole, unless
+/// `to` is already that step.
+void copyStep(const fs::path& out, const fs::path& from, const fs::path& to, OutputKind kind) {
+  std::ifstream key_file(from / kStepKeyFile);
+  std::string key;
+  key_file >> key;
+  if (stepComplete(to, kind, key)) return;
+  OutputDirectory step(to.string(), kind, OutputClaim{"--out", out});
+  for (const fs::directory_entry& entry : fs::directory_iterator(from)) {
+    const fs::path name = entry.path().filename();
+    if (name == kOutputMarker || name == kStepKeyFile) continue;
+    fs::copy(entry.path(), fs::path(step.path()) / name, fs::copy_options::recursive);
+  }
+  step.commitStep(key);
+}
+
+}  // namespace
+
 void runExperiment(const ExperimentConfig& given, const std::string& source,
                    const std::string& out_dir) {
-  checkOutputDirectoryPath(out_dir, "--out");
   validateExperimentConfig(given, source);
+  const fs::path out(out_dir);
+  claimResumableOutput(out, OutputKind::kExperiment);
   const auto begin = std::chrono::steady_clock::now();
   const ExperimentConfig config = withPlant(given);
-  const fs::path out(out_dir);
-  fs::create_directories(out);
+  const std::string key = experimentKey(given);
   // Until it is written again, the directory does not look done.
   fs::remove(out / "result.json");
   std::cout << std::fixed << std::setprecision(2);
 
   if (config.collect_laps > 0) {
     // The learning rounds; the last round's model and race are the experiment's.
-    const LearningOutcome learned = runLearning(given, source, (out / "learning").string());
+    const LearningOutcome learned =
+        runLearning(given, source, (out / "learning").string(), {OutputClaim{"--out", out}, {}});
     const fs::path last =
         out / "learning" / ("round_" + std::to_string(learned.rounds.back().round));
-    for (const char* part : {"gp", "race"}) {
-      fs::remove_all(out / part);
-      fs::copy(last / part, out / part, fs::copy_options::recursive);
-    }
+    copyStep(out, last / "gp", out / "gp", OutputKind::kTrain);
+    copyStep(out, last / "race", out / "race", OutputKind::kRace);
   } else {
     TrackLoadOptions load_options;
     load_options.allow_self_crossing = config.allow_self_crossing;
     const Track track = loadTrack(config.track, load_options);
     const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
-    const RaceOutcome race =
-        runRace(track, params, config.race, config.laps, (out / "race").string());
-    std::cout << "experiment: raced " << race.lap_times_s.size() << "/" << config.laps << " laps";
-    for (const double lap : race.lap_times_s) {
-      std::cout << " " << std::setprecision(2) << lap << " s";
+    if (!stepComplete(out / "race", OutputKind::kRace, key)) {
+      OutputDirectory step((out / "race").string(), OutputKind::kRace, OutputClaim{"--out", out});
+      const RaceOutcome race = runRace(track, params, config.race, config.laps, step.path());
+      step.commitStep(key);
+      std::cout << "experiment: raced " << race.lap_times_s.size() << "/" << config.laps << " laps";
+      for (const double lap : race.lap_times_s) std::cout << " " << lap << " s";
+      std::cout << "; sim " << race.sim_status << std::endl;
     }
-    std::cout << "; sim " << race.sim_status << std::endl;
   }
   const double wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   writeFileAtomically((out / "result.json").string(), [&](std::ostream& file) {
-    file << nlohmann::json{{"status", "ok"}, {"wall_time_s", wall_time_s}}.dump(2) << '\n';
+    file << nlohmann::json{{"status", "ok"}, {"key", key}, {"wall_time_s", wall_time_s}}.dump(2)
+         << '\n';
   });
 }
 

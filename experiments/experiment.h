@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "common/content_hash.h"
 #include "common/range.h"
 #include "experiments/collect.h"
 #include "experiments/race.h"
@@ -109,11 +110,17 @@ void validateExperimentConfig(const ExperimentConfig& config, const std::string&
 /// The experiment's stages with its one plant (`mismatch`) set in each.
 ExperimentConfig withPlant(ExperimentConfig config);
 
-/// Runs the experiment into `out_dir`: with collect_laps > 0 the learning rounds into
-/// learning/ (experiments/learn.h) and the last round's model and race copied to gp/ and
-/// race/, else race/ (kart race's files); last result.json, {"status": "ok", "wall_time_s":
-/// ...}, written atomically: its presence says the run is complete. Progress lines go to
-/// stdout.
+/// The key of an experiment's inputs: its settings with each file they name (track, kart,
+/// race.gp_model) counted by its contents, so that equal inputs give equal keys however
+/// their paths are spelt, and an edited file a new key.
+std::string experimentKey(const ExperimentConfig& config, FileKeyCache* cache = nullptr);
+
+/// Runs the experiment into `out_dir` (new, empty or an experiment's; resumed step by
+/// step): with collect_laps > 0 the learning rounds into learning/ (experiments/learn.h)
+/// and the last round's model and race copied to gp/ and race/, else race/ (kart race's
+/// files), each written whole; last result.json, {"status": "ok", "key": experimentKey,
+/// "wall_time_s": ...}, written atomically: the run is complete if it is there with the
+/// key of the run's inputs. Progress lines go to stdout.
 /// Throws InputError for bad input (files included).
 void runExperiment(const ExperimentConfig& config, const std::string& source,
                    const std::string& out_dir);

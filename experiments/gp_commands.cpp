@@ -1,5 +1,6 @@
 // `kart train` and `kart gp predict`.
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <ostream>
@@ -8,6 +9,7 @@
 #include "common/config.h"
 #include "common/csv.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "controller/gp_interval_models.h"
 #include "experiments/commands.h"
 #include "experiments/train.h"
@@ -21,7 +23,22 @@ struct TrainOptions {
   std::string data, validation, out, config, kart;
 };
 
+/// `kart train`'s output: the model's folder, written whole (model and reports together).
+OutputDirectory trainOutput(const std::string& model) {
+  const std::filesystem::path path(model);
+  if (!path.has_filename()) throw InputError("--out", 0, "", model + " names a folder, not a file");
+  try {
+    return OutputDirectory(path.has_parent_path() ? path.parent_path().string() : ".",
+                           OutputKind::kTrain);
+  } catch (const InputError& e) {
+    throw InputError(e.source(), e.line(), e.field(),
+                     e.reason() + " (the model's folder is written whole, with its reports: " +
+                         "give the model a folder of its own, e.g. gp/model.json)");
+  }
+}
+
 void runTrain(const TrainOptions& options) {
+  OutputDirectory out = trainOutput(options.out);
   experiments::TrainConfig config;
   if (!options.config.empty()) loadConfigFile(options.config, config);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
@@ -30,7 +47,10 @@ void runTrain(const TrainOptions& options) {
       experiments::loadGpData(options.validation.empty() ? options.data : options.validation);
   const experiments::TrainReport report =
       experiments::trainGpModel(train, validation, params, config);
-  experiments::writeTrainOutputs(report, options.out);
+  experiments::writeTrainOutputs(
+      report,
+      (std::filesystem::path(out.path()) / std::filesystem::path(options.out).filename()).string());
+  out.commit();
   const std::string markdown = experiments::trainReportMarkdown(report);
   std::cout << markdown;
 }
@@ -41,6 +61,7 @@ struct PredictOptions {
 };
 
 void runPredict(const PredictOptions& options) {
+  checkOutputFile(options.out, "--out");
   const GpModelFile file = loadGpModel(options.model);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   const NominalModel nominal(params);  // a grey-box file's prior
@@ -74,7 +95,9 @@ void runPredict(const PredictOptions& options) {
 void registerGpCommands(CLI::App& app) {
   auto train = std::make_shared<TrainOptions>();
   CLI::App* train_command = app.add_subcommand(
-      "train", "train the GP model: MODEL.json, train_report.json and train_report.md beside it");
+      "train",
+      "train the GP model: MODEL.json, train_report.json and train_report.md beside it, "
+      "in a folder of their own written whole");
   train_command->add_option("--data", train->data, "training data set (kart collect)")->required();
   train_command->add_option("--validation", train->validation,
                             "validation data set (default: the training set)");

@@ -10,6 +10,7 @@
 
 #include "common/atomic_file.h"
 #include "common/config.h"
+#include "common/content_hash.h"
 #include "common/input_error.h"
 #include "common/json_file.h"
 #include "common/output_directory.h"
@@ -23,13 +24,6 @@ namespace fs = std::filesystem;
 /// Round k's data seed: round 0 has the experiment's, later rounds their own.
 int roundSeed(const ExperimentConfig& config, int round) {
   return config.collect_seed + 1000 * round;
-}
-
-/// The settings as the directory records them, without what may change between runs into
-/// the same directory (the round count: more rounds extend the run).
-std::string comparableSettings(ExperimentConfig config) {
-  config.learning.rounds = 0;
-  return configToYaml(config);
 }
 
 /// The exploring LbNMPC on `model` as a collecting driver: the race's controller with the
@@ -79,43 +73,47 @@ nlohmann::json roundJson(const RoundResult& r) {
           {"coverage", r.coverage}};
 }
 
-RoundResult readRoundJson(const std::string& path) {
-  const nlohmann::json j = readJsonFile(path);
+/// A round's figures, read from its three complete steps' own records.
+RoundResult roundFromSteps(int round, const fs::path& dir) {
   RoundResult r;
+  r.round = round;
+  r.driver = round == 0 ? "nominal" : "gp";
+  const std::string collected = (dir / "data" / "summary.json").string();
+  const std::string trained = (dir / "gp" / "train_report.json").string();
+  const std::string raced = (dir / "race" / "summary.json").string();
+  std::string reading = collected;
   try {
-    r.round = j.at("round").get<int>();
-    r.driver = j.at("driver").get<std::string>();
-    r.data_laps = j.at("data_laps").get<int>();
-    r.collected_laps = j.at("collected_laps").get<int>();
-    r.collect_violation_m = j.at("collect_violation_m").get<double>();
-    r.samples = j.at("samples").get<int>();
-    r.sod_dvy = j.at("sod_dvy").get<int>();
-    r.sod_dyaw_rate = j.at("sod_dyaw_rate").get<int>();
-    r.nn_rmse_dvy = j.at("nn_rmse_dvy").get<double>();
-    r.nn_rmse_dyaw_rate = j.at("nn_rmse_dyaw_rate").get<double>();
-    r.laps_completed = j.at("laps_completed").get<int>();
-    r.laps_requested = j.at("laps_requested").get<int>();
-    r.lap_times_s = j.at("lap_times_s").get<std::vector<double>>();
-    r.flying_lap_s = j.at("flying_lap_s").get<double>();
-    r.max_violation_m = j.at("max_violation_m").get<double>();
-    r.safe_stop = j.at("safe_stop").get<bool>();
-    r.solver_failures = j.at("solver_failures").get<int>();
-    r.one_step_rmse_vy = j.at("one_step_rmse_vy").get<double>();
-    r.one_step_rmse_yaw_rate = j.at("one_step_rmse_yaw_rate").get<double>();
-    r.solve_ms_mean = j.at("solve_ms_mean").get<double>();
-    r.solve_ms_max = j.at("solve_ms_max").get<double>();
-    r.coverage = j.at("coverage").get<double>();
+    const nlohmann::json c = readJsonFile(collected);
+    r.data_laps = c.at("laps_requested").get<int>();
+    r.collected_laps = c.at("laps_completed").get<int>();
+    r.collect_violation_m = c.at("max_track_violation_m").get<double>();
+    reading = trained;
+    const nlohmann::json t = readJsonFile(trained);
+    r.samples = t.at("train_samples").get<int>();
+    r.sod_dvy = t.at("sod_size").at("dvy").get<int>();
+    r.sod_dyaw_rate = t.at("sod_size").at("dyaw_rate").get<int>();
+    r.nn_rmse_dvy = t.at("rmse").at("nn").at("dvy").get<double>();
+    r.nn_rmse_dyaw_rate = t.at("rmse").at("nn").at("dyaw_rate").get<double>();
+    reading = raced;
+    const nlohmann::json race = readJsonFile(raced);
+    r.laps_requested = race.at("laps_requested").get<int>();
+    r.lap_times_s = race.at("lap_times_s").get<std::vector<double>>();
+    r.laps_completed = static_cast<int>(r.lap_times_s.size());
+    r.max_violation_m = race.at("max_track_violation_m").get<double>();
+    r.safe_stop = race.at("safe_stop").get<bool>();
+    r.solver_failures = race.at("solver_failures").get<int>();
+    r.one_step_rmse_vy = race.at("one_step_rmse").at("vy").get<double>();
+    r.one_step_rmse_yaw_rate = race.at("one_step_rmse").at("yaw_rate").get<double>();
+    r.solve_ms_mean = race.at("solve_ms").at("mean").get<double>();
+    r.solve_ms_max = race.at("solve_ms").at("max").get<double>();
+    r.coverage = race.at("coverage").at("share").get<double>();
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(path, 0, "", std::string("not a round record: ") + e.what());
+    throw InputError(reading, 0, "", std::string("not a complete step's record: ") + e.what());
   }
-  return r;
-}
-
-/// The flying-lap mean of a race's laps (all but the first; the first if it is the only).
-double flyingLap(const std::vector<double>& laps) {
   RunSummary summary;
-  summary.lap_times_s = laps;
-  return summary.flyingLapMean();
+  summary.lap_times_s = r.lap_times_s;
+  r.flying_lap_s = summary.flyingLapMean();
+  return r;
 }
 
 /// A ratio for the table ("-" without a reference or a lap).
@@ -169,18 +167,158 @@ void writeRoundsTable(const LearningOutcome& o, const fs::path& out) {
   });
 }
 
-/// A race of `kind` on the experiment's plant into `dir`, or the one found complete there;
-/// its flying lap.
+/// The inputs every step of a learning run depends on: the settings (but for the round
+/// count) and the contents of the files they name, however the paths are spelt.
+struct RunKeys {
+  std::string settings, track, kart;
+
+  std::string all() const { return ContentHash().add(settings).add(track).add(kart).hex(); }
+  nlohmann::json json() const { return {{"settings", settings}, {"track", track}, {"kart", kart}}; }
+};
+
+RunKeys runKeys(const ExperimentConfig& given) {
+  ExperimentConfig settings = given;
+  settings.learning.rounds = 0;  // more rounds extend a run
+  settings.track.clear();        // files count by their contents, not their names
+  settings.kart.clear();
+  return {ContentHash().add(configToYaml(settings)).hex(), fileContentKey(given.track),
+          fileContentKey(given.kart)};
+}
+
+/// Records the run's keys in DIR/learn.json (and its settings in learn.yaml), or throws if
+/// DIR holds a run of other settings or other input files.
+void claimLearningRun(const fs::path& out, const ExperimentConfig& given, const RunKeys& keys) {
+  const fs::path record = out / "learn.json";
+  if (fs::exists(record)) {
+    const nlohmann::json recorded = readJsonFile(record.string());
+    for (const auto& [part, what] :
+         {std::pair{"settings", "settings (only learning.rounds may differ)"},
+          std::pair{"track", "track file's contents"}, std::pair{"kart", "kart file's contents"}}) {
+      if (!recorded.contains(part) || recorded[part] != keys.json()[part]) {
+        throw InputError(out.string(), 0, "",
+                         std::string("holds a learning run of other ") + what +
+                             ": use another directory, or remove it");
+      }
+    }
+  }
+  writeFileAtomically((out / "learn.yaml").string(),
+                      [&](std::ostream& file) { file << configToYaml(given); });
+  writeFileAtomically(record.string(),
+                      [&](std::ostream& file) { file << keys.json().dump(2) << '\n'; });
+}
+
+/// Runs `make(directory)` as the step `dir` of the learning run `run` unless it is complete
+/// with `key`; whole or not at all. Returns whether it ran.
+template <class Make>
+bool runStep(const fs::path& run, const fs::path& dir, OutputKind kind, const std::string& key,
+             Make&& make) {
+  if (stepComplete(dir, kind, key)) return false;
+  OutputDirectory step(dir.string(), kind, OutputClaim{"--out", run});
+  make(step.path());
+  step.commitStep(key);
+  return true;
+}
+
+/// A race of `kind` on the experiment's plant as the step `dir`; its flying lap.
 double referenceLap(const Track& track, const KartParams& params, const ExperimentConfig& config,
-                    ControllerKind kind, const fs::path& dir) {
-  if (!fs::exists(dir / "summary.json")) {
+                    ControllerKind kind, const fs::path& run, const fs::path& dir,
+                    const std::string& key) {
+  runStep(run, dir, OutputKind::kRace, key, [&](const std::string& into) {
     RaceConfig race = config.race;
     race.controller = kind;
     race.gp_model.clear();
-    fs::remove_all(dir);
-    runRace(track, params, race, config.laps, dir.string());
-  }
+    runRace(track, params, race, config.laps, into);
+  });
   return loadRunSummary(dir.string()).flyingLapMean();
+}
+
+/// The path of round `k`'s step `step` ("data", "gp", "race") in the run `out`.
+fs::path roundStep(const fs::path& out, int k, const char* step) {
+  return out / ("round_" + std::to_string(k)) / step;
+}
+
+/// The three steps of round `k` (collect, train, race) into DIR/round_K, each skipped where
+/// it is complete with the key of its inputs: the run's, and the contents of the files it
+/// reads (the model that drives, the data sets it trains on, the model it races). The
+/// round's figures from their records.
+RoundResult runRound(const Track& track, const KartParams& params, const ExperimentConfig& config,
+                     const fs::path& out, const std::string& run_key, int k,
+                     const std::optional<std::string>& validation_path) {
+  const fs::path dir = out / ("round_" + std::to_string(k));
+  const std::string previous = (roundStep(out, k - 1, "gp") / "model.json").string();
+  fs::create_directories(dir);
+  const std::string round = "round " + std::to_string(k);
+  std::vector<std::string> found;
+  const std::string data_key = ContentHash()
+                                   .add(run_key)
+                                   .add(round + " data")
+                                   .add(k > 0 ? fileContentKey(previous) : "")
+                                   .hex();
+  if (!runStep(out, dir / "data", OutputKind::kCollect, data_key, [&](const std::string& into) {
+        const CollectConfig driver = k == 0 ? config.collect : explorationDriver(config, previous);
+        const int laps = k == 0 ? config.collect_laps : config.learning.round_laps;
+        collectData(track, params, driver, laps, roundSeed(config, k), into);
+      })) {
+    found.emplace_back("data");
+  }
+
+  const std::string first = (roundStep(out, 0, "gp") / "model.json").string();
+  const bool keep_first = k > 0 && !config.learning.refit_hyperparameters;
+  std::vector<std::string> data_paths;
+  for (int i = 0; i <= k; ++i)
+    data_paths.push_back((roundStep(out, i, "data") / "dataset.csv").string());
+  ContentHash gp_key;
+  gp_key.add(run_key).add(round + " gp").add(keep_first ? fileContentKey(first) : "");
+  gp_key.add(validation_path ? fileContentKey(*validation_path) : "");
+  for (const std::string& path : data_paths) gp_key.addFile(path);
+  if (!runStep(out, dir / "gp", OutputKind::kTrain, gp_key.hex(), [&](const std::string& into) {
+        std::vector<GpData> data;
+        for (const std::string& path : data_paths) data.push_back(loadGpData(path));
+        const GpData all = concatenateGpData(data);
+        const std::optional<GpData> validation =
+            validation_path ? std::optional<GpData>(loadGpData(*validation_path)) : std::nullopt;
+        // Later rounds keep round 0's hyperparameters unless told to fit them again.
+        std::optional<GpModelFile> kept;
+        if (keep_first) kept = loadGpModel(first);
+        const TrainReport report = trainGpModel(all, validation ? *validation : all, params,
+                                                config.train, kept ? &*kept : nullptr);
+        writeTrainOutputs(report, (fs::path(into) / "model.json").string());
+      })) {
+    found.emplace_back("gp");
+  }
+
+  const std::string model = (dir / "gp" / "model.json").string();
+  const std::string race_key =
+      ContentHash().add(run_key).add(round + " race").add(fileContentKey(model)).hex();
+  if (!runStep(out, dir / "race", OutputKind::kRace, race_key, [&](const std::string& into) {
+        RaceConfig race = config.race;
+        race.gp_model = model;
+        runRace(track, params, race, config.laps, into);
+      })) {
+    found.emplace_back("race");
+  }
+  RoundResult r = roundFromSteps(k, dir);
+  writeFileAtomically((dir / "round.json").string(),
+                      [&](std::ostream& file) { file << roundJson(r).dump(2) << '\n'; });
+  if (found.size() == 3) {
+    std::cout << "learn: round " << k << " found complete" << std::endl;
+  } else {
+    for (const std::string& step : found) {
+      std::cout << "learn: round " << k << ": " << step << " found complete" << std::endl;
+    }
+  }
+  return r;
+}
+
+void printRound(const RoundResult& r, const LearningOutcome& outcome) {
+  std::cout << "learn: round " << r.round << " (" << r.driver << " driver): " << r.collected_laps
+            << "/" << r.data_laps << " laps collected, " << r.samples << " samples, SoD "
+            << r.sod_dvy << "/" << r.sod_dyaw_rate << "; raced " << r.laps_completed << "/"
+            << r.laps_requested << " laps, flying lap " << std::setprecision(2) << r.flying_lap_s
+            << " s (" << ratio(r.flying_lap_s, outcome.nominal_flying_lap_s) << " x nominal, "
+            << ratio(r.flying_lap_s, outcome.informed_flying_lap_s) << " x informed), violation "
+            << std::setprecision(3) << r.max_violation_m << " m, coverage " << r.coverage
+            << std::endl;
 }
 
 }  // namespace
@@ -191,132 +329,62 @@ int learningDataLaps(const ExperimentConfig& config) {
 }
 
 LearningOutcome runLearning(const ExperimentConfig& given, const std::string& source,
-                            const std::string& out_dir) {
+                            const std::string& out_dir, const LearningOptions& options) {
   if (given.collect_laps < 1) {
     throw InputError(source, 0, "collect_laps", "learning needs round 0's laps (at least 1)");
   }
   validateExperimentConfig(given, source);
+  const fs::path out(out_dir);
+  claimResumableOutput(out, OutputKind::kLearn, options.claim);
   const ExperimentConfig config = withPlant(given);
   TrackLoadOptions load_options;
   load_options.allow_self_crossing = config.allow_self_crossing;
   const Track track = loadTrack(config.track, load_options);
   const KartParams params = config.kart.empty() ? KartParams{} : loadKartParams(config.kart);
-  const fs::path out(out_dir);
-  checkOutputDirectoryPath(out, "--out");
-  fs::create_directories(out);
-
-  // The directory's settings: a run into it must have the same (but for the round count).
-  const fs::path settings_path = out / "learn.yaml";
-  if (fs::exists(settings_path)) {
-    ExperimentConfig recorded;
-    loadConfigFile(settings_path.string(), recorded);
-    if (comparableSettings(recorded) != comparableSettings(given)) {
-      throw InputError(settings_path.string(), 0, "",
-                       "the directory holds a learning run of other settings (only "
-                       "learning.rounds may differ): use another directory, or remove it");
-    }
-  }
-  writeFileAtomically(settings_path.string(),
-                      [&](std::ostream& file) { file << configToYaml(given); });
+  const RunKeys keys = runKeys(given);
+  claimLearningRun(out, given, keys);
+  const std::string run_key = keys.all();
   std::cout << std::fixed;
 
-  std::optional<GpData> validation;
+  std::optional<std::string> validation;
   if (config.validation_laps > 0) {
     const fs::path dir = out / "validation";
-    if (!fs::exists(dir / "summary.json")) {
-      fs::remove_all(dir);
-      collectData(track, params, config.collect, config.validation_laps, config.validation_seed,
-                  dir.string());
-    }
-    validation = loadGpData((dir / "dataset.csv").string());
+    runStep(out, dir, OutputKind::kCollect, ContentHash().add(run_key).add("validation").hex(),
+            [&](const std::string& into) {
+              collectData(track, params, config.collect, config.validation_laps,
+                          config.validation_seed, into);
+            });
+    validation = (dir / "dataset.csv").string();
   }
 
   LearningOutcome outcome;
-  outcome.nominal_flying_lap_s =
-      referenceLap(track, params, config, ControllerKind::kNominal, out / "references" / "nominal");
-  outcome.informed_flying_lap_s = referenceLap(track, params, config, ControllerKind::kInformed,
-                                               out / "references" / "informed");
+  for (const auto& [kind, name] : {std::pair{ControllerKind::kNominal, "nominal"},
+                                   std::pair{ControllerKind::kInformed, "informed"}}) {
+    const double lap =
+        referenceLap(track, params, config, kind, out, out / "references" / name,
+                     ContentHash().add(run_key).add(std::string("reference ") + name).hex());
+    (kind == ControllerKind::kNominal ? outcome.nominal_flying_lap_s
+                                      : outcome.informed_flying_lap_s) = lap;
+  }
   std::cout << "learn: references on this plant: nominal NMPC " << std::setprecision(2)
             << outcome.nominal_flying_lap_s << " s, informed NMPC " << outcome.informed_flying_lap_s
             << " s (flying laps)" << std::endl;
 
-  std::vector<GpData> data;
-  std::string model;    // the last round's
-  bool redone = false;  // a round was run now: the later ones on disk are not its successors
   for (int k = 0; k <= config.learning.rounds; ++k) {
-    const fs::path dir = out / ("round_" + std::to_string(k));
-    const std::string model_path = (dir / "gp" / "model.json").string();
-    if (!redone && fs::exists(dir / "round.json")) {  // complete: resumed
-      outcome.rounds.push_back(readRoundJson((dir / "round.json").string()));
-      data.push_back(loadGpData((dir / "data" / "dataset.csv").string()));
-      model = model_path;
-      std::cout << "learn: round " << k << " found complete" << std::endl;
-      continue;
-    }
-    fs::remove_all(dir);  // a round that did not finish starts again
-    redone = true;
-    RoundResult r;
-    r.round = k;
-    r.driver = k == 0 ? "nominal" : "gp";
-    r.data_laps = k == 0 ? config.collect_laps : config.learning.round_laps;
-    const CollectConfig driver = k == 0 ? config.collect : explorationDriver(config, model);
-    const CollectOutcome collected = collectData(track, params, driver, r.data_laps,
-                                                 roundSeed(config, k), (dir / "data").string());
-    r.collected_laps = collected.laps_completed;
-    r.collect_violation_m = collected.max_track_violation_m;
-    data.push_back(loadGpData((dir / "data" / "dataset.csv").string()));
-
-    const GpData all = concatenateGpData(data);
-    // Later rounds keep round 0's hyperparameters unless told to fit them again.
-    std::optional<GpModelFile> first;
-    if (k > 0 && !config.learning.refit_hyperparameters) {
-      first = loadGpModel((out / "round_0" / "gp" / "model.json").string());
-    }
-    const TrainReport report = trainGpModel(all, validation ? *validation : all, params,
-                                            config.train, first ? &*first : nullptr);
-    writeTrainOutputs(report, model_path);
-    model = model_path;
-    r.samples = report.train_samples;
-    r.sod_dvy = static_cast<int>(report.model.dvy.sod_inputs.rows());
-    r.sod_dyaw_rate = static_cast<int>(report.model.dyaw_rate.sod_inputs.rows());
-    r.nn_rmse_dvy = report.nn.dvy;
-    r.nn_rmse_dyaw_rate = report.nn.dyaw_rate;
-
-    RaceConfig race = config.race;
-    race.gp_model = model_path;
-    const RaceOutcome raced = runRace(track, params, race, config.laps, (dir / "race").string());
-    const SolveTimeStatistics times = solveTimeStatistics(raced.log, race.nmpc.control_period_s);
-    r.laps_completed = static_cast<int>(raced.lap_times_s.size());
-    r.laps_requested = config.laps;
-    r.lap_times_s = raced.lap_times_s;
-    r.flying_lap_s = flyingLap(raced.lap_times_s);
-    r.max_violation_m = raced.max_track_violation_m;
-    r.safe_stop = raced.safe_stop;
-    r.solver_failures = raced.solver_failures;
-    r.one_step_rmse_vy = raced.one_step_rmse(0);
-    r.one_step_rmse_yaw_rate = raced.one_step_rmse(1);
-    r.solve_ms_mean = times.mean;
-    r.solve_ms_max = times.max;
-    r.coverage = raced.coverage;
-    writeFileAtomically((dir / "round.json").string(),
-                        [&](std::ostream& file) { file << roundJson(r).dump(2) << '\n'; });
-    std::cout << "learn: round " << k << " (" << r.driver << " driver): " << r.collected_laps << "/"
-              << r.data_laps << " laps collected, " << r.samples << " samples, SoD " << r.sod_dvy
-              << "/" << r.sod_dyaw_rate << "; raced " << r.laps_completed << "/" << r.laps_requested
-              << " laps, flying lap " << std::setprecision(2) << r.flying_lap_s << " s ("
-              << ratio(r.flying_lap_s, outcome.nominal_flying_lap_s) << " x nominal, "
-              << ratio(r.flying_lap_s, outcome.informed_flying_lap_s) << " x informed), violation "
-              << std::setprecision(3) << r.max_violation_m << " m, coverage " << r.coverage
-              << std::endl;
-    outcome.rounds.push_back(r);
+    outcome.rounds.push_back(runRound(track, params, config, out, run_key, k, validation));
+    printRound(outcome.rounds.back(), outcome);
   }
-  writeRoundsTable(outcome, out);
-  // The final model: the last round's, with its train report.
-  const fs::path last = fs::path(model).parent_path();
-  outcome.final_model = (out / "model.json").string();
+
+  // The result, whole: the tables, the final model (the last round's) with its report.
+  ResultSet result(out, OutputKind::kLearn);
+  writeRoundsTable(outcome, result.path());
+  const fs::path last = out / ("round_" + std::to_string(config.learning.rounds)) / "gp";
   for (const char* file : {"model.json", "train_report.json", "train_report.md"}) {
-    copyFileAtomically((last / file).string(), (out / file).string());
+    copyFileAtomically((last / file).string(), (fs::path(result.path()) / file).string());
   }
+  if (options.finish) options.finish(result.path());
+  result.commit();
+  outcome.final_model = (out / "model.json").string();
   return outcome;
 }
 

@@ -9,21 +9,31 @@
 // beside them, as the yardsticks (docs/gp.md). `kart learn` runs it, and so does `kart
 // experiment` for an experiment that collects.
 //
-// DIR/learn.yaml                  the settings (a later run into DIR must have the same,
-//                                 but for learning.rounds: it resumes, or extends, the rounds)
+// DIR/learn.yaml, learn.json      the settings, and the keys of the settings and of the
+//                                 track and kart files' contents: a later run into DIR must
+//                                 have the same but for learning.rounds (it resumes, or
+//                                 extends, the rounds)
 // DIR/validation/                 the validation laps' collection (validation_laps > 0)
 // DIR/references/{nominal,informed}/  their races
 // DIR/round_K/data/               round K's collection (kart collect's files)
 // DIR/round_K/gp/                 the model trained on rounds 0..K, with its train report
 // DIR/round_K/race/               its race
-// DIR/round_K/round.json          written last: the round is complete
-// DIR/rounds.csv, rounds.md       one row per round
-// DIR/rounds.png                  lap time and track violation per round
-// DIR/model.json                  the last round's model (with its train report beside it)
+// DIR/round_K/round.json          the round's figures, from its three steps
+// DIR/result/                     the result, whole: rounds.csv and rounds.md (one row per
+//                                 round), rounds.png (lap time and track violation per
+//                                 round), model.json (the final model, with its train
+//                                 report); each also at DIR/NAME, a link into result/
+//
+// Every step (a collection, a training, a race) is a directory written whole
+// (common/output_directory.h) that records the key of its inputs: the run's settings and
+// files and the contents of what the step reads (the model it drives, the data it trains
+// on). A resumed run skips the steps complete with the same key and redoes the rest.
 
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "common/output_directory.h"
 #include "experiments/experiment.h"
 
 namespace kart::experiments {
@@ -60,11 +70,21 @@ struct LearningOutcome {
 /// The data laps a config drives: round 0's, the later rounds', the validation laps.
 int learningDataLaps(const ExperimentConfig& config);
 
+/// How a learning run is placed and finished besides its settings.
+struct LearningOptions {
+  /// Where the run's directory may lie (an experiment's learning/ lies inside it).
+  OutputClaim claim;
+  /// Called with the result's directory before it is put in place, to add to it (the
+  /// figure rounds.png); an exception leaves the previous result.
+  std::function<void(const std::string& result_dir)> finish;
+};
+
 /// Runs the rounds of `config` (its collect_laps > 0: round 0's laps; learning: the later
-/// rounds; the race: what each round races) into `out_dir`, resuming the complete rounds a
-/// directory of the same settings holds. Progress lines go to stdout. Throws InputError for
-/// bad settings (e.g. over the data budget) or a directory of other settings.
+/// rounds; the race: what each round races) into `out_dir`, resuming the steps complete
+/// with the same inputs. Progress lines go to stdout. Throws InputError for bad settings
+/// (e.g. over the data budget), a directory that is not a learning run's, or one of other
+/// settings or input files.
 LearningOutcome runLearning(const ExperimentConfig& config, const std::string& source,
-                            const std::string& out_dir);
+                            const std::string& out_dir, const LearningOptions& options = {});
 
 }  // namespace kart::experiments

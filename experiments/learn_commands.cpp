@@ -5,9 +5,9 @@
 #include <iostream>
 #include <memory>
 
+#include "common/child_process.h"
 #include "common/config.h"
 #include "common/input_error.h"
-#include "experiments/child_process.h"
 #include "experiments/commands.h"
 #include "experiments/learn.h"
 
@@ -43,21 +43,26 @@ void runLearn(const LearnOptions& options) {
     if (options.rounds < 0) throw InputError("--rounds", 0, "", "must be >= 0");
     config.learning.rounds = options.rounds;
   }
+  experiments::LearningOptions learning;
+  if (options.figure) {
+    const std::string title = config.track + ", seed " + std::to_string(config.collect_seed);
+    learning.finish = [title](const std::string& result) {
+      const std::string rounds = (std::filesystem::path(result) / "rounds").string();
+      ChildProcess script({figurePython(), learningScript(), "--table", rounds + ".csv", "--out",
+                           rounds + ".png", "--title", title},
+                          "");
+      if (!script.waitInterruptibly().success()) {
+        std::cerr << "kart: learn: the figure failed (its reason is above); the rounds are "
+                     "kept, the result is not: kart learn --no-figure writes it without\n";
+        throw ExitCode{1};
+      }
+    };
+  }
   const experiments::LearningOutcome outcome =
-      experiments::runLearning(config, source, options.out);
+      experiments::runLearning(config, source, options.out, learning);
   std::cout << "learn: " << outcome.rounds.size() << " round(s) -> " << options.out
             << "/rounds.md, rounds.csv" << (options.figure ? ", rounds.png" : "")
             << "; the final model " << outcome.final_model << "\n";
-  if (!options.figure) return;
-  const std::string out = (std::filesystem::path(options.out) / "rounds").string();
-  experiments::ChildProcess script(
-      {figurePython(), learningScript(), "--table", out + ".csv", "--out", out + ".png", "--title",
-       config.track + ", seed " + std::to_string(config.collect_seed)},
-      "");
-  if (!script.wait().success()) {
-    std::cerr << "kart: learn: the figure failed (the table is written)\n";
-    throw ExitCode{1};
-  }
 }
 
 }  // namespace

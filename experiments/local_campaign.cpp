@@ -12,10 +12,10 @@
 #include <thread>
 
 #include "common/atomic_file.h"
+#include "common/child_process.h"
 #include "common/directory_lock.h"
 #include "common/input_error.h"
 #include "experiments/campaign.h"
-#include "experiments/child_process.h"
 #include "experiments/progress_bar.h"
 
 namespace kart::experiments {

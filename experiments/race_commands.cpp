@@ -50,7 +50,7 @@ double latencySeconds(const std::string& word) {
 }
 
 void runRaceCommand(const RaceOptions& options) {
-  OutputDirectory out(options.out);
+  OutputDirectory out(options.out, OutputKind::kRace);
   TrackLoadOptions load_options;
   load_options.allow_self_crossing = options.allow_self_crossing;
   const Track track = loadTrack(options.track, load_options);

@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 #include "experiments/progress_bar.h"
 #include "render/frame_output.h"
@@ -27,6 +30,11 @@ void runRender(const RenderOptions& options) {
   if (options.out.empty() && options.frames.empty()) {
     throw InputError("--out", 0, "", "give --out FILE.mp4, --frames DIR, or both");
   }
+  if (!options.out.empty()) checkOutputFile(options.out, "--out");
+  std::optional<OutputDirectory> frames_dir;
+  if (!options.frames.empty()) {
+    frames_dir.emplace(options.frames, OutputKind::kFrames, OutputClaim{"--frames", {}});
+  }
   const render::RunData run = render::loadRun(options.run);
   const auto begin = std::chrono::steady_clock::now();
   std::unique_ptr<render::VideoEncoder> video;
@@ -36,16 +44,16 @@ void runRender(const RenderOptions& options) {
     video = std::make_unique<render::VideoEncoder>(options.out, options.settings.width,
                                                    options.settings.height, options.settings.fps);
   }
-  if (!options.frames.empty()) std::filesystem::create_directories(options.frames);
   ProgressBar progress;
   const int frames = render::renderRun(
       run, options.settings,
       [&](const std::vector<std::uint8_t>& rgb, int index) {
+        throwIfInterrupted();
         if (video) video->write(rgb);
-        if (!options.frames.empty()) {
+        if (frames_dir) {
           char name[32];
           std::snprintf(name, sizeof name, "frame_%05d.png", index);
-          render::writePng((std::filesystem::path(options.frames) / name).string(),
+          render::writePng((std::filesystem::path(frames_dir->path()) / name).string(),
                            options.settings.width, options.settings.height, rgb);
         }
       },
@@ -61,6 +69,7 @@ void runRender(const RenderOptions& options) {
         if (done == total) progress.finish();
       });
   if (video) video->finish();
+  if (frames_dir) frames_dir->commit();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
   std::cout << "render: " << frames << " frames (" << options.settings.width << 'x'

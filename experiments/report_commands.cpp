@@ -1,15 +1,15 @@
 // `kart report`: figures and tables of race runs, drawn by experiments/report/report.py
-// with matplotlib. The command finds the script and Debian's Python and hands over to it
-// (exec), so its output and exit status are the report's.
-
-#include <unistd.h>
+// with matplotlib into the report's temporary directory, which is put in place only if the
+// script succeeds: a report is whole or absent.
 
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/child_process.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 
 namespace kart::cli {
@@ -27,7 +27,7 @@ std::string reportScript() {
   return KART_REPORT_SCRIPT;
 }
 
-[[noreturn]] void runReport(const ReportOptions& o) {
+void runReport(const ReportOptions& o) {
   const std::string script = reportScript();
   if (!std::filesystem::exists(script)) {
     throw InputError(script, 0, "", "the report script is missing (set KART_REPORT_SCRIPT)");
@@ -35,7 +35,8 @@ std::string reportScript() {
   if (!o.corner.empty() && o.corner.size() != 2) {
     throw InputError("--corner", 0, "", "give two arc lengths, S0 S1");
   }
-  std::vector<std::string> args = {figurePython(), script, "--out", o.out, "--runs"};
+  OutputDirectory out(o.out, OutputKind::kReport);
+  std::vector<std::string> args = {figurePython(), script, "--out", out.path(), "--runs"};
   args.insert(args.end(), o.runs.begin(), o.runs.end());
   if (!o.labels.empty()) {
     args.emplace_back("--labels");
@@ -47,12 +48,14 @@ std::string reportScript() {
   if (!o.model.empty()) args.insert(args.end(), {"--model", o.model});
   if (!o.data.empty()) args.insert(args.end(), {"--data", o.data});
   args.insert(args.end(), {"--kart-exe", std::filesystem::read_symlink("/proc/self/exe").string()});
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  execvp(argv[0], argv.data());
-  throw InputError(argv[0], 0, "", "cannot run Python (apt-get install python3-matplotlib)");
+  args.insert(args.end(), {"--shown-out", o.out});
+  ChildProcess child(args, "");
+  const ExitStatus status = child.waitInterruptibly();
+  if (status.code == 127) {
+    throw InputError(args[0], 0, "", "cannot run Python (apt-get install python3-matplotlib)");
+  }
+  if (!status.success()) throw ExitCode{status.signal != 0 ? 1 : status.code};  // it said why
+  out.commit();
 }
 
 }  // namespace

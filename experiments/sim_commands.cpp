@@ -63,7 +63,7 @@ nlohmann::json summaryOf(const sim::SimVehicle& vehicle, const SimOptions& optio
 }
 
 void runSim(const SimOptions& options) {
-  OutputDirectory out_dir(options.out);
+  OutputDirectory out_dir(options.out, OutputKind::kSim);
   const KartParams params = options.kart.empty() ? KartParams{} : loadKartParams(options.kart);
   sim::SimConfig config;
   if (!options.config.empty()) config = sim::loadSimConfig(options.config);

@@ -12,11 +12,12 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "common/child_process.h"
 #include "common/directory_lock.h"
 #include "common/input_error.h"
 #include "common/json_file.h"
+#include "common/output_directory.h"
 #include "experiments/campaign.h"
-#include "experiments/child_process.h"
 
 namespace kart::experiments {
 namespace {
@@ -121,6 +122,9 @@ std::string arrayScript(const Campaign& campaign, const std::string& out_dir,
   if (!slurm.memory.empty()) s << "#SBATCH --mem=" << shellQuote(slurm.memory) << "\n";
   for (const std::string& option : slurm.sbatch_options) s << "#SBATCH " << option << "\n";
   s << "set -u\n"
+    << "# The runs may write inside the campaign's directory (common/output_directory.h).\n"
+    << "export " << DirectoryLock::kOwnerVariable << "="
+    << shellQuote(fs::weakly_canonical(fs::absolute(out_dir)).string()) << "\n"
     << "ids=(";
   for (const CampaignRun* run : runs) s << (run == runs.front() ? "" : " ") << run->id;
   s << ")\n"
@@ -203,9 +207,10 @@ bool slurmJobsActive(const std::string& out_dir) {
 
 std::unique_ptr<DirectoryLock> claimCampaignDirectory(const Campaign& campaign,
                                                       const std::string& out_dir) {
-  std::error_code error;
-  fs::create_directories(out_dir, error);
-  if (error) throw InputError(out_dir, 0, "", "cannot create the directory: " + error.message());
+  if (DirectoryLock::held(out_dir)) {
+    throw InputError(out_dir, 0, "", "another kart campaign is running in this directory");
+  }
+  claimResumableOutput(out_dir, OutputKind::kCampaign);
   auto lock = std::make_unique<DirectoryLock>(out_dir);
   if (slurmJobsActive(out_dir)) {
     throw InputError(out_dir, 0, "",

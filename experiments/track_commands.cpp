@@ -9,6 +9,7 @@
 #include "common/atomic_file.h"
 #include "common/config.h"
 #include "common/input_error.h"
+#include "common/output_directory.h"
 #include "experiments/commands.h"
 #include "tracks/min_curvature.h"
 #include "tracks/track.h"
@@ -118,6 +119,7 @@ void registerTrackCommands(CLI::App& app) {
   raceline->add_option("--compare", options->compare,
                        "another race line (# x_m,y_m) to compare with (curvature, distance)");
   raceline->callback([options, raceline] {
+    checkOutputFile(options->out, "--out");
     MinCurvatureSettings settings;
     if (!options->config.empty()) loadConfigFile(options->config, settings);
     if (raceline->count("--margin") > 0) settings.margin_m = options->flags.margin_m;

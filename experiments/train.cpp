@@ -11,6 +11,7 @@
 #include "common/config.h"
 #include "common/csv.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "models/nominal_model.h"
 #include "models/prior_plus_gp.h"
 
@@ -31,6 +32,7 @@ OutputErrors errorsOf(const AccelerationModel& model, const Eigen::MatrixXd& inp
                       const Eigen::VectorXd& dvy, const Eigen::VectorXd& dyaw_rate) {
   double sum_dvy = 0.0, sum_dyaw = 0.0;
   for (Eigen::Index i = 0; i < inputs.rows(); ++i) {
+    if (i % 256 == 0) throwIfInterrupted();
     const AccelerationOutput y = model.evaluate(inputs.row(i).transpose());
     sum_dvy += std::pow(y(0) - dvy(i), 2);
     sum_dyaw += std::pow(y(1) - dyaw_rate(i), 2);

@@ -121,6 +121,7 @@ std::vector<int> selectSubsetOfData(const Eigen::MatrixXd& inputs,
   Eigen::MatrixXd factor(capacity, capacity);
   Eigen::VectorXd v;
   for (Eigen::Index candidate = 0; candidate < n; ++candidate) {
+    if (candidate % 256 == 0) throwIfInterrupted();
     const auto m = static_cast<Eigen::Index>(kept.size());
     const Eigen::RowVectorXd z = scaled.row(candidate);
     const Eigen::VectorXd k =

@@ -7,6 +7,7 @@
 
 #include "common/atomic_file.h"
 #include "common/input_error.h"
+#include "common/interrupt.h"
 #include "common/json_file.h"
 
 namespace kart {
@@ -158,6 +159,7 @@ GpOutputModel makeGpOutputModel(Eigen::MatrixXd sod_inputs, Eigen::VectorXd sod_
     double sum = 0.0;
     Eigen::Index count = 0;
     for (Eigen::Index i = 0; i < data->rows(); i += stride, ++count) {
+      if (count % 256 == 0) throwIfInterrupted();
       sum += std::sqrt(gp.variance(data->row(i).transpose()));
     }
     out.data_std = sum / static_cast<double>(count);

@@ -1,8 +1,9 @@
 #include "render/frame_output.h"
 
 #include <stb_image_write.h>
-#include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <filesystem>
 #include <sstream>
@@ -19,13 +20,6 @@ void appendBytes(void* context, void* data, int size) {
   out->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
 }
 
-/// A path as one shell word.
-std::string shellWord(const std::string& path) {
-  std::string out = "'";
-  for (const char c : path) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 }  // namespace
 
 void writePng(const std::string& path, int width, int height,
@@ -40,49 +34,77 @@ void writePng(const std::string& path, int width, int height,
 }
 
 VideoEncoder::VideoEncoder(const std::string& path, int width, int height, double fps)
-    : path_(path),
-      temporary_(path + ".tmp.mp4"),
-      frame_bytes_(static_cast<std::size_t>(width) * height * 3) {
+    : frame_bytes_(static_cast<std::size_t>(width) * height * 3) {
   if (width % 2 != 0 || height % 2 != 0) {
     throw std::invalid_argument("video: width and height must be even (H.264, yuv420p)");
   }
-  std::ostringstream command;
-  command << "ffmpeg -nostdin -y -loglevel error -f rawvideo -pix_fmt rgb24 -s " << width << 'x'
-          << height << " -r " << fps << " -i - -c:v libx264 -preset veryfast -crf 20"
-          << " -pix_fmt yuv420p -movflags +faststart -f mp4 " << shellWord(temporary_);
-  std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from fwrite, not a signal
-  pipe_ = popen(command.str().c_str(), "w");
-  if (pipe_ == nullptr) throw std::runtime_error("video: cannot start ffmpeg");
+  file_ = std::make_unique<PendingFile>(path);
+  std::ostringstream size, rate;
+  size << width << 'x' << height;
+  rate << fps;
+  const std::vector<std::string> argv = {
+      "ffmpeg",     "-nostdin", "-y",       "-loglevel",
+      "error",      "-f",       "rawvideo", "-pix_fmt",
+      "rgb24",      "-s",       size.str(), "-r",
+      rate.str(),   "-i",       "-",        "-c:v",
+      "libx264",    "-preset",  "veryfast", "-crf",
+      "20",         "-pix_fmt", "yuv420p",  "-movflags",
+      "+faststart", "-f",       "mp4",      "file:" + file_->pathForChild()};
+  std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg is an error from write, not a signal
+  ffmpeg_ = std::make_unique<ChildProcess>(argv, ChildOptions{"", true, {file_->descriptor()}});
 }
 
-VideoEncoder::~VideoEncoder() {
-  if (pipe_ == nullptr) return;
-  pclose(pipe_);
-  std::error_code ignored;
-  std::filesystem::remove(temporary_, ignored);
-}
+VideoEncoder::~VideoEncoder() = default;  // kills an unfinished ffmpeg; the file vanishes
 
 void VideoEncoder::write(const std::vector<std::uint8_t>& rgb) {
-  if (pipe_ == nullptr) throw std::logic_error("video: write after finish");
+  if (!ffmpeg_ || ffmpeg_->input() < 0) throw std::logic_error("video: write after finish");
   if (rgb.size() != frame_bytes_) throw std::invalid_argument("video: frame of the wrong size");
-  if (std::fwrite(rgb.data(), 1, rgb.size(), pipe_) != rgb.size()) {
-    throw std::runtime_error("video: ffmpeg stopped reading (is ffmpeg installed? see above)");
+  std::size_t done = 0;
+  while (done < rgb.size()) {
+    const ssize_t n = ::write(ffmpeg_->input(), rgb.data() + done, rgb.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      throw std::runtime_error(
+          "video: ffmpeg stopped reading (is ffmpeg installed? is the disk full? see above)");
+    }
+    done += static_cast<std::size_t>(n);
   }
   ++frames_;
 }
 
 void VideoEncoder::finish() {
-  if (pipe_ == nullptr) return;
-  const int status = pclose(pipe_);
-  pipe_ = nullptr;
-  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (code != 0) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary_, ignored);
-    throw std::runtime_error("video: ffmpeg failed with status " + std::to_string(code) +
-                             (code == 127 ? " (not installed: apt-get install ffmpeg)" : ""));
+  if (!ffmpeg_) return;
+  ffmpeg_->closeInput();
+  const ExitStatus status = ffmpeg_->waitInterruptibly();
+  ffmpeg_.reset();
+  if (!status.success()) {
+    throw std::runtime_error("video: ffmpeg failed (" + status.describe() + ")" +
+                             (status.code == 127 ? ": not installed (apt-get install ffmpeg)"
+                                                 : "; nothing was written"));
   }
-  std::filesystem::rename(temporary_, path_);
+  const std::string self =
+      "/proc/" + std::to_string(::getpid()) + "/fd/" + std::to_string(file_->descriptor());
+  const int found = videoFrameCount(
+      file_->pathForChild().rfind("/proc/self/", 0) == 0 ? self : file_->pathForChild());
+  if (found != frames_) {
+    throw std::runtime_error("video: the file holds " + std::to_string(found) + " of the " +
+                             std::to_string(frames_) + " frames written (truncated: disk full?)");
+  }
+  file_->commit();
+}
+
+int videoFrameCount(const std::string& path) {
+  std::string output;
+  const ExitStatus status =
+      runCommand({"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                  "stream=nb_frames", "-of", "default=noprint_wrappers=1:nokey=1", path},
+                 &output);
+  if (!status.success()) return -1;
+  try {
+    return std::stoi(output);
+  } catch (const std::exception&) {
+    return -1;
+  }
 }
 
 }  // namespace kart::render

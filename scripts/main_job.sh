@@ -127,7 +127,7 @@ say "the paper's figures, and lap videos (chase camera, 1280x720, 30 fps)"
   --model results/gp/model.json --data results/data_validation/dataset.csv \
   --out results/report_indoor180
 for run in race_gp_indoor180 race_gp_shipped_indoor180 race_nominal_indoor180; do
-  "$kart" render --run "results/$run" --out "results/$run/laps.mp4"
+  "$kart" render --run "results/$run" --out "results/videos/$run.mp4"
 done
 
 say "the solvers: the nominal and the shipped GP controller again with Ipopt on the whole NLP"
@@ -197,7 +197,7 @@ Written by \`bash scripts/main_job.sh\` in $((t / 60)) min $((t % 60)) s after t
 | the same races with Ipopt against the real-time iteration | compare_solvers_indoor180.md |
 | learning while driving: lap times and one-step RMSE lap by lap, adaptive / fixed GP / nominal / informed on a plant that loses grip after lap 1 (with what learning removed of the change's error), and on another track | adapt/report_switch/laps.md, adapt/report_switch/laps.png, adapt/report_technical/laps.md |
 | the paper's figures (lines, speed, sideslip, commands, gg, a corner, the GP's fit) and tables | report_indoor180/ |
-| lap videos: the LbNMPC (ours, trained now, and the shipped model), the nominal NMPC | race_gp_indoor180/laps.mp4, race_gp_shipped_indoor180/laps.mp4, race_nominal_indoor180/laps.mp4 |
+| lap videos: the LbNMPC (ours, trained now, and the shipped model), the nominal NMPC | videos/race_gp_indoor180.mp4, videos/race_gp_shipped_indoor180.mp4, videos/race_nominal_indoor180.mp4 |
 | the races (logs, plans, summaries) | race_*_indoor180/ |
 | the GP data and models | data_train/, data_validation/, gp_paper/, gp/, gp_grey_box/ |
 | the mismatch study (default and large mismatch: nominal, informed, the learned LbNMPC; Ipopt) | campaigns/mismatch/table.md, figures/ |

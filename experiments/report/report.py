@@ -447,6 +447,7 @@ def main(argv):
     parser.add_argument("--model")
     parser.add_argument("--data")
     parser.add_argument("--kart-exe")
+    parser.add_argument("--shown-out", help="the directory named in messages (default --out)")
     args = parser.parse_args(argv)
     if args.labels and len(args.labels) != len(args.runs):
         raise BadInput("--labels: give one label per run")
@@ -464,7 +465,7 @@ def main(argv):
     if args.model:
         gp_fit(args.model, args.data, args.kart_exe or "kart", args.out)
         written.append("gp_fit.png")
-    print(f"report: {len(runs)} runs -> {args.out}/ ({', '.join(written)})")
+    print(f"report: {len(runs)} runs -> {args.shown_out or args.out}/ ({', '.join(written)})")
     return 0
 
 
@@ -473,4 +474,8 @@ if __name__ == "__main__":
         sys.exit(main(sys.argv[1:]))
     except BadInput as e:
         print(f"kart: error: {e}", file=sys.stderr)
+        sys.exit(2)
+    except OSError as e:  # a full disk, an unreadable file: one line, not a traceback
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"kart: error: {where}{e.strerror or e}", file=sys.stderr)
         sys.exit(2)

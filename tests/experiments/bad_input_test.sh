@@ -78,10 +78,10 @@ expect_error "swapped.csv:1: w_tr_left_m: expected column 'w_tr_right_m' here" -
 data_header='vx,vy,yaw_rate,acc_cmd,steer,tv,dvy,dyaw_rate'
 printf '%s\n5,0,0,0,0,0,1,0\n6,0,0,0,0,0,1e200,0\n' "$data_header" >huge_target.csv
 expect_error 'huge_target.csv:3: dvy: must be in \[-1000, 1000\], not 1e\+200' -- \
-  "$kart" train --data huge_target.csv --out m.json
+  "$kart" train --data huge_target.csv --out m/m.json
 printf '%s\n5,0,0,0,0,0,1,0\n6,0,0,0,9,0,1,0\n' "$data_header" >turned.csv
 expect_error 'turned.csv:3: steer: must be in \[-3\.2, 3\.2\], not 9' -- \
-  "$kart" train --data turned.csv --out m.json
+  "$kart" train --data turned.csv --out m/m.json
 [ ! -e m.json ] || fail "a refused data set was trained on"
 printf 'vx,vy,yaw_rate,acc_cmd,steer,vx,tv\n5,0,0,0,0,6,0\n' >twice.csv
 expect_error 'twice.csv:1: vx: column given twice in the header' -- \

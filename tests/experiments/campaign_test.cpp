@@ -172,10 +172,20 @@ TEST_F(CampaignTest, ARunIsDoneOnlyWithItsOwnSpecAndResult) {
   fs::create_directories(run_dir);
   std::ofstream(run_dir / "run.yaml") << run.spec;
   EXPECT_EQ(readRunRecord(out, run).state, RunRecord::State::kPending);  // half-written
-  std::ofstream(run_dir / "result.json") << R"({"status": "ok", "wall_time_s": 12.5})";
+  // A result of other inputs (the track edited since, say: another key) is not this run's.
+  std::ofstream(run_dir / "result.json") << R"({"status": "ok", "key": "0", "wall_time_s": 1})";
+  EXPECT_EQ(readRunRecord(out, run).state, RunRecord::State::kPending);
+  std::ofstream(run_dir / "result.json")
+      << R"({"status": "ok", "key": ")" << run.key << R"(", "wall_time_s": 12.5})";
   const RunRecord done = readRunRecord(out, run);
   EXPECT_EQ(done.state, RunRecord::State::kDone);
   EXPECT_EQ(done.wall_time_s, 12.5);
+  EXPECT_EQ(run.key, experimentKey([&] {
+              ExperimentConfig config;
+              readConfigText(run.spec, "spec", config);
+              return config;
+            }()));
+  EXPECT_NE(run.key, campaign.runs[1].key);
   // The same directory holds another run's spec (the campaign's config changed): redo it.
   EXPECT_EQ(readRunRecord(out, campaign.runs[1]).state, RunRecord::State::kPending);
   std::ofstream(run_dir / "result.json") << R"({"status": "ok", )";  // truncated

@@ -67,14 +67,14 @@ err = (sum((g - b) ** 2 for g, b in zip(grey, black)) / len(grey)) ** 0.5
 assert err < 0.5, err  # both near the same function (dvy's spread is about 4 m/s^2)
 PY
 printf 'prior: physics\n' >"$work/badprior.yaml"
-expect 2 "prior.*zero or nominal" -- "$kart" train --data "$work/train.csv" --config "$work/badprior.yaml" --out "$work/x.json"
+expect 2 "prior.*zero or nominal" -- "$kart" train --data "$work/train.csv" --config "$work/badprior.yaml" --out "$work/x/model.json"
 
 # Bad input: one clear line, exit 2.
 sed 's/"kart-gp\/1"/"kart-gp\/9"/' "$work/m/model.json" >"$work/bad.json"
 expect 2 "bad.json: format: must be \"kart-gp/1\"" -- "$kart" gp predict --model "$work/bad.json" --inputs "$work/val.csv" --out "$work/p.csv"
 cut -d, -f1-6 "$work/val.csv" >"$work/short.csv"
 expect 2 "short.csv.*tv" -- "$kart" gp predict --model "$work/m/model.json" --inputs "$work/short.csv" --out "$work/p.csv"
-expect 2 "short.csv: tv: no such column" -- "$kart" train --data "$work/short.csv" --out "$work/x.json"
+expect 2 "short.csv: tv: no such column" -- "$kart" train --data "$work/short.csv" --out "$work/x/model.json"
 expect 2 "mode" -- "$kart" gp predict --model "$work/m/model.json" --inputs "$work/val.csv" --out "$work/p.csv" --mode full
 
 finish "kart train / gp predict"

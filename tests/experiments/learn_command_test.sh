@@ -25,12 +25,12 @@ done
 cp "$work/L/round_0/round.json" "$work/round_0.json"
 
 # Two more rounds, resumed: round 0 is not run again. The run is killed once round 2 has
-# collected (its race files are there, its record is not), then started again: rounds 0 and
-# 1 are found complete, round 2 runs again from the start.
+# collected (its data step is in place, its training is not), then started again: rounds 0
+# and 1 are found complete, round 2's collection too, and round 2 trains and races.
 learn --rounds 2 --no-figure >"$work/killed.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 600); do
-  [ -f "$work/L/round_2/data/log.csv" ] && break
+  [ -f "$work/L/round_2/data/dataset.csv" ] && break
   kill -0 "$pid" 2>/dev/null || break
   sleep 0.2
 done
@@ -39,7 +39,12 @@ wait "$pid" 2>/dev/null
 grep -q "round 0 found complete" "$work/killed.log" || fail "round 0 was run again: $(cat "$work/killed.log")"
 grep -q "round 1 (gp driver)" "$work/killed.log" || fail "round 1 did not run: $(cat "$work/killed.log")"
 [ -f "$work/L/round_2/round.json" ] && fail "round 2 was complete before the kill: the test raced it"
-expect 0 "round 1 found complete" -- learn --rounds 2
+[ -e "$work/L/round_2/gp" ] && fail "round 2's model was in place before the kill: the test raced it"
+learn --rounds 2 >"$work/resumed.log" 2>&1 || fail "the resumed run failed: $(cat "$work/resumed.log")"
+grep -q "round 1 found complete" "$work/resumed.log" || fail "round 1 was run again: $(cat "$work/resumed.log")"
+grep -q "round 2: data found complete" "$work/resumed.log" ||
+  fail "round 2's data were collected again: $(cat "$work/resumed.log")"
+ls -a "$work/L" "$work/L"/round_* | grep -q kart-tmp && fail "a killed step's temporary is left"
 cmp -s "$work/round_0.json" "$work/L/round_0/round.json" || fail "round 0's record changed"
 [ -s "$work/L/round_2/round.json" ] || fail "round 2 did not complete after the restart"
 [ -s "$work/L/rounds.png" ] || fail "no figure"
@@ -93,9 +98,21 @@ expect 2 "budget.yaml: learning.data_lap_budget: .*25 laps of data" -- "$kart" l
 printf 'collect_laps: 0\n' >"$work/none.yaml"
 expect 2 "none.yaml:1: collect_laps" -- "$kart" learn --track "$track" --out "$work/x" --config "$work/none.yaml"
 sed 's/^laps: 1/laps: 2/' "$work/learn.yaml" >"$work/other.yaml"
-expect 2 "L/learn.yaml: the directory holds a learning run of other settings" -- "$kart" learn --track "$track" --out "$work/L" --config "$work/other.yaml"
+expect_error ".*/L: holds a learning run of other settings \(only learning.rounds may differ\): use another directory, or remove it" -- "$kart" learn --track "$track" --out "$work/L" --config "$work/other.yaml"
+# The same track by another path is the same run; an edited track is not.
+(cd "$root" && "$kart" learn --track ./tracks/indoor180.csv --out "$work/L" --config "$work/learn.yaml" --rounds 2 --no-figure) >"$work/same.log" 2>&1 ||
+  fail "the same track by another path: $(cat "$work/same.log")"
+grep -q "round 2 found complete" "$work/same.log" || fail "another path to the same track redid work: $(cat "$work/same.log")"
+awk -F, '!done && $1 !~ /^#/ {$1 = $1 + 0.01; done = 1} {print}' OFS=, "$track" >"$work/edited.csv"
+expect_error ".*/L: holds a learning run of other track file's contents: use another directory, or remove it" -- "$kart" learn --track "$work/edited.csv" --out "$work/L" --config "$work/learn.yaml" --rounds 2
+# A step missing a file is not complete: it is made again.
 rm "$work/L/round_1/data/dataset.csv"
-expect 2 "round_1/data/dataset.csv: cannot open" -- learn --rounds 2
+expect 0 "learn: round 1 \(gp driver\)" -- learn --rounds 2 --no-figure
+[ -s "$work/L/round_1/data/dataset.csv" ] || fail "round 1's data were not made again"
+# Never into what is not a learning run's.
+mkdir -p "$work/mine" && touch "$work/mine/notes.txt"
+expect_error "--out: .*/mine holds files that no kart learn wrote \(it has no \.kart-output\): give a new or empty directory" -- "$kart" learn --track "$track" --out "$work/mine" --config "$work/learn.yaml"
+[ "$(ls -A "$work/mine")" = notes.txt ] || fail "a foreign directory was touched: $(ls -A "$work/mine")"
 touch "$work/file"
 expect 2 "^kart: error: --out: .*/file is a file, not a directory$" -- "$kart" learn --track "$track" --out "$work/file" --config "$work/learn.yaml"
 

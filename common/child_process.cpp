@@ -1,4 +1,4 @@
-#include "experiments/child_process.h"
+#include "common/child_process.h"
 
 #include <fcntl.h>
 #include <sys/prctl.h>
@@ -6,13 +6,17 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
-namespace kart::experiments {
+#include "common/interrupt.h"
+
+namespace kart {
 namespace {
 
 ExitStatus fromWaitStatus(int status) {
@@ -34,12 +38,19 @@ std::string ExitStatus::describe() const {
   return "exit code " + std::to_string(code);
 }
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path) {
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path)
+    : ChildProcess(argv, ChildOptions{log_path, false, {}}) {}
+
+ChildProcess::ChildProcess(const std::vector<std::string>& argv, const ChildOptions& options) {
   std::vector<std::string> copies = argv;
   std::vector<char*> args;
   args.reserve(copies.size() + 1);
   for (std::string& a : copies) args.push_back(a.data());
   args.push_back(nullptr);
+  int pipe_fds[2] = {-1, -1};
+  if (options.pipe_input && pipe2(pipe_fds, O_CLOEXEC) != 0) {
+    throw std::runtime_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+  }
   const pid_t parent = getpid();
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
@@ -48,10 +59,15 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
     setpgid(0, 0);
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(127);  // the parent died before prctl took effect
-    const int null_fd = open("/dev/null", O_RDONLY);
-    if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
-    if (!log_path.empty()) {
-      const int log_fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (options.pipe_input) {
+      dup2(pipe_fds[0], STDIN_FILENO);
+    } else {
+      const int null_fd = open("/dev/null", O_RDONLY);
+      if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
+    }
+    for (const int fd : options.inherit) fcntl(fd, F_SETFD, 0);
+    if (!options.log_path.empty()) {
+      const int log_fd = open(options.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (log_fd < 0) _exit(126);
       dup2(log_fd, STDOUT_FILENO);
       dup2(log_fd, STDERR_FILENO);
@@ -62,9 +78,31 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
     _exit(127);
   }
   setpgid(pid_, pid_);  // also here, so that signalGroup works before the child ran
+  if (options.pipe_input) {
+    close(pipe_fds[0]);
+    input_ = pipe_fds[1];
+  }
+}
+
+void ChildProcess::closeInput() {
+  if (input_ >= 0) close(input_);
+  input_ = -1;
+}
+
+ExitStatus ChildProcess::waitInterruptibly() {
+  while (!poll()) {
+    if (interruptSignal() != 0) {
+      signalGroup(SIGKILL);
+      wait();
+      throwIfInterrupted();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return *status_;
 }
 
 ChildProcess::~ChildProcess() {
+  closeInput();
   if (!status_) {
     signalGroup(SIGKILL);
     wait();
@@ -117,4 +155,4 @@ ExitStatus runCommand(const std::vector<std::string>& argv, std::string* output)
   return status;
 }
 
-}  // namespace kart::experiments
+}  // namespace kart
