@@ -1,9 +1,12 @@
 # kart_controller: the vehicle interface (what the controller sees of the world), the OCP
 # (grid, cost, bounds), the RK4 shooting map, the solver interface and its Ipopt back-end,
 # the GP interval models of the LbNMPC, and the NMPC loop. Never Bullet, GL or ROS.
+# The cost terms (controller/cost_term.h): one file each, found by name.
+file(GLOB KART_COST_TERMS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/costs/*.cpp)
 kart_add_library(kart_controller
   SOURCES vehicle_interface.cpp rk4.cpp ocp.cpp ocp_solver.cpp ipopt_solver.cpp
           rti_solver.cpp gp_interval_models.cpp online_learner.cpp nmpc.cpp controller_stack.cpp
+          ${KART_COST_TERMS}
   DEPS kart_models kart_tracks kart_common
   PRIVATE_DEPS PkgConfig::IPOPT)
 

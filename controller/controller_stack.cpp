@@ -103,9 +103,11 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
                           : nullptr),
       rear_grip_(learntRearGrip(settings, gp, params)),
       dynamics_(wholeModel(), track),
-      ocp_(plannedOcpSettings(settings, gp), dynamics_, line_, params, interval_models_.get(),
-           gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{},
-           interval_models_.get(), rear_grip_.get()),
+      ocp_(plannedOcpSettings(settings, gp), dynamics_, line_, params,
+           OcpOptions{.interval_models = interval_models_.get(),
+                      .penalty = gp ? gpUncertaintyPenalty(*gp, settings.gp) : UncertaintyPenalty{},
+                      .speed_limit = interval_models_.get(),
+                      .rear_grip = rear_grip_.get()}),
       solver_(wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings)),
       controller_(settings.nmpc, ocp_, *solver_, params) {
   solver_->reserve(ocp_);  // no sizing inside the loop's first step
@@ -119,9 +121,9 @@ ControllerStack::ControllerStack(const Track& track, const ReferenceLine& optima
   if (gp && settings.gp.nominal_backup) {
     backup_dynamics_ = std::make_unique<SpatialDynamics>(nominal_, track);
     // The same speed cap: a backup plan may not leave where the GP's plans go.
-    backup_ocp_ =
-        std::make_unique<Ocp>(ocp_.settings(), *backup_dynamics_, line_, params, nullptr,
-                              UncertaintyPenalty{}, interval_models_.get(), rear_grip_.get());
+    backup_ocp_ = std::make_unique<Ocp>(
+        ocp_.settings(), *backup_dynamics_, line_, params,
+        OcpOptions{.speed_limit = interval_models_.get(), .rear_grip = rear_grip_.get()});
     backup_solver_ = wrap ? wrap(makeOcpSolver(settings)) : makeOcpSolver(settings);
     backup_solver_->reserve(*backup_ocp_);
     controller_.setBackup(*backup_ocp_, *backup_solver_);

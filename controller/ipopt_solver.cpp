@@ -37,15 +37,9 @@ class OcpNlp final : public Ipopt::TNLP {
         exact_hessian_(exact_hessian),
         regularisation_(regularisation),
         n_intervals_(ocp.intervals()),
-        weights_(ocp.inputWeights()),
-        state_weights_(ocp.stateWeights()),
         shots_(n_intervals_),
         a_(n_intervals_),
-        b_(n_intervals_) {
-    const auto [heading, offset] = ocp.terminalReference(s0);
-    terminal_heading_ = heading;
-    terminal_offset_ = offset;
-  }
+        b_(n_intervals_) {}
 
   int variables() const { return kNodeSize * n_intervals_ + kStateSize; }
   int constraints() const { return kRowsPerInterval * n_intervals_ + 1; }
@@ -59,7 +53,8 @@ class OcpNlp final : public Ipopt::TNLP {
     n = variables();
     m = constraints();
     nnz_jac_g = n_intervals_ * (kStateSize * kNodeSize + kStateSize + 2) + 2;
-    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) + 3
+    nnz_h_lag = exact_hessian_ ? n_intervals_ * (kNodeSize * (kNodeSize + 1) / 2) +
+                                     static_cast<int>(terminalDiagonalEntries().size())
                                : n_intervals_ * (kStateTriangle + kInputSize) + kStateSize;
     index_style = C_STYLE;
     return true;
@@ -200,7 +195,6 @@ class OcpNlp final : public Ipopt::TNLP {
   bool eval_h(Index, const Number* z, bool, Number obj_factor, Index, const Number* lambda, bool,
               Index, Index* rows, Index* cols, Number* values) override {
     const int last = stateIndex(n_intervals_);
-    const OcpWeights& w = ocp_.settings().weights;
     if (!exact_hessian_) {
       // Gauss-Newton: the cost's Hessian (diagonal, and the uncertainty and rear-grip
       // penalties' J' J on the states), the curvature of each interval's time (the one
@@ -231,29 +225,27 @@ class OcpNlp final : public Ipopt::TNLP {
       Index k = 0;
       for (int j = 0; j < n_intervals_; ++j) {
         const Eigen::Map<const StateVector> x(z + stateIndex(j));
-        Eigen::Matrix<double, kStateSize, kStateSize> h =
-            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-        h.diagonal() = obj_factor * state_weights_;
+        const DiagonalCurvature& diagonal = ocp_.diagonalCurvature(j);
+        StateHessian h = StateHessian::Zero();
+        h.diagonal() = obj_factor * diagonal.state;
         h.diagonal().array() += regularisation_;
         const Eigen::Matrix4d time = lambda[row(j) + kTime] * ocp_.timeCurvature(s0_, j, x);
         for (int a = 0; a < 4; ++a) {
           for (int b = 0; b < 4; ++b) h(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
         }
-        Eigen::Matrix<double, kStateSize, kStateSize> penalty =
-            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-        ocp_.addUncertaintyCurvature(data_, j, x, penalty);
-        ocp_.addRearGripCurvature(j, x, penalty);
-        h += obj_factor * penalty;
+        h += obj_factor * termCurvature(j, z);
         for (int r = 0; r < kStateSize; ++r) {
           for (int c = 0; c <= r; ++c) values[k++] = h(r, c);
         }
-        for (int i = 0; i < kInputSize; ++i)
-          values[k++] = regularisation_ + obj_factor * weights_(i);
+        for (int i = 0; i < kInputSize; ++i) {
+          values[k++] = regularisation_ + obj_factor * diagonal.input(i);
+        }
       }
+      const StateVector& terminal = ocp_.diagonalCurvature(n_intervals_).state;
       for (int i = 0; i < kStateSize; ++i) values[k++] = regularisation_;
-      values[k - kStateSize + kTime] += obj_factor * w.terminal_time;
-      values[k - kStateSize + kEpsi] += obj_factor * w.terminal_heading;
-      values[k - kStateSize + kEy] += obj_factor * w.terminal_offset;
+      for (int i = 0; i < kStateSize; ++i) {
+        if (terminal(i) != 0.0) values[k - kStateSize + i] += obj_factor * terminal(i);
+      }
       return true;
     }
     int k = 0;
@@ -266,7 +258,7 @@ class OcpNlp final : public Ipopt::TNLP {
           }
         }
       }
-      for (const int i : {kTime, kEpsi, kEy}) {
+      for (const int i : terminalDiagonalEntries()) {
         rows[k] = cols[k] = last + i;
         ++k;
       }
@@ -275,27 +267,22 @@ class OcpNlp final : public Ipopt::TNLP {
     for (int j = 0; j < n_intervals_; ++j) {
       Eigen::Matrix<double, kNodeSize, kNodeSize> h =
           constraintHessian(j, z, Eigen::Map<const StateVector>(lambda + row(j)));
-      // The uncertainty and rear-grip penalties' Gauss-Newton curvature (positive
-      // semidefinite).
-      Eigen::Matrix<double, kStateSize, kStateSize> penalty =
-          Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-      const Eigen::Map<const StateVector> x(z + stateIndex(j));
-      ocp_.addUncertaintyCurvature(data_, j, x, penalty);
-      ocp_.addRearGripCurvature(j, x, penalty);
-      h.topLeftCorner<kStateSize, kStateSize>() += obj_factor * penalty;
+      // The cost terms' Gauss-Newton curvature (positive semidefinite).
+      h.topLeftCorner<kStateSize, kStateSize>() += obj_factor * termCurvature(j, z);
+      const DiagonalCurvature& diagonal = ocp_.diagonalCurvature(j);
       for (int r = 0; r < kNodeSize; ++r) {
         for (int c = 0; c <= r; ++c) {
           double value = h(r, c);
           if (r == c) {
-            value += obj_factor * (r >= kStateSize ? weights_(r - kStateSize) : state_weights_(r));
+            value +=
+                obj_factor * (r >= kStateSize ? diagonal.input(r - kStateSize) : diagonal.state(r));
           }
           values[k++] = value;
         }
       }
     }
-    values[k++] = obj_factor * w.terminal_time;
-    values[k++] = obj_factor * w.terminal_heading;
-    values[k++] = obj_factor * w.terminal_offset;
+    const StateVector& terminal = ocp_.diagonalCurvature(n_intervals_).state;
+    for (const int i : terminalDiagonalEntries()) values[k++] = obj_factor * terminal(i);
     return true;
   }
 
@@ -356,6 +343,27 @@ class OcpNlp final : public Ipopt::TNLP {
     return t;
   }
 
+  /// The Gauss-Newton curvature of the cost terms without a constant diagonal at node j of
+  /// the iterate z.
+  StateHessian termCurvature(int j, const Number* z) const {
+    StateHessian curvature = StateHessian::Zero();
+    const Eigen::Map<const StateVector> x(z + stateIndex(j));
+    const InputVector u = Eigen::Map<const InputVector>(z + inputIndex(j));
+    ocp_.addNodeCost(data_, s0_, j, x, &u, {nullptr, nullptr, &curvature});
+    return curvature;
+  }
+
+  /// The terminal node's Hessian entries of the exact Hessian: where the terminal cost
+  /// terms have a curvature.
+  std::vector<int> terminalDiagonalEntries() const {
+    std::vector<int> entries;
+    const StateVector& terminal = ocp_.diagonalCurvature(n_intervals_).state;
+    for (int i = 0; i < kStateSize; ++i) {
+      if (terminal(i) != 0.0) entries.push_back(i);
+    }
+    return entries;
+  }
+
   /// Fills the shooting cache for the iterate z (if it is new).
   bool shoot(const Number* z, bool new_x) {
     if (new_x || !cached_) {
@@ -404,9 +412,6 @@ class OcpNlp final : public Ipopt::TNLP {
   bool exact_hessian_;
   double regularisation_;
   int n_intervals_;
-  InputVector weights_;
-  StateVector state_weights_;
-  double terminal_heading_ = 0.0, terminal_offset_ = 0.0;
   std::vector<StateVector> shots_;
   std::vector<StateJacobian> a_;
   std::vector<InputJacobian> b_;

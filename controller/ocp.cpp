@@ -8,8 +8,8 @@
 #include "common/config.h"
 #include "common/gravity.h"
 #include "common/input_error.h"
+#include "controller/costs/cost_terms.h"
 #include "controller/rk4.h"
-#include "models/rear_grip_estimate.h"
 
 namespace kart {
 
@@ -37,52 +37,22 @@ void validateOcpSettings(const OcpSettings& s, const std::string& source) {
   }
 }
 
-namespace {
-constexpr double kGripSmoothing2 = 1e-2;  // eps^2 of RearGrip [m^2/s^4]
-}  // namespace
-
-RearGrip::RearGrip(const KartParams& params, double use)
-    : brake_share_((1.0 - params.drive.brake_front_share) * params.wheelbase() /
-                   params.chassis.cog_to_front_m),
-      drive_share_(params.wheelbase() / params.chassis.cog_to_front_m),
-      available_(use * params.tyre_rear.d),
-      transfer_(params.chassis.cog_height_m / (kGravity * params.chassis.cog_to_front_m)) {
-  if (!(use > 0.0)) throw std::invalid_argument("rear grip: the use must be > 0");
-}
-
-double RearGrip::excess(const StateVector& x, double share, StateVector* gradient) const {
-  const double acc = x(kAcc);
-  const double axle_share = acc < 0.0 ? brake_share_ : drive_share_;
-  const double ax = axle_share * acc;
-  const double available = share * available_;
-  const double ay = x(kVx) * x(kYawRate);
-  const double demand = std::sqrt(ax * ax + ay * ay + kGripSmoothing2);
-  if (gradient != nullptr) {
-    gradient->setZero();
-    (*gradient)(kVx) = ay * x(kYawRate) / demand;
-    (*gradient)(kYawRate) = ay * x(kVx) / demand;
-    (*gradient)(kAcc) = ax * axle_share / demand - available * transfer_;
-  }
-  return demand - available * (1.0 + transfer_ * acc);
-}
-
 Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
-         const ReferenceLine& reference, const KartParams& params,
-         const IntervalModels* interval_models, const UncertaintyPenalty& penalty,
-         const SpeedLimit* speed_limit, const RearGripEstimate* rear_grip)
+         const ReferenceLine& reference, const KartParams& params, OcpOptions options)
     : settings_(settings),
       dynamics_(dynamics),
       reference_(reference),
-      interval_models_(interval_models),
-      penalty_(penalty),
-      speed_limit_(speed_limit),
-      rear_grip_(params, settings.bounds.rear_grip_use),
-      rear_grip_estimate_(rear_grip),
+      interval_models_(options.interval_models),
+      speed_limit_(options.speed_limit),
       half_width_m_(params.chassis.half_width_m) {
   validateOcpSettings(settings_, "OCP settings");
-  if (!(penalty_.weight >= 0.0) || !(penalty_.scale.array() > 0.0).all() ||
-      !penalty_.limit.allFinite()) {
-    throw std::invalid_argument("OCP: the uncertainty penalty needs weight >= 0 and scales > 0");
+  validateUncertaintyPenalty(options.penalty);
+  const bool uncertain = interval_models_ != nullptr ? interval_models_->hasUncertainty()
+                                                     : dynamics_.model().hasUncertainty();
+  cost_terms_ = makeCostTerms({settings_, params, uncertain, options.penalty, options.rear_grip});
+  for (std::shared_ptr<const CostTerm>& term : options.extra_cost_terms) {
+    if (term == nullptr) throw std::invalid_argument("OCP: a null cost term");
+    cost_terms_.push_back(std::move(term));
   }
   offsets_.push_back(0.0);
   if (settings_.uniform_intervals > 0) {
@@ -108,6 +78,37 @@ Ocp::Ocp(const OcpSettings& settings, const SpatialDynamics& dynamics,
       b.tv_max, kFree;
   input_bounds_.lower << -b.d_acc_max, -b.d_steer_max, -b.d_tv_max, -b.slack_max;
   input_bounds_.upper << b.d_acc_max, b.d_steer_max, b.d_tv_max, b.slack_max;
+  for (const std::shared_ptr<const CostTerm>& term : cost_terms_) {
+    const DiagonalCurvature* diagonal = term->diagonal();
+    if (term->nodes() == CostNodes::kTerminal && diagonal == nullptr) {
+      throw std::invalid_argument("OCP: a terminal cost term needs a constant diagonal");
+    }
+    if (diagonal == nullptr) continue;
+    for (const int j : {0, 1, intervals()}) {
+      if (!costTermAt(*term, j)) continue;
+      DiagonalCurvature& sum =
+          j == 0 ? first_diagonal_ : (j == intervals() ? terminal_diagonal_ : inner_diagonal_);
+      sum.state += diagonal->state;
+      sum.input += diagonal->input;
+    }
+  }
+}
+
+bool Ocp::costTermAt(const CostTerm& term, int j) const {
+  switch (term.nodes()) {
+    case CostNodes::kStages:
+      return j >= 0 && j < intervals();
+    case CostNodes::kInnerStages:
+      return j >= 1 && j < intervals();
+    case CostNodes::kTerminal:
+      return j == intervals();
+  }
+  return false;
+}
+
+const DiagonalCurvature& Ocp::diagonalCurvature(int j) const {
+  if (j == 0) return first_diagonal_;
+  return j == intervals() ? terminal_diagonal_ : inner_diagonal_;
 }
 
 Box<kStateSize> Ocp::stateBounds() const {
@@ -207,147 +208,52 @@ const AccelerationModel& Ocp::intervalModel(const OcpData& data, int j) const {
              : dynamics_.model();
 }
 
-bool Ocp::penalisesUncertainty() const {
-  return penalty_.weight > 0.0 &&
-         (interval_models_ != nullptr ? interval_models_->hasUncertainty()
-                                      : dynamics_.model().hasUncertainty());
-}
-
-Eigen::Vector2d Ocp::uncertaintyResidual(const OcpData& data, int j, const StateVector& x,
-                                         UncertaintyJacobian* jacobian) const {
-  if (jacobian != nullptr) jacobian->setZero();
-  if (j < 1 || j >= intervals() || !penalisesUncertainty()) return Eigen::Vector2d::Zero();
-  const AccelerationModel& model = intervalModel(data, j);
-  const AccelerationInput input = accelerationInputOf(x);
-  // Within its bound a node costs nothing: the stds (and gradients) only above it.
-  AccelerationJacobian d_std;
-  const AccelerationOutput std =
-      model.standardDeviationAbove(input, penalty_.limit, jacobian != nullptr ? &d_std : nullptr);
-  const double root = std::sqrt(penalty_.weight * lengths_[j]);
-  Eigen::Vector2d residual;
-  for (int i = 0; i < 2; ++i) {
-    const double excess = std(i) - penalty_.limit(i);
-    residual(i) = excess > 0.0 ? root * excess / penalty_.scale(i) : 0.0;
-    if (jacobian == nullptr || excess <= 0.0) continue;
-    // The model input is the state's [vx, vy, yaw_rate, acc_cmd, steer, tv].
-    for (int k = 0; k < 6; ++k) {
-      (*jacobian)(i, kAccelerationInputStates[k]) = root * d_std(i, k) / penalty_.scale(i);
-    }
-  }
-  return residual;
-}
-
-void Ocp::addUncertaintyCurvature(const OcpData& data, int j, const StateVector& x,
-                                  Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
-  if (j < 1 || j >= intervals() || !penalisesUncertainty()) return;
-  UncertaintyJacobian jacobian;
-  uncertaintyResidual(data, j, x, &jacobian);
-  hessian.noalias() += jacobian.transpose() * jacobian;
-}
-
-double Ocp::rearGripShare() const {
-  return rear_grip_estimate_ != nullptr ? rear_grip_estimate_->share() : 1.0;
-}
-
-double Ocp::rearGripResidual(int j, const StateVector& x, StateVector* jacobian) const {
-  if (jacobian != nullptr) jacobian->setZero();
-  if (j < 1 || j >= intervals() || !penalisesRearGrip()) return 0.0;
-  StateVector gradient;
-  const double excess =
-      rear_grip_.excess(x, rearGripShare(), jacobian != nullptr ? &gradient : nullptr);
-  if (excess <= 0.0) return 0.0;
-  const double root = std::sqrt(settings_.weights.rear_grip * lengths_[j]);
-  if (jacobian != nullptr) *jacobian = root * gradient;
-  return root * excess;
-}
-
-void Ocp::addRearGripCurvature(int j, const StateVector& x,
-                               Eigen::Matrix<double, kStateSize, kStateSize>& hessian) const {
-  StateVector jacobian;
-  if (rearGripResidual(j, x, &jacobian) > 0.0) hessian.noalias() += jacobian * jacobian.transpose();
-}
-
-InputVector Ocp::inputWeights() const {
-  const OcpWeights& w = settings_.weights;
-  InputVector weights;
-  weights << w.d_acc, w.d_steer, w.d_tv, w.slack;
-  return weights;
-}
-
-StateVector Ocp::stateWeights() const {
-  StateVector weights = StateVector::Zero();
-  weights(kVy) = settings_.weights.lateral_velocity;
-  weights(kTv) = settings_.weights.torque_vectoring;
-  return weights;
-}
-
 std::pair<double, double> Ocp::terminalReference(double s0) const {
   const double s = track().centreLine().wrap(s0 + horizon());
   return {reference_.headingOffset(s), reference_.lateralOffset(s)};
 }
 
 double Ocp::cost(const OcpData& data, double s0, const OcpTrajectory& trajectory) const {
-  const InputVector weights = inputWeights();
-  const StateVector state_weights = stateWeights();
+  const CostContext context{*this, data, s0};
   double total = 0.0;
-  for (const InputVector& u : trajectory.u) total += 0.5 * u.dot(weights.cwiseProduct(u));
-  for (int j = 0; j < intervals(); ++j) {
-    total += 0.5 * trajectory.x[j].dot(state_weights.cwiseProduct(trajectory.x[j]));
-  }
-  if (penalisesUncertainty()) {
-    for (int j = 1; j < intervals(); ++j) {
-      total += 0.5 * uncertaintyResidual(data, j, trajectory.x[j], nullptr).squaredNorm();
+  for (const std::shared_ptr<const CostTerm>& term : cost_terms_) {
+    for (int j = 0; j <= intervals(); ++j) {
+      if (!costTermAt(*term, j)) continue;
+      const InputVector* u = j < intervals() ? &trajectory.u[j] : nullptr;
+      total += term->evaluate(context, j, trajectory.x[j], u, {});
     }
   }
-  if (penalisesRearGrip()) {
-    for (int j = 1; j < intervals(); ++j) {
-      total += 0.5 * std::pow(rearGripResidual(j, trajectory.x[j], nullptr), 2);
-    }
-  }
-  const StateVector& x = trajectory.x.back();
-  const auto [heading_ref, offset_ref] = terminalReference(s0);
-  const OcpWeights& w = settings_.weights;
-  total += 0.5 * (w.terminal_time * x(kTime) * x(kTime) +
-                  w.terminal_heading * std::pow(x(kEpsi) - heading_ref, 2) +
-                  w.terminal_offset * std::pow(x(kEy) - offset_ref, 2));
   return total;
 }
 
 void Ocp::costGradient(const OcpData& data, double s0, const OcpTrajectory& trajectory,
-                       std::vector<StateVector>& state, std::vector<InputVector>& input,
-                       std::vector<UncertaintyJacobian>* uncertainty_jacobians) const {
-  const InputVector weights = inputWeights();
-  const StateVector state_weights = stateWeights();
-  for (int j = 0; j < intervals(); ++j) {
-    input[j] = weights.cwiseProduct(trajectory.u[j]);
-    state[j] = state_weights.cwiseProduct(trajectory.x[j]);
+                       std::vector<StateVector>& state, std::vector<InputVector>& input) const {
+  const CostContext context{*this, data, s0};
+  for (int j = 0; j <= intervals(); ++j) {
+    state[j].setZero();
+    if (j < intervals()) input[j].setZero();
   }
-  if (uncertainty_jacobians != nullptr) {
-    for (UncertaintyJacobian& jacobian : *uncertainty_jacobians) jacobian.setZero();
-  }
-  if (penalisesUncertainty()) {
-    UncertaintyJacobian local;
-    for (int j = 1; j < intervals(); ++j) {
-      UncertaintyJacobian& jacobian = uncertainty_jacobians ? (*uncertainty_jacobians)[j] : local;
-      const Eigen::Vector2d residual = uncertaintyResidual(data, j, trajectory.x[j], &jacobian);
-      state[j].noalias() += jacobian.transpose() * residual;
+  for (const std::shared_ptr<const CostTerm>& term : cost_terms_) {
+    for (int j = 0; j <= intervals(); ++j) {
+      if (!costTermAt(*term, j)) continue;
+      const bool stage = j < intervals();
+      term->evaluate(context, j, trajectory.x[j], stage ? &trajectory.u[j] : nullptr,
+                     {&state[j], stage ? &input[j] : nullptr, nullptr});
     }
   }
-  if (penalisesRearGrip()) {
-    StateVector jacobian;
-    for (int j = 1; j < intervals(); ++j) {
-      const double residual = rearGripResidual(j, trajectory.x[j], &jacobian);
-      if (residual > 0.0) state[j] += residual * jacobian;
-    }
+}
+
+double Ocp::addNodeCost(const OcpData& data, double s0, int j, const StateVector& x,
+                        const InputVector* u, const NodeDerivatives& out) const {
+  const CostContext context{*this, data, s0};
+  double total = 0.0;
+  for (const std::shared_ptr<const CostTerm>& term : cost_terms_) {
+    if (!costTermAt(*term, j)) continue;
+    NodeDerivatives wanted = out;
+    if (term->diagonal() != nullptr) wanted.curvature_xx = nullptr;  // the solver's diagonal
+    total += term->evaluate(context, j, x, u, wanted);
   }
-  const StateVector& x = trajectory.x.back();
-  const auto [heading_ref, offset_ref] = terminalReference(s0);
-  const OcpWeights& w = settings_.weights;
-  StateVector& end = state[intervals()];
-  end.setZero();
-  end(kTime) = w.terminal_time * x(kTime);
-  end(kEpsi) = w.terminal_heading * (x(kEpsi) - heading_ref);
-  end(kEy) = w.terminal_offset * (x(kEy) - offset_ref);
+  return total;
 }
 
 OcpTrajectory Ocp::coldStart(const StateVector& x0) const {

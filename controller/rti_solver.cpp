@@ -67,7 +67,6 @@ struct RtiOcpSolver::Impl {
     shots.assign(static_cast<std::size_t>(n), StateVector::Zero());
     gradient_x.assign(static_cast<std::size_t>(n) + 1, StateVector::Zero());
     gradient_u.assign(static_cast<std::size_t>(n), InputVector::Zero());
-    uncertainty_jacobians.assign(static_cast<std::size_t>(n), Ocp::UncertaintyJacobian::Zero());
   }
 
   /// Shoots every interval of `z` with sensitivities, into `shots` and the QP stages' A, B;
@@ -109,7 +108,6 @@ struct RtiOcpSolver::Impl {
   bool point_shot = false;
   std::vector<StateVector> gradient_x;  ///< the cost's gradient at the point
   std::vector<InputVector> gradient_u;
-  std::vector<Ocp::UncertaintyJacobian> uncertainty_jacobians;  ///< at the point
   /// The point's cost, NaN until known: the line search that moved it there computed it.
   double point_cost = std::numeric_limits<double>::quiet_NaN();
   double merit_penalty = 1.0;
@@ -148,11 +146,6 @@ bool RtiOcpSolver::Impl::linearise() {
   const double rho = settings.regularisation;
   if (!point_shot && !shootWithSensitivities(point)) return false;
   point_shot = false;
-  const bool penalty = o.penalisesUncertainty();
-  o.costGradient(*data, s0, point, gradient_x, gradient_u,
-                 penalty ? &uncertainty_jacobians : nullptr);
-  const InputVector input_weights = o.inputWeights();
-  const StateVector state_weights = o.stateWeights();
   const OcpWeights& w = o.settings().weights;
   // The time row's multiplier at a stationary point: d(w_t t_N^2 / 2) / d t_N, the same on
   // every interval (time only adds up).
@@ -172,20 +165,22 @@ bool RtiOcpSolver::Impl::linearise() {
     stage.offset = shot - stage.a * x - stage.b * u;
     qp->setStartState(j + 1, point.x[j + 1]);
     qp->setStartInput(j, u);
+    const DiagonalCurvature& diagonal = o.diagonalCurvature(j);
     stage.q_xx.setZero();
-    stage.q_xx.diagonal() = state_weights.array() + rho;
+    stage.q_xx.diagonal() = diagonal.state.array() + rho;
     const Eigen::Matrix4d time = positivePart(time_multiplier * o.timeCurvature(s0, j, x));
     for (int a = 0; a < 4; ++a) {
       for (int b = 0; b < 4; ++b) {
         stage.q_xx(Ocp::kTimeStates[a], Ocp::kTimeStates[b]) += time(a, b);
       }
     }
-    if (penalty) {  // its Gauss-Newton curvature, from the gradient's Jacobians
-      stage.q_xx.noalias() += uncertainty_jacobians[j].transpose() * uncertainty_jacobians[j];
-    }
-    o.addRearGripCurvature(j, x, stage.q_xx);
+    // Every cost term once: its gradient, and the Gauss-Newton curvature of the terms
+    // without a constant diagonal.
+    gradient_x[j].setZero();
+    gradient_u[j].setZero();
+    o.addNodeCost(*data, s0, j, x, &u, {&gradient_x[j], &gradient_u[j], &stage.q_xx});
     stage.r_uu.setZero();
-    stage.r_uu.diagonal() = input_weights.array() + rho;
+    stage.r_uu.diagonal() = diagonal.input.array() + rho;
     stage.s_ux.setZero();
     // q = grad f(point) - H point: the QP in absolute variables.
     stage.q_x = gradient_x[j] - stage.q_xx * x;
@@ -218,10 +213,9 @@ bool RtiOcpSolver::Impl::linearise() {
   const StateVector& x_end = point.x[n];
   Eigen::Matrix<double, kStateSize, kStateSize>& h = qp->qp().terminalHessian();
   h.setZero();
-  h.diagonal().setConstant(rho);
-  h(kTime, kTime) += w.terminal_time;
-  h(kEpsi, kEpsi) += w.terminal_heading;
-  h(kEy, kEy) += w.terminal_offset;
+  h.diagonal() = o.diagonalCurvature(n).state.array() + rho;
+  gradient_x[n].setZero();
+  o.addNodeCost(*data, s0, n, x_end, nullptr, {&gradient_x[n], nullptr, nullptr});
   qp->qp().terminalGradient() = gradient_x[n] - h * x_end;
   result.constraint_violation = worst_defect;
   return true;

@@ -16,12 +16,18 @@
 #include "models/gp_model_file.h"
 #include "models/nominal_model.h"
 #include "models/prior_plus_gp.h"
+#include "models/rear_grip_estimate.h"
 #include "models/spatial_dynamics.h"
 #include "sim/sim_vehicle.h"
 #include "tracks/lap_counter.h"
 
 namespace kart::experiments {
 namespace {
+
+/// The share of the rear grip the stack's plans count: its online estimate's, or 1.
+double rearGripShareOf(const ControllerStack& stack) {
+  return stack.rearGripEstimate() != nullptr ? stack.rearGripEstimate()->share() : 1.0;
+}
 
 /// Percentile p in [0, 1] of `values` (nearest rank); 0 for none.
 double percentile(std::vector<double> values, double p) {
@@ -388,7 +394,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
         footprintViolation(track, plantNow(params, config.sim, now), pose, laps_counted.s());
     this_lap.max_violation = std::max(this_lap.max_violation, row.footprint_violation_m);
     this_lap.phase = plant_phase;
-    this_lap.rear_grip_share = lap->ocp().rearGripShare();
+    this_lap.rear_grip_share = rearGripShareOf(*lap);
     if (new_lap) lap_sums.emplace_back();
     outcome.log.push_back(row);
     if (hooks.after_step) hooks.after_step(row, truth);
@@ -442,7 +448,7 @@ RaceOutcome runRace(const Track& track, const KartParams& params, const RaceConf
       online.samples_offered = learner->samplesOffered();
       online.samples_dropped = learner->samplesDropped();
     }
-    online.rear_grip_share = lap->ocp().rearGripShare();
+    online.rear_grip_share = rearGripShareOf(*lap);
     outcome.online = online;
   }
   outcome.sim_log = vehicle.log();

@@ -44,6 +44,10 @@ kart_add_test(models_online_gp_test models/online_gp_test.cpp
 kart_add_test(controller_vehicle_interface_test controller/vehicle_interface_test.cpp
               DEPS kart_controller)
 kart_add_test(controller_ocp_test controller/ocp_test.cpp DEPS kart_controller)
+kart_add_test(controller_costs_rear_grip_test controller/costs/rear_grip_test.cpp
+              DEPS kart_controller)
+kart_add_test(controller_costs_cost_terms_test controller/costs/cost_terms_test.cpp
+              DEPS kart_controller)
 kart_add_test(controller_nmpc_test controller/nmpc_test.cpp DEPS kart_controller)
 kart_add_test(controller_controller_stack_test controller/controller_stack_test.cpp DEPS kart_controller kart_tracks)
 # Counts the program's heap allocations (replaces malloc): for the real-time path's tests.

@@ -194,7 +194,7 @@ struct BothOcps {
         sod(gp_file),
         gp_dynamics(sod, track),
         nodes(gp_file, kart::GpControllerSettings{}),
-        gp_ocp(settings, gp_dynamics, line, params, &nodes),
+        gp_ocp(settings, gp_dynamics, line, params, kart::OcpOptions{.interval_models = &nodes}),
         nominal_data(nominal_ocp.createData()),
         gp_data(gp_ocp.createData()) {
     kart::StateVector x0 = kart::StateVector::Zero();

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "controller/costs/rear_grip.h"
 #include "models/online_gp.h"
 #include "tests/controller/learning_drive.h"
 #include "tests/test_util/input_error_assertions.h"
@@ -117,7 +118,7 @@ TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimitItMeasures)
   ASSERT_GT(online.rear_grip_weight, 0.0);
 
   const ControllerStack fixed(indoor.track, indoor.line, KartParams{}, settings, &model);
-  EXPECT_FALSE(fixed.ocp().penalisesRearGrip());
+  EXPECT_FALSE(fixed.ocp().costTerm<RearGripTerm>() != nullptr);
   EXPECT_EQ(fixed.rearGripEstimate(), nullptr);
 
   settings.gp.online.enabled = true;
@@ -126,7 +127,8 @@ TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimitItMeasures)
   EXPECT_EQ(learning.ocp().settings().weights.d_steer, paper.d_steer);  // the others as set
   // The penalty counts the grip the measurements show: all of it before the first.
   ASSERT_NE(learning.rearGripEstimate(), nullptr);
-  EXPECT_EQ(learning.ocp().rearGripShare(), 1.0);
+  ASSERT_NE(learning.ocp().costTerm<RearGripTerm>(), nullptr);
+  EXPECT_EQ(learning.ocp().costTerm<RearGripTerm>()->share(), 1.0);
   settings.gp.online.grip.memory = 0;  // no estimate: always all of it
   EXPECT_EQ(
       ControllerStack(indoor.track, indoor.line, KartParams{}, settings, &model).rearGripEstimate(),
@@ -140,13 +142,13 @@ TEST(ControllerStack, WhileTheLbNmpcLearnsItPlansOffTheRearTyresLimitItMeasures)
   settings.ocp.weights = paper;
   settings.gp.online.rear_grip_weight = 0.0;  // learning with the OCP's own cost
   const ControllerStack own(indoor.track, indoor.line, KartParams{}, settings, &model);
-  EXPECT_FALSE(own.ocp().penalisesRearGrip());
+  EXPECT_FALSE(own.ocp().costTerm<RearGripTerm>() != nullptr);
 
   settings.controller = ControllerKind::kNominal;  // no GP, nothing learns
   settings.gp.online = online;
   settings.gp.online.enabled = true;
   const ControllerStack nominal(indoor.track, indoor.line, KartParams{}, settings, nullptr);
-  EXPECT_FALSE(nominal.ocp().penalisesRearGrip());
+  EXPECT_FALSE(nominal.ocp().costTerm<RearGripTerm>() != nullptr);
 }
 
 TEST(ControllerStack, WithGripPriorAGreyBoxsPriorHasTheRearGripMeasured) {

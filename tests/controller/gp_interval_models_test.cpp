@@ -125,7 +125,8 @@ TEST(GpIntervalModels, TrainedOnTheNominalModelTheyGiveTheNominalSolution) {
     const GpIntervalModels models(model, settings);
     const SodGpModel whole(model);
     const SpatialDynamics gp_dynamics(whole, w.track);
-    const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+    const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params,
+                     OcpOptions{.interval_models = &models});
     OcpData data = gp_ocp.createData();
     // As in a warm-started NMPC step: the sets chosen along the last plan, the solver
     // started from it. (The SoD GP, valid everywhere the data is, also from a cold start;
@@ -192,7 +193,8 @@ TEST(GpIntervalModels, NeighbourSetsFollowTheShiftedPrediction) {
   const GpIntervalModels models(model, GpControllerSettings{});
   const SodGpModel whole(model);
   const SpatialDynamics gp_dynamics(whole, w.track);
-  const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params, &models);
+  const Ocp gp_ocp(OcpSettings{}, gp_dynamics, w.reference, w.params,
+                   OcpOptions{.interval_models = &models});
   NmpcController nmpc(NmpcSettings{}, gp_ocp, ipopt, w.params);
   const GpIntervalModelsData& nodes = GpIntervalModelsData::of(nmpc.data());
 
@@ -260,22 +262,28 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
       settings.mode = mode;
       const GpIntervalModels models(model, settings, &w.nominal);
       const UncertaintyPenalty penalty = gpUncertaintyPenalty(model, settings);
-      const Ocp plain(OcpSettings{}, w.dynamics, w.reference, w.params, &models);
-      const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params, &models, penalty);
-      ASSERT_TRUE(ocp.penalisesUncertainty());
-      ASSERT_FALSE(plain.penalisesUncertainty());
+      const Ocp plain(OcpSettings{}, w.dynamics, w.reference, w.params,
+                      OcpOptions{.interval_models = &models});
+      const Ocp ocp(OcpSettings{}, w.dynamics, w.reference, w.params,
+                    OcpOptions{.interval_models = &models, .penalty = penalty});
+      const UncertaintyTerm* term = ocp.costTerm<UncertaintyTerm>();
+      ASSERT_NE(term, nullptr);
+      ASSERT_EQ(plain.costTerm<UncertaintyTerm>(), nullptr);
       OcpData data = ocp.createData(), plain_data = plain.createData();
       ocp.prepare(data, leaving);
       plain.prepare(plain_data, leaving);
+      const CostContext context{ocp, data, 3.0};
+      EXPECT_FALSE(ocp.costTermAt(*term, 0));  // node 0 is the measurement
+      EXPECT_FALSE(ocp.costTermAt(*term, n));
 
       // The cost is the plain one plus 1/2 |r_j|^2; the hinge is off near the data.
       double penalty_cost = 0.0;
       int active = 0;
-      for (int j = 0; j <= n; ++j) {
-        const Eigen::Vector2d r = ocp.uncertaintyResidual(data, j, leaving.x[j], nullptr);
+      for (int j = 1; j < n; ++j) {
+        const Eigen::Vector2d r = term->residual(context, j, leaving.x[j], nullptr);
         penalty_cost += 0.5 * r.squaredNorm();
         active += r.squaredNorm() > 0.0 ? 1 : 0;
-        if (j <= 5 || j == n) {
+        if (j <= 5) {
           EXPECT_EQ(r.squaredNorm(), 0.0) << j;
         }
       }
@@ -287,24 +295,21 @@ TEST(GpIntervalModels, TheUncertaintyPenaltyAndItsDerivativesMatchFiniteDifferen
       // one plus J' r, its Gauss-Newton curvature J' J.
       std::vector<StateVector> gx(n + 1), gx_plain(n + 1);
       std::vector<InputVector> gu(n), gu_plain(n);
-      std::vector<Ocp::UncertaintyJacobian> jacobians(n);
-      ocp.costGradient(data, 3.0, leaving, gx, gu, &jacobians);
+      ocp.costGradient(data, 3.0, leaving, gx, gu);
       plain.costGradient(plain_data, 3.0, leaving, gx_plain, gu_plain);
       for (int j = 1; j < n; ++j) {
         SCOPED_TRACE(j);
-        Ocp::UncertaintyJacobian jacobian;
-        const Eigen::Vector2d r = ocp.uncertaintyResidual(data, j, leaving.x[j], &jacobian);
-        EXPECT_TRUE(test::compareMatrices(jacobians[j], jacobian, 1e-14));
+        UncertaintyTerm::Jacobian jacobian;
+        const Eigen::Vector2d r = term->residual(context, j, leaving.x[j], &jacobian);
         const Eigen::MatrixXd numeric = centralDifferenceJacobian(
             [&](const Eigen::VectorXd& x) -> Eigen::VectorXd {
-              return ocp.uncertaintyResidual(data, j, StateVector(x), nullptr);
+              return term->residual(context, j, StateVector(x), nullptr);
             },
             leaving.x[j]);
         EXPECT_TRUE(test::compareMatrices(jacobian, numeric, test::kFiniteDifferenceTolerance));
         EXPECT_TRUE(test::compareMatrices(gx[j] - gx_plain[j], jacobian.transpose() * r, 1e-12));
-        Eigen::Matrix<double, kStateSize, kStateSize> curvature =
-            Eigen::Matrix<double, kStateSize, kStateSize>::Zero();
-        ocp.addUncertaintyCurvature(data, j, leaving.x[j], curvature);
+        StateHessian curvature = StateHessian::Zero();
+        term->evaluate(context, j, leaving.x[j], &leaving.u[j], {nullptr, nullptr, &curvature});
         EXPECT_TRUE(test::compareMatrices(curvature, jacobian.transpose() * jacobian, 1e-12));
       }
     }
@@ -337,8 +342,10 @@ TEST(GpIntervalModels, TheCautiousPlanStaysNearerTheData) {
     SCOPED_TRACE(cautious ? "cautious" : "plain");
     const GpIntervalModels models(model, GpControllerSettings{});
     const Ocp ocp(
-        OcpSettings{}, w.dynamics, w.reference, w.params, &models,
-        cautious ? gpUncertaintyPenalty(model, GpControllerSettings{}) : UncertaintyPenalty{});
+        OcpSettings{}, w.dynamics, w.reference, w.params,
+        OcpOptions{.interval_models = &models,
+                   .penalty = cautious ? gpUncertaintyPenalty(model, GpControllerSettings{})
+                                       : UncertaintyPenalty{}});
     OcpData data = ocp.createData();
     ocp.prepare(data, cold);
     OcpSolution warm;

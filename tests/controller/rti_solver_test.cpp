@@ -247,8 +247,9 @@ struct GpOcpFixture {
   SodGpModel sod{model};
   SpatialDynamics dynamics{sod, f.track};
   GpIntervalModels nodes{model, GpControllerSettings{}};
-  Ocp ocp{OcpSettings{}, dynamics, f.reference,
-          f.params,      &nodes,   gpUncertaintyPenalty(model, GpControllerSettings{})};
+  Ocp ocp{OcpSettings{}, dynamics, f.reference, f.params,
+          OcpOptions{.interval_models = &nodes,
+                     .penalty = gpUncertaintyPenalty(model, GpControllerSettings{})}};
   OcpData data = ocp.createData();
   /// The local GPs of `data`.
   const GpIntervalModelsData& localGps() const { return GpIntervalModelsData::of(data); }
